@@ -1,0 +1,56 @@
+//! Typed errors returned by every public entry point for bad input or numerical failure.
+
+use thiserror::Error;
+
+/// Every failure the library reports instead of panicking.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SonineError {
+    /// Coefficient of normal restitution outside (0, 1] or not finite.
+    #[error("alpha must lie in (0, 1], got {0}")]
+    InvalidAlpha(f64),
+    /// Spatial dimension other than 2 or 3.
+    #[error("dimension must be 2 or 3, got {0}")]
+    InvalidDimension(usize),
+    /// Basis size outside the supported range.
+    #[error("basis size {got} out of range: supported 1..={max}")]
+    InvalidBasis { got: usize, max: usize },
+    /// Angular momentum outside the supported range.
+    #[error("block l = {got} not supported (l <= {max})")]
+    InvalidBlock { got: usize, max: usize },
+    /// Basis scale theta outside the supported range.
+    #[error("basis scale theta must be finite and in [{min}, {max}], got {got}")]
+    InvalidTheta { got: f64, min: f64, max: f64 },
+    /// Quadrature order out of range.
+    #[error("quadrature order {got} out of range: supported 1..={max}")]
+    InvalidOrder { got: usize, max: usize },
+    /// Any other invalid parameter, with a one-line explanation.
+    #[error("invalid parameter: {0}")]
+    InvalidParameter(String),
+    /// A dense linear-algebra routine failed (eigensolver did not converge, singular matrix).
+    #[error("linear algebra failure: {0}")]
+    LinearAlgebra(String),
+    /// An iterative method (Newton, Stieltjes) did not converge.
+    #[error("no convergence: {0}")]
+    NoConvergence(String),
+}
+
+/// Shorthand result type.
+pub type Result<T> = std::result::Result<T, SonineError>;
+
+/// Validate alpha in (0, 1].
+pub fn check_alpha(alpha: f64) -> Result<f64> {
+    if alpha.is_finite() && alpha > 0.0 && alpha <= 1.0 {
+        Ok(alpha)
+    } else {
+        Err(SonineError::InvalidAlpha(alpha))
+    }
+}
+
+/// Validate d in {2, 3}.
+pub fn check_dim(d: usize) -> Result<usize> {
+    if d == 2 || d == 3 {
+        Ok(d)
+    } else {
+        Err(SonineError::InvalidDimension(d))
+    }
+}

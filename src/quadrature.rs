@@ -1,0 +1,1 @@
+//! Gauss quadrature rules (placeholder; being written).

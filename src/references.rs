@@ -1,0 +1,1 @@
+//! Closed-form reference approximations (placeholder; being written).
