@@ -2,5 +2,9 @@
 pub mod error;
 pub mod hcs;
 pub use error::{Result, SonineError};
+pub mod basis;
+pub mod cli;
+pub mod collision;
 pub mod quadrature;
 pub mod references;
+pub mod spectrum;

@@ -1,0 +1,213 @@
+//! Laguerre-Burnett radial functions (physics.md section 4).
+//!
+//! Trial functions psi_nlm = M R_nl Y_lm and test functions phi_nlm = R_nl Y_lm with
+//!
+//!   R_nl(c) = sqrt(2 pi^(d/2)) c^l p_n(c^2),
+//!
+//! where p_n is the orthonormal Laguerre polynomial for the weight x^a e^(-x), a = l + d/2 - 1,
+//! evaluated by its three-term recurrence (never through monomials):
+//!
+//!   b_(n+1) p_(n+1) = (x - (2n + a + 1)) p_n - b_n p_(n-1),   b_n = sqrt(n (n + a)),
+//!   p_0 = 1/sqrt(Gamma(a + 1)).
+//!
+//! With the Maxwellian M = pi^(-d/2) e^(-c^2) and real orthonormal spherical harmonics,
+//! int M R_nl R_n'l c^(d-1) dc = delta_nn'. The optional scale theta > 0 maps
+//! R(c) -> R(c / sqrt(theta)) for test functions and M R -> theta^(-d/2) M(c/sqrt theta) R(c/sqrt theta)
+//! for trial functions, which leaves the pairing int phi psi = delta unchanged.
+//! Velocities are in units of v0 = sqrt(2T/m).
+
+use crate::error::{check_dim, Result, SonineError};
+
+/// Largest angular momentum supported by the basis and the collision engine.
+pub const MAX_L: usize = 4;
+
+/// Laguerre exponent a = l + d/2 - 1 of the radial weight x^a e^(-x) for block l.
+pub fn laguerre_exponent(d: usize, l: usize) -> f64 {
+    l as f64 + d as f64 / 2.0 - 1.0
+}
+
+/// Orthonormal Laguerre polynomials p_0..p_(n-1) for the weight x^a e^(-x) (a > -1).
+#[derive(Clone, Debug)]
+pub struct Laguerre {
+    a: f64,
+    p0: f64,
+    /// b_k = sqrt(k (k + a)) for k = 0..=n (b_0 unused).
+    b: Vec<f64>,
+}
+
+impl Laguerre {
+    /// Recurrence for n polynomials, exponent a > -1.
+    pub fn new(n: usize, a: f64) -> Result<Self> {
+        if !(a > -1.0 && a.is_finite()) {
+            return Err(SonineError::InvalidParameter(format!(
+                "Laguerre exponent must be > -1, got {a}"
+            )));
+        }
+        let b = (0..=n)
+            .map(|k| (k as f64 * (k as f64 + a)).sqrt())
+            .collect();
+        Ok(Self {
+            a,
+            p0: (-0.5 * libm::lgamma(a + 1.0)).exp(),
+            b,
+        })
+    }
+
+    /// Number of polynomials.
+    pub fn len(&self) -> usize {
+        self.b.len() - 1
+    }
+
+    /// True when the family is empty.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Exponent a of the weight x^a e^(-x).
+    pub fn exponent(&self) -> f64 {
+        self.a
+    }
+
+    /// Values p_k(x), k < out.len() (<= len()).
+    #[inline]
+    pub fn values(&self, x: f64, out: &mut [f64]) {
+        let n = out.len();
+        if n == 0 {
+            return;
+        }
+        let mut pm = 0.0;
+        let mut p = self.p0;
+        out[0] = p;
+        for k in 1..n {
+            let alpha = 2.0 * (k - 1) as f64 + self.a + 1.0;
+            let pn = ((x - alpha) * p - self.b[k - 1] * pm) / self.b[k];
+            pm = p;
+            p = pn;
+            out[k] = p;
+        }
+    }
+
+    /// Values p_k(x) and derivatives dp_k/dx, k < vals.len().
+    pub fn values_and_derivatives(&self, x: f64, vals: &mut [f64], ders: &mut [f64]) {
+        let n = vals.len();
+        assert_eq!(n, ders.len());
+        if n == 0 {
+            return;
+        }
+        let (mut pm, mut p) = (0.0, self.p0);
+        let (mut dm, mut dp) = (0.0, 0.0);
+        vals[0] = p;
+        ders[0] = 0.0;
+        for k in 1..n {
+            let alpha = 2.0 * (k - 1) as f64 + self.a + 1.0;
+            let pn = ((x - alpha) * p - self.b[k - 1] * pm) / self.b[k];
+            let dn = (p + (x - alpha) * dp - self.b[k - 1] * dm) / self.b[k];
+            pm = p;
+            p = pn;
+            dm = dp;
+            dp = dn;
+            vals[k] = p;
+            ders[k] = dp;
+        }
+    }
+}
+
+/// The radial functions R_nl, n = 0..N-1, of one block l, with scale theta.
+#[derive(Clone, Debug)]
+pub struct RadialBasis {
+    d: usize,
+    l: usize,
+    theta: f64,
+    lag: Laguerre,
+    norm: f64,
+}
+
+impl RadialBasis {
+    /// Block l (<= MAX_L) of dimension d in {2, 3} with N >= 1 functions and scale theta > 0.
+    pub fn new(d: usize, l: usize, n: usize, theta: f64) -> Result<Self> {
+        check_dim(d)?;
+        if l > MAX_L {
+            return Err(SonineError::InvalidBlock { got: l, max: MAX_L });
+        }
+        if n == 0 {
+            return Err(SonineError::InvalidBasis {
+                got: 0,
+                max: usize::MAX,
+            });
+        }
+        if !(theta.is_finite() && theta > 0.0) {
+            return Err(SonineError::InvalidTheta {
+                got: theta,
+                min: 0.0,
+                max: f64::INFINITY,
+            });
+        }
+        let norm = (2.0 * std::f64::consts::PI.powf(d as f64 / 2.0)).sqrt();
+        Ok(Self {
+            d,
+            l,
+            theta,
+            lag: Laguerre::new(n, laguerre_exponent(d, l))?,
+            norm,
+        })
+    }
+
+    /// Number of radial functions N.
+    pub fn len(&self) -> usize {
+        self.lag.len()
+    }
+
+    /// Always false (N >= 1).
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// Dimension d.
+    pub fn dim(&self) -> usize {
+        self.d
+    }
+
+    /// Angular momentum l.
+    pub fn l(&self) -> usize {
+        self.l
+    }
+
+    /// Scale theta.
+    pub fn theta(&self) -> f64 {
+        self.theta
+    }
+
+    /// The underlying orthonormal Laguerre family (argument x = c^2/theta).
+    pub fn laguerre(&self) -> &Laguerre {
+        &self.lag
+    }
+
+    /// R_nl(c/sqrt(theta)) for n < out.len(), c >= 0 (dimensionless speed).
+    pub fn values(&self, c: f64, out: &mut [f64]) {
+        let u = c / self.theta.sqrt();
+        self.lag.values(u * u, out);
+        let f = self.norm * u.powi(self.l as i32);
+        out.iter_mut().for_each(|v| *v *= f);
+    }
+
+    /// Values R_nl(c/sqrt theta) and derivatives d/dc of the same, for n < vals.len().
+    pub fn values_and_derivatives(&self, c: f64, vals: &mut [f64], ders: &mut [f64]) {
+        let s = self.theta.sqrt();
+        let u = c / s;
+        let mut dp = vec![0.0; ders.len()];
+        self.lag.values_and_derivatives(u * u, vals, &mut dp);
+        let l = self.l as i32;
+        let ul = u.powi(l);
+        let dul = if l == 0 {
+            0.0
+        } else {
+            l as f64 * u.powi(l - 1)
+        };
+        for k in 0..vals.len() {
+            let p = vals[k];
+            vals[k] = self.norm * ul * p;
+            // d/du [u^l p(u^2)] = l u^(l-1) p + 2 u^(l+1) p'
+            ders[k] = self.norm * (dul * p + 2.0 * u * ul * dp[k]) / s;
+        }
+    }
+}

@@ -1,0 +1,326 @@
+//! Galerkin blocks of the linearised HCS operator (physics.md sections 3-5).
+//!
+//! For angular momentum l the block is
+//!
+//!   Lambda^(l)_(nn') = A^(l)_(nn') + (zeta0/2) D^(l)_(nn'),
+//!   A^(l)_(nn') = <phi_nl, J[chi, psi_n'l] + J[psi_n'l, chi]>,
+//!   D^(l)_(nn') = int psi_n'l (c . grad phi_nl) dc,
+//!
+//! (row n = test function, column n' = trial function), with the weak form of the collision
+//! operator int phi J[f,h] = int dc1 dc2 f(c1) h(c2) int ds Theta(s.g)(s.g)[phi(c1') - phi(c1)].
+//! chi = M sum_k a_k S_k is linear in its Sonine coefficients, so an engine returns, for each Sonine
+//! index k, the two matrices <phi, J[M S_k, psi]> ("first") and <phi, J[psi, M S_k]> ("second");
+//! the block is their a_k-weighted sum. Units: the scaled units of physics.md section 1 (lengths
+//! l = 1/(n sigma^(d-1)), velocities v0, time s), so eigenvalues are rates per unit s.
+//!
+//! Engines: [`gauss::GaussEngine`] (exact tensor Gauss quadrature, section 5).
+
+pub mod gauss;
+
+use crate::basis::{laguerre_exponent, Laguerre, MAX_L};
+use crate::error::{check_alpha, check_dim, Result, SonineError};
+use crate::hcs::ReferenceState;
+use crate::quadrature;
+use faer::Mat;
+use rayon::prelude::*;
+
+/// Largest basis size N (radial functions per block) the engines accept.
+pub const MAX_BASIS: usize = 24;
+
+/// Quadrature orders actually used for one block (physics.md section 5).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct QuadratureOrders {
+    /// Gauss-Hermite nodes per full centre-of-mass component.
+    pub hermite: usize,
+    /// Positive Gauss-Hermite nodes for the centre-of-mass component normal to the collision
+    /// plane (d = 3 only; the integrand is even in it). 0 for d = 2.
+    pub hermite_half: usize,
+    /// Generalized Gauss-Laguerre nodes in y = kappa |g|^2 (the integrand is polynomial in |g|^2).
+    pub radial: usize,
+    /// Nodes for the impact direction (Gauss-Legendre in mu^2 for d = 3, positive half of a
+    /// Legendre rule in t for d = 2).
+    pub angular: usize,
+}
+
+/// The matrices one engine returns for one Sonine component M S_k of chi.
+#[derive(Clone, Debug)]
+pub struct ComponentMatrices {
+    /// Sonine index k of the component chi_k = M S_k.
+    pub k: usize,
+    /// <phi_n, J[M S_k, psi_n']> (N x N, row = test).
+    pub first: Mat<f64>,
+    /// <phi_n, J[psi_n', M S_k]>.
+    pub second: Mat<f64>,
+    /// Standard errors of `first` (Monte Carlo engines), None for exact engines.
+    pub first_err: Option<Mat<f64>>,
+    /// Standard errors of `second`.
+    pub second_err: Option<Mat<f64>>,
+}
+
+/// What an engine must compute: one block l, N test and N trial functions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BlockSpec {
+    /// Dimension d (2 or 3).
+    pub d: usize,
+    /// Angular momentum l.
+    pub l: usize,
+    /// beta = (1 + alpha)/2.
+    pub beta: f64,
+    /// Basis scale theta.
+    pub theta: f64,
+    /// Number of radial functions N.
+    pub n: usize,
+}
+
+/// A collision-integral engine (Gauss, Monte Carlo, ...).
+pub trait CollisionEngine: Sync {
+    /// Short name for reports ("gauss", "montecarlo").
+    fn name(&self) -> &'static str;
+    /// For each Sonine index in `chi`, the first/second collision matrices of block `spec`,
+    /// and the quadrature orders used (None if the engine has none).
+    fn components(
+        &self,
+        spec: &BlockSpec,
+        chi: &[usize],
+    ) -> Result<(Vec<ComponentMatrices>, Option<QuadratureOrders>)>;
+}
+
+/// One assembled block.
+#[derive(Clone, Debug)]
+pub struct Block {
+    /// Angular momentum l.
+    pub l: usize,
+    /// Collision part A^(l).
+    pub collision: Mat<f64>,
+    /// Drift part D^(l) (theta independent).
+    pub drift: Mat<f64>,
+    /// Lambda^(l) = A^(l) + (zeta0/2) D^(l).
+    pub lambda: Mat<f64>,
+    /// Standard errors of Lambda (Monte Carlo engines only).
+    pub lambda_err: Option<Mat<f64>>,
+    /// Quadrature orders used (Gauss engine).
+    pub orders: Option<QuadratureOrders>,
+}
+
+/// What to assemble.
+#[derive(Clone, Debug)]
+pub struct AssemblyRequest {
+    /// Dimension d (2 or 3).
+    pub d: usize,
+    /// Coefficient of normal restitution alpha in (0, 1].
+    pub alpha: f64,
+    /// Reference state chi and its zeta0.
+    pub reference: ReferenceState,
+    /// Blocks l to assemble (each <= MAX_L); only these are computed.
+    pub blocks: Vec<usize>,
+    /// Radial functions per block, n = 0..N-1.
+    pub basis: usize,
+    /// Basis scale theta.
+    pub theta: f64,
+}
+
+impl AssemblyRequest {
+    /// A request around the seed's first-Sonine state, theta = 1.
+    pub fn first_sonine(d: usize, alpha: f64, blocks: &[usize], basis: usize) -> Result<Self> {
+        Ok(Self {
+            d,
+            alpha,
+            reference: ReferenceState::first_sonine(d, alpha)?,
+            blocks: blocks.to_vec(),
+            basis,
+            theta: 1.0,
+        })
+    }
+
+    /// Check every parameter; the error names the first bad one.
+    pub fn validate(&self) -> Result<()> {
+        check_dim(self.d)?;
+        check_alpha(self.alpha)?;
+        if self.reference.d != self.d || self.reference.alpha != self.alpha {
+            return Err(SonineError::InvalidParameter(
+                "reference state has a different d or alpha than the request".into(),
+            ));
+        }
+        if self.basis == 0 || self.basis > MAX_BASIS {
+            return Err(SonineError::InvalidBasis {
+                got: self.basis,
+                max: MAX_BASIS,
+            });
+        }
+        if let Some(&l) = self.blocks.iter().find(|&&l| l > MAX_L) {
+            return Err(SonineError::InvalidBlock { got: l, max: MAX_L });
+        }
+        check_theta(self.theta)?;
+        if self.reference.max_index() > gauss::MAX_CHI_INDEX {
+            return Err(SonineError::InvalidParameter(format!(
+                "reference state has {} Sonine terms; at most {} supported",
+                self.reference.max_index(),
+                gauss::MAX_CHI_INDEX
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Smallest and largest supported basis scale.
+pub const THETA_RANGE: (f64, f64) = (0.25, 16.0);
+
+/// Validate the basis scale theta.
+pub fn check_theta(theta: f64) -> Result<f64> {
+    if theta.is_finite() && theta >= THETA_RANGE.0 && theta <= THETA_RANGE.1 {
+        Ok(theta)
+    } else {
+        Err(SonineError::InvalidTheta {
+            got: theta,
+            min: THETA_RANGE.0,
+            max: THETA_RANGE.1,
+        })
+    }
+}
+
+/// The assembled blocks and the parameters used.
+#[derive(Clone, Debug)]
+pub struct Assembly {
+    /// Dimension d.
+    pub d: usize,
+    /// alpha.
+    pub alpha: f64,
+    /// theta.
+    pub theta: f64,
+    /// N.
+    pub basis: usize,
+    /// zeta0 used in the drift term.
+    pub zeta0: f64,
+    /// Engine name.
+    pub engine: &'static str,
+    /// Blocks in the order requested.
+    pub blocks: Vec<Block>,
+}
+
+impl Assembly {
+    /// The block with angular momentum l, if it was requested.
+    pub fn block(&self, l: usize) -> Option<&Block> {
+        self.blocks.iter().find(|b| b.l == l)
+    }
+}
+
+/// Drift matrix D^(l)_(nn') = int psi_n' (c . grad phi_n) dc
+///   = l delta_nn' + 2 int x^(a+1) e^(-x) p_n'(x) p_n'(x) dx  (a = l + d/2 - 1),
+/// lower triangular with diagonal 2n + l; exact with an N-node Gauss-Laguerre rule.
+pub fn drift_matrix(d: usize, l: usize, n: usize) -> Result<Mat<f64>> {
+    check_dim(d)?;
+    let a = laguerre_exponent(d, l);
+    let lag = Laguerre::new(n, a)?;
+    let rule = quadrature::gauss_laguerre(n + 1, a)?;
+    let mut m = Mat::<f64>::zeros(n, n);
+    let (mut v, mut dv) = (vec![0.0; n], vec![0.0; n]);
+    for (&x, &w) in rule.nodes.iter().zip(&rule.weights) {
+        lag.values_and_derivatives(x, &mut v, &mut dv);
+        for i in 0..n {
+            for j in 0..n {
+                m[(i, j)] += 2.0 * w * x * dv[i] * v[j];
+            }
+        }
+    }
+    for i in 0..n {
+        for j in i + 1..n {
+            m[(i, j)] = 0.0; // exactly zero by degree; remove rounding noise
+        }
+        m[(i, i)] = (2 * i + l) as f64;
+    }
+    Ok(m)
+}
+
+/// Assemble the requested blocks with the given engine, in parallel over blocks.
+pub fn assemble(req: &AssemblyRequest, engine: &dyn CollisionEngine) -> Result<Assembly> {
+    req.validate()?;
+    let comps = req.reference.components();
+    let ks: Vec<usize> = comps.iter().map(|c| c.0).collect();
+    let beta = 0.5 * (1.0 + req.alpha);
+    let blocks: Result<Vec<Block>> = req
+        .blocks
+        .par_iter()
+        .map(|&l| {
+            let spec = BlockSpec {
+                d: req.d,
+                l,
+                beta,
+                theta: req.theta,
+                n: req.basis,
+            };
+            let (mats, orders) = engine.components(&spec, &ks)?;
+            combine_block(&spec, &comps, &mats, req.reference.zeta0, orders)
+        })
+        .collect();
+    Ok(Assembly {
+        d: req.d,
+        alpha: req.alpha,
+        theta: req.theta,
+        basis: req.basis,
+        zeta0: req.reference.zeta0,
+        engine: engine.name(),
+        blocks: blocks?,
+    })
+}
+
+/// Lambda = sum_k a_k (first_k + second_k) + (zeta0/2) D, with errors added in quadrature.
+fn combine_block(
+    spec: &BlockSpec,
+    comps: &[(usize, f64)],
+    mats: &[ComponentMatrices],
+    zeta0: f64,
+    orders: Option<QuadratureOrders>,
+) -> Result<Block> {
+    let n = spec.n;
+    let mut a = Mat::<f64>::zeros(n, n);
+    let mut var: Option<Mat<f64>> = None;
+    for (&(k, coef), m) in comps.iter().zip(mats) {
+        debug_assert_eq!(k, m.k);
+        for j in 0..n {
+            for i in 0..n {
+                a[(i, j)] += coef * (m.first[(i, j)] + m.second[(i, j)]);
+            }
+        }
+        if let (Some(e1), Some(e2)) = (&m.first_err, &m.second_err) {
+            let v = var.get_or_insert_with(|| Mat::zeros(n, n));
+            for j in 0..n {
+                for i in 0..n {
+                    v[(i, j)] += coef * coef * (e1[(i, j)].powi(2) + e2[(i, j)].powi(2));
+                }
+            }
+        }
+    }
+    let drift = drift_matrix(spec.d, spec.l, n)?;
+    let mut lambda = a.clone();
+    for j in 0..n {
+        for i in 0..n {
+            lambda[(i, j)] += 0.5 * zeta0 * drift[(i, j)];
+        }
+    }
+    if lambda
+        .col_iter()
+        .flat_map(|c| c.iter().copied().collect::<Vec<_>>())
+        .any(|x| !x.is_finite())
+    {
+        return Err(SonineError::LinearAlgebra(format!(
+            "non-finite element in block l = {}",
+            spec.l
+        )));
+    }
+    Ok(Block {
+        l: spec.l,
+        collision: a,
+        drift,
+        lambda,
+        lambda_err: var.map(|v| {
+            let mut e = v;
+            for j in 0..n {
+                for i in 0..n {
+                    e[(i, j)] = e[(i, j)].sqrt();
+                }
+            }
+            e
+        }),
+        orders,
+    })
+}
