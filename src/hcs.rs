@@ -58,15 +58,21 @@ pub fn sonine_values(d: usize, x: f64, out: &mut [f64]) {
 pub enum ReferenceKind {
     /// The seed's first-Sonine chi: a2 from (2.6), zeta0 from (2.7) as printed.
     FirstSonine,
-    /// Self-consistent Galerkin HCS with the given number of Sonine terms K.
-    SelfConsistent { terms: usize },
+    /// Self-consistent Galerkin HCS with K Sonine terms.
+    SelfConsistent {
+        /// Number of Sonine terms K (a_2..a_K).
+        terms: usize,
+    },
     /// User-supplied coefficients and cooling rate.
     Custom,
 }
 
-/// A reference state chi = M (1 + sum_(k=2..K) a_k S_k) with its own cooling rate zeta0
-/// (physics.md section 2). Normalisation int chi = 1 and int c^2 chi = d/2 hold by construction
-/// (S_k with k >= 2 is orthogonal to 1 and c^2 under M).
+/// A reference state (physics.md section 2)
+///
+///   chi(c) = theta^(-d/2) M(c/sqrt(theta)) [1 + a_1 S_1(c^2/theta) + sum_(k=2..K) a_k S_k(c^2/theta)],
+///
+/// with its own cooling rate zeta0. int chi = 1 holds by construction, and int c^2 chi = d/2 fixes
+/// a_1 = 1 - 1/theta (zero for theta = 1, the usual chi = M chihat).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct ReferenceState {
     /// Dimension d.
@@ -77,6 +83,8 @@ pub struct ReferenceState {
     pub a: Vec<f64>,
     /// Dimensionless cooling rate zeta0 = zeta_H l / v0 used in the drift term.
     pub zeta0: f64,
+    /// Scale theta of the expansion (1 = Maxwellian weight).
+    pub theta: f64,
     /// How the state was obtained.
     pub kind: ReferenceKind,
 }
@@ -90,11 +98,12 @@ impl ReferenceState {
             alpha,
             a: vec![a2],
             zeta0: zeta0_linear(d, alpha, a2)?,
+            theta: 1.0,
             kind: ReferenceKind::FirstSonine,
         })
     }
 
-    /// A state from given coefficients a_2..a_K and cooling rate.
+    /// A state from given coefficients a_2..a_K and cooling rate (theta = 1).
     pub fn custom(d: usize, alpha: f64, a: Vec<f64>, zeta0: f64) -> Result<Self> {
         check_dim(d)?;
         check_alpha(alpha)?;
@@ -108,6 +117,7 @@ impl ReferenceState {
             alpha,
             a,
             zeta0,
+            theta: 1.0,
             kind: ReferenceKind::Custom,
         })
     }
@@ -115,42 +125,418 @@ impl ReferenceState {
     /// Highest Sonine index K present (0 for a Maxwellian, 2 for first Sonine).
     pub fn max_index(&self) -> usize {
         if self.a.is_empty() {
-            0
+            usize::from(self.theta != 1.0)
         } else {
             self.a.len() + 1
         }
     }
 
-    /// (k, a_k) pairs of chihat = sum_k a_k S_k, starting with (0, 1).
+    /// a_1 = 1 - 1/theta (temperature normalisation).
+    pub fn a1(&self) -> f64 {
+        1.0 - 1.0 / self.theta
+    }
+
+    /// (k, a_k) pairs of the expansion, starting with (0, 1); includes (1, a_1) when theta != 1.
     pub fn components(&self) -> Vec<(usize, f64)> {
         let mut v = vec![(0, 1.0)];
+        if self.theta != 1.0 {
+            v.push((1, self.a1()));
+        }
         v.extend(self.a.iter().enumerate().map(|(i, &x)| (i + 2, x)));
         v
     }
 
-    /// chihat(c) = chi(c)/M(c) at speed c.
+    /// chi(c) / M(c) at speed c.
     pub fn chihat(&self, c: f64) -> f64 {
-        let k = self.max_index() + 1;
-        let mut s = vec![0.0; k.max(1)];
-        sonine_values(self.d, c * c, &mut s);
-        1.0 + self
-            .a
-            .iter()
-            .enumerate()
-            .map(|(i, x)| x * s[i + 2])
-            .sum::<f64>()
+        let df = self.d as f64;
+        let x = c * c / self.theta;
+        let mut s = vec![0.0; self.max_index() + 1];
+        sonine_values(self.d, x, &mut s);
+        let sum: f64 = self.components().iter().map(|&(k, a)| a * s[k]).sum();
+        self.theta.powf(-df / 2.0) * (c * c - x).exp() * sum
     }
 }
 
-/// Self-consistent HCS reference state with K Sonine terms (issue 4; not yet available).
+/// Sonine-to-basis factor: M S_k = sigma_k psi_k (l = 0 trial functions of `basis`),
+/// sigma_k = (-1)^k sqrt(Gamma(k+a+1) / (k! Gamma(a+1))), a = d/2 - 1.
+pub fn sonine_to_basis(d: usize, k: usize) -> f64 {
+    let a = d as f64 / 2.0 - 1.0;
+    let kf = k as f64;
+    let s =
+        (0.5 * (libm::lgamma(kf + a + 1.0) - libm::lgamma(kf + 1.0) - libm::lgamma(a + 1.0))).exp();
+    if k % 2 == 0 {
+        s
+    } else {
+        -s
+    }
+}
+
+/// The projected collision tensor T_j[(i, k)] = <phi_i, J[chi_j, chi_k]> of the Sonine
+/// components chi_k = theta^(-d/2) M(c/sqrt theta) S_k(c^2/theta), i, j, k = 0..=K, and the
+/// projected drift G_i(a) = <phi_i, div(c chi)> = -sum_k a_k sigma_k D_ik (physics.md section 2).
+#[derive(Clone, Debug)]
+pub struct CollisionTensor {
+    d: usize,
+    k: usize,
+    sigma: Vec<f64>,
+    t: Vec<faer::Mat<f64>>,
+    drift: faer::Mat<f64>,
+}
+
+impl CollisionTensor {
+    /// Assemble exactly (Gauss engine) for terms up to K, scale theta.
+    pub fn new(d: usize, alpha: f64, k: usize, theta: f64) -> Result<Self> {
+        use crate::collision::{gauss::GaussEngine, BlockSpec, CollisionEngine};
+        check_dim(d)?;
+        check_alpha(alpha)?;
+        crate::collision::check_theta(theta)?;
+        if !(2..=MAX_TERMS).contains(&k) {
+            return Err(crate::SonineError::InvalidParameter(format!(
+                "number of Sonine terms K must be in 2..={MAX_TERMS}, got {k}"
+            )));
+        }
+        let spec = BlockSpec {
+            d,
+            l: 0,
+            beta: 0.5 * (1.0 + alpha),
+            theta,
+            n: k + 1,
+            chi_theta: theta,
+        };
+        let chi: Vec<usize> = (0..=k).collect();
+        let (mats, _) = GaussEngine::default().components(&spec, &chi)?;
+        let sigma: Vec<f64> = (0..=k).map(|j| sonine_to_basis(d, j)).collect();
+        let t = mats
+            .iter()
+            .map(|m| faer::Mat::from_fn(k + 1, k + 1, |i, kk| sigma[kk] * m.first[(i, kk)]))
+            .collect();
+        Ok(Self {
+            d,
+            k,
+            sigma,
+            t,
+            drift: crate::collision::drift_matrix(d, 0, k + 1)?,
+        })
+    }
+
+    /// F_i(a) = <phi_i, J[chi, chi]> for chi = sum_k a_k chi_k, i = 0..=K' (K' = a.len()-1 <= K).
+    pub fn collision(&self, a: &[f64]) -> Vec<f64> {
+        let kk = a.len();
+        (0..kk)
+            .map(|i| {
+                let mut s = 0.0;
+                for (j, aj) in a.iter().enumerate() {
+                    for (k, ak) in a.iter().enumerate() {
+                        s += aj * ak * self.t[j][(i, k)];
+                    }
+                }
+                s
+            })
+            .collect()
+    }
+
+    /// G_i(a) = <phi_i, div(c chi)>.
+    pub fn drift(&self, a: &[f64]) -> Vec<f64> {
+        (0..a.len())
+            .map(|i| {
+                -(0..a.len())
+                    .map(|k| a[k] * self.sigma[k] * self.drift[(i, k)])
+                    .sum::<f64>()
+            })
+            .collect()
+    }
+
+    /// Largest K available.
+    pub fn max_terms(&self) -> usize {
+        self.k
+    }
+}
+
+/// Largest number of Sonine terms K of the self-consistent HCS.
+pub const MAX_TERMS: usize = 16;
+
+/// Self-consistent HCS in K Sonine terms (physics.md section 2).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct HcsSolution {
+    /// Dimension.
+    pub d: usize,
+    /// alpha.
+    pub alpha: f64,
+    /// Scale theta of the expansion.
+    pub theta: f64,
+    /// Number of terms K.
+    pub terms: usize,
+    /// a_2..a_K.
+    pub a: Vec<f64>,
+    /// zeta0 = -(2/d) int c^2 J[chi, chi] (energy equation).
+    pub zeta0: f64,
+    /// max_k |<S_k, (zeta0/2) div(c chi) - J[chi, chi]>|, k = 2..K, at the solution.
+    pub residual: f64,
+    /// Newton iterations used.
+    pub iterations: usize,
+}
+
+/// Residuals R_i = (zeta0/2) G_i - F_i (i = 2..K) and zeta0 = 2 F_1/G_1 for full coefficients a.
+fn residual(t: &CollisionTensor, a: &[f64]) -> (Vec<f64>, f64) {
+    let f = t.collision(a);
+    let g = t.drift(a);
+    let z = 2.0 * f[1] / g[1];
+    let r = (2..a.len()).map(|i| 0.5 * z * g[i] - f[i]).collect();
+    (r, z)
+}
+
+/// Solve the K-term Galerkin HCS by Newton from first Sonine, with the collision tensor given.
+pub fn solve_with(t: &CollisionTensor, alpha: f64, k: usize, theta: f64) -> Result<HcsSolution> {
+    if k < 2 || k > t.max_terms() {
+        return Err(crate::SonineError::InvalidParameter(format!(
+            "K = {k} outside 2..={}",
+            t.max_terms()
+        )));
+    }
+    let d = t.d;
+    let mut a = vec![0.0; k + 1];
+    a[0] = 1.0;
+    a[1] = 1.0 - 1.0 / theta;
+    a[2] = a2_first_sonine(d, alpha)?;
+    let m = k - 1;
+    let norm = |r: &[f64]| r.iter().fold(0.0f64, |x, y| x.max(y.abs()));
+    let (mut r, mut z) = residual(t, &a);
+    let mut it = 0;
+    while it < 60 && norm(&r) > 1e-15 {
+        it += 1;
+        // Jacobian dR_i/da_mm, i, mm = 2..K
+        let f1: Vec<f64> = (0..=k)
+            .map(|mm| {
+                (0..=k)
+                    .map(|kk| a[kk] * (t.t[mm][(1, kk)] + t.t[kk][(1, mm)]))
+                    .sum()
+            })
+            .collect();
+        let g = t.drift(&a);
+        let mut jac = faer::Mat::<f64>::zeros(m, m);
+        for i in 2..=k {
+            for mm in 2..=k {
+                let dfi: f64 = (0..=k)
+                    .map(|kk| a[kk] * (t.t[mm][(i, kk)] + t.t[kk][(i, mm)]))
+                    .sum();
+                let dz = 2.0 * f1[mm] / g[1];
+                jac[(i - 2, mm - 2)] =
+                    0.5 * dz * g[i] - 0.5 * z * t.sigma[mm] * t.drift[(i, mm)] - dfi;
+            }
+        }
+        let rhs = faer::Mat::<f64>::from_fn(m, 1, |i, _| -r[i]);
+        use faer::prelude::Solve;
+        let step = jac.partial_piv_lu().solve(&rhs);
+        let r0 = norm(&r);
+        let mut lam = 1.0;
+        loop {
+            let mut trial = a.clone();
+            for i in 0..m {
+                trial[i + 2] += lam * step[(i, 0)];
+            }
+            let (rt, zt) = residual(t, &trial);
+            if norm(&rt) < r0 || lam < 1e-3 {
+                a = trial;
+                r = rt;
+                z = zt;
+                break;
+            }
+            lam *= 0.5;
+        }
+        if a.iter().any(|x| !x.is_finite()) {
+            break;
+        }
+        if lam * (0..m).fold(0.0f64, |x, i| x.max(step[(i, 0)].abs())) < 1e-16 {
+            break;
+        }
+    }
+    let res = norm(&r);
+    if !res.is_finite() || res > 1e-9 {
+        return Err(crate::SonineError::NoConvergence(format!(
+            "HCS Newton iteration for K = {k}, alpha = {alpha}: residual {res:e} after {it} steps"
+        )));
+    }
+    Ok(HcsSolution {
+        d,
+        alpha,
+        theta,
+        terms: k,
+        a: a[2..].to_vec(),
+        zeta0: z,
+        residual: res,
+        iterations: it,
+    })
+}
+
+/// Solve the K-term self-consistent HCS (Newton, exact collision tensor).
+pub fn solve(d: usize, alpha: f64, k: usize, theta: f64) -> Result<HcsSolution> {
+    let t = CollisionTensor::new(d, alpha, k, theta)?;
+    solve_with(&t, alpha, k, theta)
+}
+
+/// a2 and zeta0 from the K = 2 Galerkin equation linearised in a2 (reproduces (2.6) and (2.7)).
+pub fn linearized_first_sonine(d: usize, alpha: f64) -> Result<(f64, f64)> {
+    let t = CollisionTensor::new(d, alpha, 2, 1.0)?;
+    // R_2(a2) = (zeta0/2) G_2 - F_2 with zeta0 = 2 F_1/G_1; expand to first order in a2.
+    let at = |a2: f64| [1.0, 0.0, a2];
+    let f0 = t.collision(&at(0.0));
+    let g0 = t.drift(&at(0.0));
+    // derivatives are exact polynomials: use the linear parts directly
+    let df: Vec<f64> = (0..3).map(|i| t.t[0][(i, 2)] + t.t[2][(i, 0)]).collect();
+    let dg: Vec<f64> = (0..3).map(|i| -t.sigma[2] * t.drift[(i, 2)]).collect();
+    let z0 = 2.0 * f0[1] / g0[1];
+    let dz = 2.0 * df[1] / g0[1];
+    // 0 = (z0 + dz a2)/2 (g0 + dg a2) - (f0 + df a2) to first order
+    let c0 = 0.5 * z0 * g0[2] - f0[2];
+    let c1 = 0.5 * (dz * g0[2] + z0 * dg[2]) - df[2];
+    let a2 = -c0 / c1;
+    Ok((a2, z0 + dz * a2))
+}
+
+/// Self-consistent reference state hcs:K for the linearised operator.
 pub fn self_consistent_reference(
     d: usize,
     alpha: f64,
     k: usize,
     theta: f64,
 ) -> Result<ReferenceState> {
-    let _ = (d, alpha, k, theta);
-    Err(crate::SonineError::InvalidParameter(
-        "the hcs:K reference is not implemented yet".into(),
-    ))
+    let s = solve(d, alpha, k, theta)?;
+    Ok(ReferenceState {
+        d,
+        alpha,
+        a: s.a,
+        zeta0: s.zeta0,
+        theta,
+        kind: ReferenceKind::SelfConsistent { terms: k },
+    })
+}
+
+/// One row of the convergence-in-K table.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct HcsRow {
+    /// Number of Sonine terms K.
+    pub terms: usize,
+    /// a_2 (None if Newton failed).
+    pub a2: Option<f64>,
+    /// a_3 (None for K = 2 or failure).
+    pub a3: Option<f64>,
+    /// zeta0.
+    pub zeta0: Option<f64>,
+    /// Newton residual.
+    pub residual: Option<f64>,
+    /// Error message when Newton failed.
+    pub error: Option<String>,
+}
+
+/// Whether the K-sequence has settled (physics.md section 2).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct HcsVerdict {
+    /// "settled" or "not_settled".
+    pub status: &'static str,
+    /// Spread (max - min) of a_2 over the last three K.
+    pub spread_a2: Option<f64>,
+    /// Spread of a_3 over the last three K.
+    pub spread_a3: Option<f64>,
+    /// Relative spread of zeta0 over the last three K.
+    pub spread_zeta0: Option<f64>,
+    /// Human-readable explanation.
+    pub reason: String,
+}
+
+/// Absolute tolerance on the spread of a_2, a_3 (and relative on zeta0) for "settled".
+pub const SETTLED_TOL: f64 = 5e-5;
+
+/// Solution at K plus the convergence-in-K table and verdict.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct HcsStudy {
+    /// Solution at the requested K (None if Newton failed there).
+    pub solution: Option<HcsSolution>,
+    /// Rows for K = 2..=requested.
+    pub by_terms: Vec<HcsRow>,
+    /// Verdict on the last three rows.
+    pub verdict: HcsVerdict,
+}
+
+/// Solve for every K = 2..=k (one tensor assembly) and judge whether the sequence settles:
+/// "settled" when a_2, a_3 vary by at most SETTLED_TOL and zeta0 by at most SETTLED_TOL relative
+/// over the last three K; otherwise "not settled" (the Sonine expansion breaking down, expected
+/// below alpha ~ 0.6).
+pub fn study(d: usize, alpha: f64, k: usize, theta: f64) -> Result<HcsStudy> {
+    let t = CollisionTensor::new(d, alpha, k, theta)?;
+    let mut rows = Vec::new();
+    let mut solution = None;
+    for kk in 2..=k {
+        match solve_with(&t, alpha, kk, theta) {
+            Ok(s) => {
+                rows.push(HcsRow {
+                    terms: kk,
+                    a2: Some(s.a[0]),
+                    a3: s.a.get(1).copied(),
+                    zeta0: Some(s.zeta0),
+                    residual: Some(s.residual),
+                    error: None,
+                });
+                if kk == k {
+                    solution = Some(s);
+                }
+            }
+            Err(e) => rows.push(HcsRow {
+                terms: kk,
+                a2: None,
+                a3: None,
+                zeta0: None,
+                residual: None,
+                error: Some(e.to_string()),
+            }),
+        }
+    }
+    let last: Vec<&HcsRow> = rows.iter().rev().take(3).collect();
+    let spread = |f: &dyn Fn(&HcsRow) -> Option<f64>| -> Option<f64> {
+        let v: Option<Vec<f64>> = last.iter().map(|r| f(r)).collect();
+        v.map(|v| {
+            v.iter().cloned().fold(f64::MIN, f64::max) - v.iter().cloned().fold(f64::MAX, f64::min)
+        })
+    };
+    let s2 = spread(&|r| r.a2);
+    let s3 = spread(&|r| r.a3);
+    let sz = spread(&|r| r.zeta0).and_then(|s| last[0].zeta0.map(|z| s / z.abs().max(1e-300)));
+    let verdict = if last.len() < 3 {
+        HcsVerdict {
+            status: "not_settled",
+            spread_a2: s2,
+            spread_a3: s3,
+            spread_zeta0: sz,
+            reason: "need K >= 4 to judge convergence in K".into(),
+        }
+    } else if rows.iter().any(|r| r.error.is_some()) {
+        HcsVerdict {
+            status: "not_settled",
+            spread_a2: s2,
+            spread_a3: s3,
+            spread_zeta0: sz,
+            reason: "Newton failed for some K: the Sonine expansion breaks down".into(),
+        }
+    } else {
+        let ok = [s2, s3, sz]
+            .iter()
+            .all(|s| s.is_some_and(|x| x <= SETTLED_TOL));
+        HcsVerdict {
+            status: if ok { "settled" } else { "not_settled" },
+            spread_a2: s2,
+            spread_a3: s3,
+            spread_zeta0: sz,
+            reason: if ok {
+                format!("a2, a3, zeta0 vary by <= {SETTLED_TOL:e} over the last three K")
+            } else {
+                format!(
+                    "a2, a3 or zeta0 vary by more than {SETTLED_TOL:e} over the last three K: the Sonine expansion is breaking down"
+                )
+            },
+        }
+    };
+    Ok(HcsStudy {
+        solution,
+        by_terms: rows,
+        verdict,
+    })
 }

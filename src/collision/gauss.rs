@@ -185,10 +185,11 @@ fn term(
     chi_first: bool,
 ) -> Result<Vec<Mat<f64>>> {
     let (d, l, n, th, beta) = (spec.d, spec.l, spec.n, spec.theta, spec.beta);
+    let thc = spec.chi_theta;
     let (a, b) = if chi_first {
-        (1.0, 1.0 / th)
+        (1.0 / thc, 1.0 / th)
     } else {
-        (1.0 / th, 1.0)
+        (1.0 / th, 1.0 / thc)
     };
     let gam = (a - b) / (2.0 * (a + b));
     let aexp = laguerre_exponent(d, l);
@@ -234,7 +235,7 @@ fn term(
                 let col = &mut v[ip * n..(ip + 1) * n];
                 accumulate(&rec, aexp, ct2 * inv_th, 1.0, col);
                 let cx2 = cx[0] * cx[0] + cx[1] * cx[1] + cx[2] * cx[2];
-                sonine_values(d, cx2, &mut sk);
+                sonine_values(d, cx2 / thc, &mut sk);
                 for (j, &k) in chi.iter().enumerate() {
                     chiv[j * np + ip] = sk[k] * nd.wts[lo + ip] * wr;
                 }
@@ -298,6 +299,8 @@ impl CollisionEngine for GaussEngine {
         chi: &[usize],
     ) -> Result<(Vec<ComponentMatrices>, Option<QuadratureOrders>)> {
         check_dim(spec.d)?;
+        super::check_theta(spec.theta)?;
+        super::check_theta(spec.chi_theta)?;
         if spec.n == 0 {
             return Err(SonineError::InvalidBasis {
                 got: 0,

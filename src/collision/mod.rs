@@ -70,6 +70,9 @@ pub struct BlockSpec {
     pub theta: f64,
     /// Number of radial functions N.
     pub n: usize,
+    /// Scale of chi's Sonine expansion: chi_k(c) = theta_chi^(-d/2) M(c/sqrt(theta_chi))
+    /// S_k(c^2/theta_chi) (1 for the first-Sonine reference).
+    pub chi_theta: f64,
 }
 
 /// A collision-integral engine (Gauss, Monte Carlo, ...).
@@ -247,6 +250,7 @@ pub fn assemble(req: &AssemblyRequest, engine: &dyn CollisionEngine) -> Result<A
                 beta,
                 theta: req.theta,
                 n: req.basis,
+                chi_theta: req.reference.theta,
             };
             let (mats, orders) = engine.components(&spec, &ks)?;
             combine_block(&spec, &comps, &mats, req.reference.zeta0, orders)

@@ -1,0 +1,205 @@
+//! Tests of the exact Gauss assembly (issue 2; physics.md sections 3-5).
+
+use faer::Mat;
+use sonine::collision::{assemble, gauss::GaussEngine, Assembly, AssemblyRequest};
+use sonine::spectrum;
+
+fn asm(d: usize, alpha: f64, blocks: &[usize], n: usize, theta: f64, extra: usize) -> Assembly {
+    let mut req = AssemblyRequest::first_sonine(d, alpha, blocks, n).unwrap();
+    req.theta = theta;
+    assemble(&req, &GaussEngine { extra_nodes: extra }).unwrap()
+}
+
+fn max_abs(m: &Mat<f64>) -> f64 {
+    let mut x: f64 = 0.0;
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            x = x.max(m[(i, j)].abs());
+        }
+    }
+    x
+}
+
+fn nu0(d: usize) -> f64 {
+    let df = d as f64;
+    8.0 * std::f64::consts::PI.powf((df - 1.0) / 2.0)
+        / (std::f64::consts::SQRT_2 * (df + 2.0) * libm::tgamma(df / 2.0))
+}
+
+/// Raising every quadrature order by 4 changes no element by more than 1e-12 x the block's
+/// largest element: the rules are exact, not merely converged.
+#[test]
+fn exactness_under_added_nodes() {
+    for &(d, alpha, theta, n) in &[
+        (3, 0.8, 1.0, 6),
+        (2, 0.8, 1.0, 6),
+        (3, 0.6, 2.0, 8),
+        (2, 0.5, 1.5, 8),
+        (3, 0.9, 1.0, 16),
+        (2, 0.7, 1.0, 16),
+    ] {
+        let blocks: &[usize] = if n > 10 { &[2] } else { &[0, 1, 2] };
+        let a = asm(d, alpha, blocks, n, theta, 0);
+        let b = asm(d, alpha, blocks, n, theta, 4);
+        for (x, y) in a.blocks.iter().zip(&b.blocks) {
+            let scale = max_abs(&x.collision);
+            let diff = max_abs(&(&x.collision - &y.collision));
+            assert!(
+                diff <= 1e-12 * scale,
+                "d={d} alpha={alpha} theta={theta} N={n} l={}: change {diff:e} vs scale {scale:e}",
+                x.l
+            );
+        }
+    }
+}
+
+#[test]
+fn elastic_limit_symmetry_and_conservation() {
+    for d in [2, 3] {
+        let a = asm(d, 1.0, &[0, 1, 2], 8, 1.0, 0);
+        for b in &a.blocks {
+            let scale = max_abs(&b.lambda);
+            let asym = max_abs(&(&b.lambda - b.lambda.transpose()));
+            assert!(asym <= 1e-12 * scale, "d={d} l={} asymmetry {asym:e}", b.l);
+            let ev = spectrum::eigenvalues(&b.lambda).unwrap();
+            let zeros = ev.iter().filter(|v| v.norm() < 1e-12).count();
+            let expected = match b.l {
+                0 => 2,
+                1 => 1,
+                _ => 0,
+            };
+            assert_eq!(zeros, expected, "d={d} l={} eigenvalues {ev:?}", b.l);
+            for v in ev.iter().filter(|v| v.norm() >= 1e-12) {
+                assert!(v.re < 0.0 && v.im.abs() < 1e-12, "d={d} l={}: {v:?}", b.l);
+            }
+        }
+    }
+}
+
+#[test]
+fn elastic_closed_forms() {
+    assert!((nu0(3) - 4.0106052394096).abs() < 1e-12);
+    assert!((nu0(2) - 2.5066282746310).abs() < 1e-12);
+    for d in [2, 3] {
+        let a = asm(d, 1.0, &[1, 2], 4, 1.0, 0);
+        let a2 = a.block(2).unwrap().collision[(0, 0)];
+        let a1 = a.block(1).unwrap().collision[(1, 1)];
+        let nu = nu0(d);
+        assert!((a2 + nu).abs() <= 1e-12 * nu, "d={d}: A2_00 = {a2}");
+        let want = -((d as f64 - 1.0) / d as f64) * nu;
+        assert!((a1 - want).abs() <= 1e-12 * nu, "d={d}: A1_11 = {a1}");
+    }
+}
+
+/// Mass and momentum are conserved for every alpha: the rows of the test functions 1 (l = 0)
+/// and c (l = 1) of the collision matrix vanish; energy only at alpha = 1.
+#[test]
+fn conservation_rows() {
+    for d in [2, 3] {
+        for &(alpha, theta) in &[(0.7, 1.0), (0.3, 2.0), (1.0, 1.5)] {
+            let a = asm(d, alpha, &[0, 1], 6, theta, 0);
+            for b in &a.blocks {
+                let scale = max_abs(&b.collision);
+                for j in 0..6 {
+                    assert!(b.collision[(0, j)].abs() <= 1e-13 * scale);
+                    if alpha == 1.0 && b.l == 0 {
+                        assert!(b.collision[(1, j)].abs() <= 1e-13 * scale);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn drift_matrix_structure() {
+    for d in [2, 3] {
+        for l in 0..=4 {
+            let m = sonine::collision::drift_matrix(d, l, 7).unwrap();
+            for i in 0..7 {
+                assert_eq!(m[(i, i)], (2 * i + l) as f64);
+                for j in i + 1..7 {
+                    assert_eq!(m[(i, j)], 0.0);
+                }
+            }
+            // row 0: D_0n' = l delta_0n'
+            for j in 0..7 {
+                assert!((m[(0, j)] - if j == 0 { l as f64 } else { 0.0 }).abs() < 1e-13);
+            }
+        }
+    }
+}
+
+fn hydro(d: usize, alpha: f64, n: usize) -> (f64, f64, f64, f64) {
+    let a = asm(d, alpha, &[0, 1], n, 1.0, 0);
+    let z = a.zeta0;
+    let m0 = spectrum::hydrodynamic_modes(
+        0,
+        &spectrum::eigenvalues(&a.block(0).unwrap().lambda).unwrap(),
+        z,
+    );
+    let m1 = spectrum::hydrodynamic_modes(
+        1,
+        &spectrum::eigenvalues(&a.block(1).unwrap().lambda).unwrap(),
+        z,
+    );
+    (m0[0].found[0], m0[1].found[0], m1[0].found[0], z)
+}
+
+#[test]
+fn inelastic_hydrodynamic_modes_d2() {
+    let (dens, temp, mom, z) = hydro(2, 0.8, 6);
+    assert!(dens.abs() < 1e-12);
+    assert!((temp - -0.2235782).abs() < 1e-6, "temperature {temp}");
+    assert!((mom - 0.2246685).abs() < 1e-6, "momentum {mom}");
+    assert!((mom - z / 2.0).abs() < 1e-12);
+}
+
+/// d = 3: the density mode is zero and the momentum mode is exactly zeta0/2 (the row of the
+/// collision invariant c); see the closing note of issue 2 on the d = 3 anchor values.
+#[test]
+fn inelastic_hydrodynamic_modes_d3() {
+    let (dens, temp, mom, z) = hydro(3, 0.8, 6);
+    assert!(dens.abs() < 1e-12);
+    assert!(
+        (mom - z / 2.0).abs() < 1e-12,
+        "momentum {mom} vs {}",
+        z / 2.0
+    );
+    // the temperature mode approaches -zeta0/2 but is not exact in a truncated basis
+    assert!(
+        (temp + z / 2.0).abs() < 1e-3 && (temp + z / 2.0).abs() > 1e-5,
+        "temperature {temp}"
+    );
+}
+
+#[test]
+fn theta_scaling_keeps_elastic_zero_modes() {
+    for d in [2, 3] {
+        let a = asm(d, 1.0, &[0, 1], 6, 2.0, 0);
+        for b in &a.blocks {
+            let ev = spectrum::eigenvalues(&b.lambda).unwrap();
+            let zeros = ev.iter().filter(|v| v.norm() < 1e-11).count();
+            assert_eq!(zeros, 2 - b.l, "d={d} l={}: {ev:?}", b.l);
+        }
+    }
+}
+
+#[test]
+fn bad_requests_are_errors() {
+    let e = GaussEngine::default();
+    let mut r = AssemblyRequest::first_sonine(3, 0.8, &[0], 4).unwrap();
+    r.basis = 0;
+    assert!(assemble(&r, &e).is_err());
+    r.basis = 1000;
+    assert!(assemble(&r, &e).is_err());
+    r.basis = 4;
+    r.blocks = vec![9];
+    assert!(assemble(&r, &e).is_err());
+    r.blocks = vec![0];
+    r.theta = f64::NAN;
+    assert!(assemble(&r, &e).is_err());
+    assert!(AssemblyRequest::first_sonine(4, 0.8, &[0], 4).is_err());
+    assert!(AssemblyRequest::first_sonine(3, 0.0, &[0], 4).is_err());
+    assert!(AssemblyRequest::first_sonine(3, f64::NAN, &[0], 4).is_err());
+}
