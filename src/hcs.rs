@@ -540,3 +540,45 @@ pub fn study(d: usize, alpha: f64, k: usize, theta: f64) -> Result<HcsStudy> {
         verdict,
     })
 }
+
+/// Values S_k(x) and derivatives S_k'(x), k < vals.len(), by differentiating the recurrence.
+pub fn sonine_values_and_derivatives(d: usize, x: f64, vals: &mut [f64], ders: &mut [f64]) {
+    let a = d as f64 / 2.0 - 1.0;
+    let n = vals.len();
+    if n == 0 {
+        return;
+    }
+    vals[0] = 1.0;
+    ders[0] = 0.0;
+    if n == 1 {
+        return;
+    }
+    vals[1] = 1.0 + a - x;
+    ders[1] = -1.0;
+    for k in 1..n - 1 {
+        let kf = k as f64;
+        let c = 2.0 * kf + 1.0 + a - x;
+        vals[k + 1] = (c * vals[k] - (kf + a) * vals[k - 1]) / (kf + 1.0);
+        ders[k + 1] = (c * ders[k] - vals[k] - (kf + a) * ders[k - 1]) / (kf + 1.0);
+    }
+}
+
+impl ReferenceState {
+    /// (chi(c), c chi'(c)) at speed c (physics.md section 2; chi normalised to int chi = 1).
+    pub fn chi_and_radial_derivative(&self, c: f64) -> (f64, f64) {
+        let df = self.d as f64;
+        let th = self.theta;
+        let x = c * c / th;
+        let k = self.max_index() + 1;
+        let (mut s, mut ds) = (vec![0.0; k], vec![0.0; k]);
+        sonine_values_and_derivatives(self.d, x, &mut s, &mut ds);
+        let (mut sum, mut dsum) = (0.0, 0.0);
+        for (kk, a) in self.components() {
+            sum += a * s[kk];
+            dsum += a * ds[kk];
+        }
+        let g = th.powf(-df / 2.0) * std::f64::consts::PI.powf(-df / 2.0) * (-x).exp();
+        // c d/dc [e^(-x) S(x)] = 2x e^(-x) (S'(x) - S(x))
+        (g * sum, g * 2.0 * x * (dsum - sum))
+    }
+}

@@ -8,3 +8,4 @@ pub mod collision;
 pub mod quadrature;
 pub mod references;
 pub mod spectrum;
+pub mod transport;

@@ -1,0 +1,525 @@
+//! Navier-Stokes transport coefficients from the full linearised operator (physics.md section 6).
+//!
+//! Green-Kubo forms (4.3)-(4.7) with Sigma(c) = (c^2 - (d+2)/2) c, in the Galerkin blocks:
+//!
+//!   kappa~ = -(1/2) y_S^T (Lambda1 + zeta0/2)^(-1) P x_3,           x_3 <-> c xi3,
+//!   mu~    = -y_S^T Lambda1^(-1) P x_1 + 2 kappa~,                  x_1 <-> c xi1,
+//!   eta~   = -(|S|/(d(d+2))) y_D^T (Lambda2 - zeta0/2)^(-1) x_2,   x_2 <-> c c xi2 (l = 2 part),
+//!
+//! where y are the test-side coefficients of Sigma_z and c^2 Y_2m, x the trial-side coefficients,
+//! and P = 1 - r_m l_m^H / (l_m^H r_m) removes the momentum mode (eigenvalue ~ +zeta0/2, right and
+//! left eigenvectors r_m, l_m from one decomposition) that makes the time integrals grow; Sigma
+//! annihilates it only in the continuum. The plateau (long-time limit) exists only if every other
+//! l = 1 eigenvalue has Re < -zeta0/2 (kappa; mu needs that and Re < 0) and every l = 2 eigenvalue
+//! has Re < zeta0/2 (eta); otherwise a [`Coefficient::NoPlateau`] names the offending eigenvalue.
+//!
+//! Reduced coefficients: kappa* = kappa~/kappa~0, mu* = n mu/(T kappa0) = mu~/kappa~0,
+//! eta* = eta~/eta~0 with the elastic first-Sonine values kappa~0, eta~0 of
+//! [`crate::references`]. The seed's (4.2) writes mu = m l v0^3 mu~; the correct kinetic-energy-flux
+//! normalisation is mu = (m/2) l v0^3 mu~ (physics.md section 6), i.e. the seed drops a factor 1/2.
+
+use crate::collision::{assemble, Assembly, AssemblyRequest, CollisionEngine};
+use crate::error::{Result, SonineError};
+use crate::hcs::ReferenceState;
+use crate::references::{eta_tilde_0, kappa_tilde_0};
+use crate::spectrum::{self, Eigen};
+use faer::prelude::Solve;
+use faer::{c64, Mat};
+use std::f64::consts::PI;
+
+/// Which coefficients to compute (and hence which blocks to assemble).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Quantities {
+    /// Thermal conductivity kappa* (l = 1 block).
+    pub kappa: bool,
+    /// Diffusive heat conductivity mu* (l = 1 block).
+    pub mu: bool,
+    /// Shear viscosity eta* (l = 2 block).
+    pub eta: bool,
+}
+
+impl Quantities {
+    /// All three.
+    pub const ALL: Quantities = Quantities {
+        kappa: true,
+        mu: true,
+        eta: true,
+    };
+
+    /// Parse a comma list of `kappa`, `mu`, `eta`.
+    pub fn parse(s: &str) -> Result<Self> {
+        let mut q = Quantities {
+            kappa: false,
+            mu: false,
+            eta: false,
+        };
+        for w in s.split(',').map(str::trim).filter(|w| !w.is_empty()) {
+            match w {
+                "kappa" => q.kappa = true,
+                "mu" => q.mu = true,
+                "eta" => q.eta = true,
+                _ => {
+                    return Err(SonineError::InvalidParameter(format!(
+                        "unknown quantity `{w}` (use kappa, mu, eta)"
+                    )))
+                }
+            }
+        }
+        if !(q.kappa || q.mu || q.eta) {
+            return Err(SonineError::InvalidParameter("no quantity requested".into()));
+        }
+        Ok(q)
+    }
+
+    /// Blocks l needed.
+    pub fn blocks(&self) -> Vec<usize> {
+        let mut b = Vec::new();
+        if self.kappa || self.mu {
+            b.push(1);
+        }
+        if self.eta {
+            b.push(2);
+        }
+        b
+    }
+}
+
+/// A transport coefficient or the reason there is none.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum Coefficient {
+    /// The plateau exists; reduced value (kappa*, mu* or eta*).
+    Value {
+        /// Reduced coefficient.
+        value: f64,
+    },
+    /// No hydrodynamic plateau: a kinetic eigenvalue violates the bound.
+    NoPlateau {
+        /// Block of the offending eigenvalue.
+        l: usize,
+        /// The offending eigenvalue [re, im].
+        eigenvalue: [f64; 2],
+        /// The bound its real part must stay below.
+        bound: f64,
+        /// One-line explanation.
+        reason: String,
+    },
+}
+
+impl Coefficient {
+    /// The value, if there is a plateau.
+    pub fn value(&self) -> Option<f64> {
+        match self {
+            Coefficient::Value { value } => Some(*value),
+            Coefficient::NoPlateau { .. } => None,
+        }
+    }
+}
+
+/// Plateau margins: bound minus the largest real part of the relevant kinetic eigenvalues
+/// (positive means the plateau exists).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Margins {
+    /// -zeta0/2 - max Re lambda (l = 1, momentum mode excluded).
+    pub kappa: Option<f64>,
+    /// min(kappa margin, 0 - max Re lambda (l = 1, momentum excluded)).
+    pub mu: Option<f64>,
+    /// zeta0/2 - max Re lambda (l = 2).
+    pub eta: Option<f64>,
+}
+
+/// Finite-time Green-Kubo curves on a grid of s (reduced like the coefficients).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Curves {
+    /// Times s (units of l/v0 accumulated, (2.8)).
+    pub s: Vec<f64>,
+    /// kappa~(s)/kappa~0.
+    pub kappa: Option<Vec<f64>>,
+    /// mu~(s)/kappa~0.
+    pub mu: Option<Vec<f64>>,
+    /// eta~(s)/eta~0.
+    pub eta: Option<Vec<f64>>,
+}
+
+/// Everything one transport calculation returns.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Transport {
+    /// Dimension.
+    pub d: usize,
+    /// alpha.
+    pub alpha: f64,
+    /// Basis size N.
+    pub basis: usize,
+    /// Basis scale theta.
+    pub theta: f64,
+    /// zeta0 of the reference state.
+    pub zeta0: f64,
+    /// kappa* (None if not requested).
+    pub kappa: Option<Coefficient>,
+    /// mu*.
+    pub mu: Option<Coefficient>,
+    /// eta*.
+    pub eta: Option<Coefficient>,
+    /// Plateau margins.
+    pub margins: Margins,
+    /// Momentum eigenvalue used for the projection [re, im].
+    pub momentum_eigenvalue: Option<[f64; 2]>,
+    /// Green-Kubo curves if requested.
+    pub curves: Option<Curves>,
+}
+
+/// Normalisation constant K = sqrt(2 pi^(d/2)) of R_nl.
+fn knorm(d: usize) -> f64 {
+    (2.0 * PI.powf(d as f64 / 2.0)).sqrt()
+}
+
+fn sphere(d: usize) -> f64 {
+    let df = d as f64;
+    2.0 * PI.powf(df / 2.0) / libm::tgamma(df / 2.0)
+}
+
+/// int_0^inf c^(d-1+2l) e^(-c^2/tw) f(c) dc with an n-node Gauss-Laguerre rule in x = c^2/tw
+/// (exact when f is a polynomial in c^2 of degree < n).
+fn radial_integral(d: usize, l: usize, tw: f64, n: usize, f: impl Fn(f64) -> f64) -> Result<f64> {
+    let a = l as f64 + d as f64 / 2.0 - 1.0;
+    let rule = crate::quadrature::gauss_laguerre(n, a)?;
+    let s: f64 = rule
+        .nodes
+        .iter()
+        .zip(&rule.weights)
+        .map(|(x, w)| w * f((tw * x).sqrt()))
+        .sum();
+    Ok(0.5 * tw.powf(a + 1.0) * s)
+}
+
+/// Orthonormal Laguerre values p_n(c^2/theta), n < nb, for block l.
+fn pvals(d: usize, l: usize, nb: usize, theta: f64, c: f64) -> Vec<f64> {
+    let lag = crate::basis::Laguerre::new(nb, crate::basis::laguerre_exponent(d, l))
+        .expect("exponent > -1");
+    let mut v = vec![0.0; nb];
+    lag.values(c * c / theta, &mut v);
+    v
+}
+
+/// Source and observable vectors of the Green-Kubo integrands.
+struct Vectors {
+    y_sigma: Vec<f64>,
+    x3: Vec<f64>,
+    x1: Vec<f64>,
+    y_d: Vec<f64>,
+    x2: Vec<f64>,
+}
+
+fn vectors(refs: &ReferenceState, nb: usize, theta: f64, q: &Quantities) -> Result<Vectors> {
+    let d = refs.d;
+    let df = d as f64;
+    let kn = knorm(d);
+    let sq = (sphere(d) / df).sqrt();
+    let nq = nb + refs.max_index() + 4;
+    let thc = refs.theta;
+    // trial-side Gaussian prefactor theta^(-d/2) pi^(-d/2) (its e^(-c^2/theta) is in the rule)
+    let gt = theta.powf(-df / 2.0) * PI.powf(-df / 2.0);
+    let chi_parts = |c: f64| {
+        // chi and c chi' divided by e^(-c^2/thc)
+        let (chi, cdchi) = refs.chi_and_radial_derivative(c);
+        let e = (c * c / thc).exp();
+        (chi * e, cdchi * e)
+    };
+    let (mut y_sigma, mut x3, mut x1, mut y_d, mut x2) = (vec![], vec![], vec![], vec![], vec![]);
+    if q.kappa || q.mu {
+        for n in 0..nb {
+            // y_n = int psi_n Sigma_z = sq K theta^(-1/2) gt int c^(d+1) e^(-c^2/theta) p_n (c^2 - (d+2)/2)
+            y_sigma.push(radial_integral(d, 1, theta, nq, |c| {
+                gt * sq * kn / theta.sqrt() * pvals(d, 1, nb, theta, c)[n] * (c * c - (df + 2.0) / 2.0)
+            })?);
+            // trial coefficients of c_z g(c): x_n = sq K theta^(-1/2) int c^(d+1) p_n g
+            let pre = sq * kn / theta.sqrt();
+            x3.push(radial_integral(d, 1, thc, nq, |c| {
+                let (chi, cd) = chi_parts(c);
+                pre * pvals(d, 1, nb, theta, c)[n] * (-(df * chi + cd))
+            })?);
+            x1.push(radial_integral(d, 1, thc, nq, |c| {
+                let (chi, cd) = chi_parts(c);
+                pre * pvals(d, 1, nb, theta, c)[n] * ((1.0 + df) * chi + cd)
+            })?);
+        }
+    }
+    if q.eta {
+        for n in 0..nb {
+            // y_n = int psi_n c^2 Y_2m = K/theta gt int c^(d+3) e^(-c^2/theta) p_n
+            y_d.push(radial_integral(d, 2, theta, nq, |c| {
+                gt * kn / theta * pvals(d, 2, nb, theta, c)[n]
+            })?);
+            // c_i c_j xi2_j = c_i c_j f with f = -chi'/c: x_n = K/theta int c^(d+3) p_n f
+            x2.push(radial_integral(d, 2, thc, nq, |c| {
+                let (_, cd) = chi_parts(c);
+                kn / theta * pvals(d, 2, nb, theta, c)[n] * (-cd / (c * c))
+            })?);
+        }
+    }
+    Ok(Vectors {
+        y_sigma,
+        x3,
+        x1,
+        y_d,
+        x2,
+    })
+}
+
+fn col(v: &[f64]) -> Mat<f64> {
+    Mat::from_fn(v.len(), 1, |i, _| v[i])
+}
+
+/// Solve (A + shift) z = b for real A, b and return y^T z.
+fn solve_dot(a: &Mat<f64>, shift: f64, b: &[f64], y: &[f64]) -> Result<f64> {
+    let n = a.nrows();
+    let m = Mat::from_fn(n, n, |i, j| a[(i, j)] + if i == j { shift } else { 0.0 });
+    let z = m.partial_piv_lu().solve(col(b));
+    let v: f64 = (0..n).map(|i| y[i] * z[(i, 0)]).sum();
+    if !v.is_finite() {
+        return Err(SonineError::LinearAlgebra("singular Green-Kubo solve".into()));
+    }
+    Ok(v)
+}
+
+/// Index of the momentum mode (closest to +zeta0/2) in the l = 1 spectrum.
+fn momentum_index(e: &Eigen, zeta0: f64) -> usize {
+    spectrum::hydrodynamic_modes(1, &e.values, zeta0)[0].index
+}
+
+/// Remove the component of b along the right eigenvector r_m (oblique projector with l_m);
+/// real because the momentum mode is real.
+fn project(e: &Eigen, m: usize, b: &[f64]) -> Vec<f64> {
+    let r = e.right.as_ref().expect("vectors");
+    let l = e.left.as_ref().expect("vectors");
+    let n = b.len();
+    let lr: c64 = (0..n).map(|i| l[(i, m)].conj() * r[(i, m)]).sum();
+    let lb: c64 = (0..n).map(|i| l[(i, m)].conj() * b[i]).sum();
+    let c = lb / lr;
+    (0..n).map(|i| b[i] - (c * r[(i, m)]).re).collect()
+}
+
+/// Largest real part among eigenvalues except index `skip`, with the eigenvalue.
+fn leading(values: &[c64], skip: Option<usize>) -> Option<c64> {
+    values
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| Some(*i) != skip)
+        .map(|(_, v)| *v)
+        .max_by(|a, b| a.re.partial_cmp(&b.re).unwrap_or(std::cmp::Ordering::Equal))
+}
+
+/// The Green-Kubo time integral int_0^s e^(s' (lambda + shift)) ds' of one mode.
+fn mode_integral(lam: c64, shift: f64, s: f64) -> c64 {
+    let z = lam + c64::new(shift, 0.0);
+    if z.norm() * s < 1e-8 {
+        return c64::new(s, 0.0) + z * (s * s / 2.0);
+    }
+    ((z * s).exp() - c64::new(1.0, 0.0)) / z
+}
+
+/// y^T int_0^s e^(s'(A + shift)) ds' P b from the eigen-decomposition (mode `skip` removed).
+fn curve(e: &Eigen, skip: Option<usize>, shift: f64, b: &[f64], y: &[f64], s: &[f64]) -> Vec<f64> {
+    let r = e.right.as_ref().expect("vectors");
+    let l = e.left.as_ref().expect("vectors");
+    let n = b.len();
+    let terms: Vec<(c64, c64)> = (0..n)
+        .filter(|&i| Some(i) != skip)
+        .map(|i| {
+            let lr: c64 = (0..n).map(|k| l[(k, i)].conj() * r[(k, i)]).sum();
+            let lb: c64 = (0..n).map(|k| l[(k, i)].conj() * b[k]).sum();
+            let yr: c64 = (0..n).map(|k| r[(k, i)] * y[k]).sum();
+            (e.values[i], yr * lb / lr)
+        })
+        .collect();
+    s.iter()
+        .map(|&t| {
+            terms
+                .iter()
+                .map(|&(lam, w)| w * mode_integral(lam, shift, t))
+                .sum::<c64>()
+                .re
+        })
+        .collect()
+}
+
+/// Transport coefficients from already assembled blocks (l = 1 for kappa/mu, l = 2 for eta).
+pub fn from_assembly(
+    asm: &Assembly,
+    refs: &ReferenceState,
+    q: &Quantities,
+    curve_s: Option<&[f64]>,
+) -> Result<Transport> {
+    let d = asm.d;
+    let z = asm.zeta0;
+    let nb = asm.basis;
+    let v = vectors(refs, nb, asm.theta, q)?;
+    let k0 = kappa_tilde_0(d)?;
+    let e0 = eta_tilde_0(d)?;
+    let mut margins = Margins {
+        kappa: None,
+        mu: None,
+        eta: None,
+    };
+    let (mut kappa, mut mu, mut eta) = (None, None, None);
+    let mut curves = curve_s.map(|s| Curves {
+        s: s.to_vec(),
+        kappa: None,
+        mu: None,
+        eta: None,
+    });
+    let mut mom = None;
+    if q.kappa || q.mu {
+        let b1 = asm.block(1).ok_or_else(|| {
+            SonineError::InvalidParameter("kappa/mu need the l = 1 block".into())
+        })?;
+        let e = spectrum::eigen(&b1.lambda)?;
+        let m = momentum_index(&e, z);
+        mom = Some([e.values[m].re, e.values[m].im]);
+        let lead = leading(&e.values, Some(m));
+        let mk = lead.map(|v| -0.5 * z - v.re).unwrap_or(f64::INFINITY);
+        let mm = lead.map(|v| (0.0 - v.re).min(mk)).unwrap_or(f64::INFINITY);
+        margins.kappa = Some(mk);
+        margins.mu = Some(mm);
+        let x3 = project(&e, m, &v.x3);
+        let x1 = project(&e, m, &v.x1);
+        // deflate the momentum mode so the solves stay regular at alpha = 1
+        let lam = deflate(&b1.lambda, &e, m);
+        let kt = -0.5 * solve_dot(&lam, 0.5 * z, &x3, &v.y_sigma)?;
+        let no_plateau = |bound: f64, what: &str| {
+            let v = lead.unwrap_or(c64::new(f64::NAN, f64::NAN));
+            Coefficient::NoPlateau {
+                l: 1,
+                eigenvalue: [v.re, v.im],
+                bound,
+                reason: format!(
+                    "no hydrodynamic plateau for {what}: l = 1 kinetic eigenvalue {:.6}{:+.6}i has Re >= {bound:.6}",
+                    v.re, v.im
+                ),
+            }
+        };
+        if q.kappa {
+            kappa = Some(if mk > 0.0 {
+                Coefficient::Value { value: kt / k0 }
+            } else {
+                no_plateau(-0.5 * z, "kappa")
+            });
+        }
+        if q.mu {
+            mu = Some(if mm > 0.0 {
+                let mt = -solve_dot(&lam, 0.0, &x1, &v.y_sigma)? + 2.0 * kt;
+                Coefficient::Value { value: mt / k0 }
+            } else {
+                no_plateau(if mk <= 0.0 { -0.5 * z } else { 0.0 }, "mu")
+            });
+        }
+        if let (Some(c), Some(s)) = (curves.as_mut(), curve_s) {
+            let kc = curve(&e, Some(m), 0.5 * z, &v.x3, &v.y_sigma, s);
+            if q.kappa {
+                c.kappa = Some(kc.iter().map(|x| 0.5 * x / k0).collect());
+            }
+            if q.mu {
+                let mc = curve(&e, Some(m), 0.0, &v.x1, &v.y_sigma, s);
+                c.mu = Some(mc.iter().zip(&kc).map(|(a, b)| (a + b) / k0).collect());
+            }
+        }
+    }
+    if q.eta {
+        let b2 = asm
+            .block(2)
+            .ok_or_else(|| SonineError::InvalidParameter("eta needs the l = 2 block".into()))?;
+        let pre = sphere(d) / (d as f64 * (d as f64 + 2.0));
+        let vals = if curves.is_some() {
+            None
+        } else {
+            Some(spectrum::eigenvalues(&b2.lambda)?)
+        };
+        let e2 = if curves.is_some() {
+            Some(spectrum::eigen(&b2.lambda)?)
+        } else {
+            None
+        };
+        let values = vals.as_ref().unwrap_or_else(|| &e2.as_ref().expect("eigen").values);
+        let lead = leading(values, None);
+        let me = lead.map(|v| 0.5 * z - v.re).unwrap_or(f64::INFINITY);
+        margins.eta = Some(me);
+        eta = Some(if me > 0.0 {
+            let et = -pre * solve_dot(&b2.lambda, -0.5 * z, &v.x2, &v.y_d)?;
+            Coefficient::Value { value: et / e0 }
+        } else {
+            let v = lead.unwrap_or(c64::new(f64::NAN, f64::NAN));
+            Coefficient::NoPlateau {
+                l: 2,
+                eigenvalue: [v.re, v.im],
+                bound: 0.5 * z,
+                reason: format!(
+                    "no hydrodynamic plateau for eta: l = 2 eigenvalue {:.6}{:+.6}i has Re >= {:.6}",
+                    v.re,
+                    v.im,
+                    0.5 * z
+                ),
+            }
+        });
+        if let (Some(c), Some(s), Some(e2)) = (curves.as_mut(), curve_s, e2.as_ref()) {
+            let ec = curve(e2, None, -0.5 * z, &v.x2, &v.y_d, s);
+            c.eta = Some(ec.iter().map(|x| pre * x / e0).collect());
+        }
+    }
+    Ok(Transport {
+        d,
+        alpha: asm.alpha,
+        basis: nb,
+        theta: asm.theta,
+        zeta0: z,
+        kappa,
+        mu,
+        eta,
+        margins,
+        momentum_eigenvalue: mom,
+        curves,
+    })
+}
+
+/// A - (lambda_m + 1) r_m l_m^H/(l_m^H r_m): moves the momentum eigenvalue to -1 and leaves the
+/// others and all eigenvectors unchanged (used with right-hand sides free of r_m).
+fn deflate(a: &Mat<f64>, e: &Eigen, m: usize) -> Mat<f64> {
+    let r = e.right.as_ref().expect("vectors");
+    let l = e.left.as_ref().expect("vectors");
+    let n = a.nrows();
+    let lr: c64 = (0..n).map(|i| l[(i, m)].conj() * r[(i, m)]).sum();
+    let shift = e.values[m] + c64::new(1.0, 0.0);
+    Mat::from_fn(n, n, |i, j| a[(i, j)] - (shift * r[(i, m)] * l[(j, m)].conj() / lr).re)
+}
+
+/// Compute the requested coefficients at one alpha: assembles only the blocks they need.
+///
+/// ```
+/// use sonine::collision::gauss::GaussEngine;
+/// use sonine::hcs::ReferenceState;
+/// use sonine::transport::{transport, Quantities};
+/// let chi = ReferenceState::first_sonine(3, 0.8).unwrap();
+/// let q = Quantities { kappa: true, mu: true, eta: false };
+/// let t = transport(&chi, 8, 1.0, &q, None, &GaussEngine::default()).unwrap();
+/// let kappa = t.kappa.unwrap().value().unwrap();
+/// let mu = t.mu.unwrap().value().unwrap();
+/// assert!(kappa > 1.0 && mu > 0.0);
+/// ```
+pub fn transport(
+    refs: &ReferenceState,
+    basis: usize,
+    theta: f64,
+    q: &Quantities,
+    curve_s: Option<&[f64]>,
+    engine: &dyn CollisionEngine,
+) -> Result<Transport> {
+    let req = AssemblyRequest {
+        d: refs.d,
+        alpha: refs.alpha,
+        reference: refs.clone(),
+        blocks: q.blocks(),
+        basis,
+        theta,
+    };
+    let asm = assemble(&req, engine)?;
+    from_assembly(&asm, refs, q, curve_s)
+}
