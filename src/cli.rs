@@ -24,6 +24,8 @@ pub struct Cli {
 enum Command {
     /// Eigenvalues (and optionally eigenvectors, matrices) of the Galerkin blocks.
     Spectrum(SpectrumArgs),
+    /// Transport coefficients kappa*, mu*, eta* from the full operator, next to every closed-form approximation.
+    Transport(TransportArgs),
     /// Self-consistent homogeneous cooling state in K Sonine terms, with the convergence-in-K table.
     Hcs(HcsArgs),
 }
@@ -404,6 +406,7 @@ pub fn main_sonine(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
     match cli.command {
         Command::Spectrum(a) => emit(run_spectrum(&a, &GaussEngine::default())),
         Command::Hcs(a) => emit(run_hcs(&a)),
+        Command::Transport(a) => emit(run_transport(&a, &GaussEngine::default())),
     }
 }
 
@@ -427,4 +430,274 @@ pub fn main_spectrum(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 
     };
     faer::set_global_parallelism(faer::Par::Seq);
     emit(run_spectrum(&cli.args, &GaussEngine::default()))
+}
+
+/// Arguments of `transport`.
+#[derive(Args, Debug, Clone)]
+pub struct TransportArgs {
+    #[command(flatten)]
+    common: Common,
+    /// alpha: one value, a list `0.5,0.7,0.9`, or a range `start:stop:step` (stop included).
+    #[arg(long, default_value = "0.8", allow_hyphen_values = true)]
+    alpha: String,
+    /// Radial functions per block.
+    #[arg(long, default_value = "10")]
+    basis: String,
+    /// Quantities to compute: comma list of kappa, mu, eta.
+    #[arg(long, default_value = "kappa,mu,eta")]
+    quantities: String,
+    /// Also compute the finite-time Green-Kubo curves on s = 0..s_max with n points: `s_max:n`.
+    #[arg(long)]
+    curves: Option<String>,
+}
+
+/// Parse an alpha specification: `0.8`, `0.5,0.7,0.9` or `0.1:1.0:0.05` (stop included).
+pub fn parse_alphas(s: &str) -> Result<Vec<f64>> {
+    let bad = || SonineError::InvalidParameter(format!("cannot parse alpha `{s}`"));
+    let num = |t: &str| t.trim().parse::<f64>().map_err(|_| bad());
+    let v: Vec<f64> = if s.contains(':') {
+        let p: Vec<&str> = s.split(':').collect();
+        if p.len() != 3 {
+            return Err(bad());
+        }
+        let (a, b, h) = (num(p[0])?, num(p[1])?, num(p[2])?);
+        if !(h > 0.0) || !(b >= a) || !a.is_finite() || !b.is_finite() {
+            return Err(SonineError::InvalidParameter(format!(
+                "alpha range `{s}` needs start <= stop and step > 0"
+            )));
+        }
+        let n = ((b - a) / h + 1e-9).floor() as usize;
+        if n > 100_000 {
+            return Err(SonineError::InvalidParameter(
+                "alpha range has too many points".into(),
+            ));
+        }
+        (0..=n)
+            .map(|i| a + i as f64 * h)
+            .map(|x| (x * 1e12).round() / 1e12)
+            .collect()
+    } else {
+        s.split(',').map(num).collect::<Result<_>>()?
+    };
+    for &a in &v {
+        crate::error::check_alpha(a)?;
+    }
+    if v.is_empty() {
+        return Err(bad());
+    }
+    Ok(v)
+}
+
+/// Parse `s_max:n` into a grid of n points on [0, s_max].
+pub fn parse_curves(s: &str) -> Result<Vec<f64>> {
+    let bad = || SonineError::InvalidParameter(format!("--curves expects s_max:n, got `{s}`"));
+    let (a, b) = s.split_once(':').ok_or_else(bad)?;
+    let smax: f64 = a.trim().parse().map_err(|_| bad())?;
+    let n: usize = b.trim().parse().map_err(|_| bad())?;
+    if !(smax > 0.0 && smax.is_finite()) || !(2..=100_000).contains(&n) {
+        return Err(bad());
+    }
+    Ok((0..n).map(|i| smax * i as f64 / (n - 1) as f64).collect())
+}
+
+#[derive(Serialize)]
+struct TransportRow {
+    dim: usize,
+    alpha: f64,
+    basis: usize,
+    theta: f64,
+    reference: String,
+    a2: f64,
+    a: Vec<f64>,
+    zeta0: f64,
+    engine: String,
+    kappa_star: Option<f64>,
+    mu_star: Option<f64>,
+    eta_star: Option<f64>,
+    kappa_status: Option<&'static str>,
+    mu_status: Option<&'static str>,
+    eta_status: Option<&'static str>,
+    status: &'static str,
+    reason: Option<String>,
+    margins: crate::transport::Margins,
+    momentum_eigenvalue: Option<[f64; 2]>,
+    approximations: crate::references::References,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    curves: Option<crate::transport::Curves>,
+}
+
+fn split(
+    c: &Option<crate::transport::Coefficient>,
+) -> (Option<f64>, Option<&'static str>, Option<String>) {
+    use crate::transport::Coefficient;
+    match c {
+        None => (None, None, None),
+        Some(Coefficient::Value { value }) => (Some(*value), Some("ok"), None),
+        Some(Coefficient::NoPlateau { reason, .. }) => {
+            (None, Some("no_plateau"), Some(reason.clone()))
+        }
+    }
+}
+
+fn transport_row(
+    c: &Common,
+    alpha: f64,
+    basis: usize,
+    q: &crate::transport::Quantities,
+    curves: Option<&[f64]>,
+    engine: &dyn CollisionEngine,
+) -> Result<TransportRow> {
+    let refs = parse_reference(&c.reference, c.dim, alpha)?;
+    let t = crate::transport::transport(&refs, basis, c.theta, q, curves, engine)?;
+    let (k, ks, kr) = split(&t.kappa);
+    let (m, ms, mr) = split(&t.mu);
+    let (e, es, er) = split(&t.eta);
+    let reasons: Vec<String> = [kr, mr, er].into_iter().flatten().collect();
+    Ok(TransportRow {
+        dim: c.dim,
+        alpha,
+        basis,
+        theta: c.theta,
+        reference: c.reference.clone(),
+        a2: refs.a.first().copied().unwrap_or(0.0),
+        a: refs.a.clone(),
+        zeta0: t.zeta0,
+        engine: engine.name().into(),
+        kappa_star: k,
+        mu_star: m,
+        eta_star: e,
+        kappa_status: ks,
+        mu_status: ms,
+        eta_status: es,
+        status: if reasons.is_empty() {
+            "ok"
+        } else {
+            "no_plateau"
+        },
+        reason: if reasons.is_empty() {
+            None
+        } else {
+            Some(reasons.join("; "))
+        },
+        margins: t.margins,
+        momentum_eigenvalue: t.momentum_eigenvalue,
+        approximations: crate::references::all_references(c.dim, alpha)?,
+        curves: t.curves,
+    })
+}
+
+fn progress(n: usize, quiet: bool, what: &str) -> indicatif::ProgressBar {
+    if quiet || n < 2 {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::new(n as u64);
+    pb.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} {elapsed}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    pb.set_message(what.to_string());
+    pb
+}
+
+fn run_transport(a: &TransportArgs, engine: &dyn CollisionEngine) -> Result<String> {
+    use rayon::prelude::*;
+    let c = &a.common;
+    crate::error::check_dim(c.dim)?;
+    crate::collision::check_theta(c.theta)?;
+    let alphas = parse_alphas(&a.alpha)?;
+    let q = crate::transport::Quantities::parse(&a.quantities)?;
+    let basis: usize = a.basis.parse().map_err(|_| {
+        SonineError::InvalidParameter(format!("--basis expects an integer, got `{}`", a.basis))
+    })?;
+    if basis == 0 || basis > crate::collision::MAX_BASIS {
+        return Err(SonineError::InvalidBasis {
+            got: basis,
+            max: crate::collision::MAX_BASIS,
+        });
+    }
+    let curves = a.curves.as_deref().map(parse_curves).transpose()?;
+    let pb = progress(alphas.len(), c.quiet, "transport");
+    let rows: Vec<TransportRow> = alphas
+        .par_iter()
+        .map(|&al| {
+            let r = transport_row(c, al, basis, &q, curves.as_deref(), engine);
+            pb.inc(1);
+            r
+        })
+        .collect::<Result<_>>()?;
+    pb.finish_and_clear();
+    if c.json {
+        return serde_json::to_string_pretty(&rows)
+            .map_err(|e| SonineError::InvalidParameter(e.to_string()));
+    }
+    Ok(transport_table(&rows))
+}
+
+fn transport_table(rows: &[TransportRow]) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let f = |x: Option<f64>| {
+        x.map(|v| format!("{v:>9.5}"))
+            .unwrap_or_else(|| format!("{:>9}", "-"))
+    };
+    if let Some(r) = rows.first() {
+        let _ = writeln!(
+            s,
+            "# d = {}, N = {}, theta = {}, reference = {}, engine = {}\n# full = full operator; S1 = first Sonine; mS = modified Sonine; SE = single eigenvalue (4.12)-(4.13); MFP = mean free path (3.24)",
+            r.dim, r.basis, r.theta, r.reference, r.engine
+        );
+    }
+    let _ = writeln!(
+        s,
+        "{:>6} {:>9} | {:>9} {:>9} {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9}",
+        "alpha", "zeta0", "kappa*", "S1", "mS", "SE", "MFP", "mu*", "S1", "mS", "SE", "MFP", "eta*", "S1", "mS"
+    );
+    for r in rows {
+        let ap = &r.approximations;
+        let _ = writeln!(
+            s,
+            "{:>6.3} {:>9.5} | {} {} {} {} {} | {} {} {} {} {} | {} {} {}",
+            r.alpha,
+            r.zeta0,
+            f(r.kappa_star),
+            f(Some(ap.first_sonine.kappa_star)),
+            f(Some(ap.modified_sonine.kappa_star)),
+            f(Some(ap.single_eigenvalue.kappa_star)),
+            f(Some(ap.mean_free_path.kappa_star)),
+            f(r.mu_star),
+            f(Some(ap.first_sonine.mu_star)),
+            f(Some(ap.modified_sonine.mu_star)),
+            f(Some(ap.single_eigenvalue.mu_star)),
+            f(Some(ap.mean_free_path.mu_star)),
+            f(r.eta_star),
+            f(Some(ap.first_sonine.eta_star)),
+            f(Some(ap.modified_sonine.eta_star)),
+        );
+    }
+    for r in rows.iter().filter(|r| r.reason.is_some()) {
+        let _ = writeln!(
+            s,
+            "# alpha = {}: {}",
+            r.alpha,
+            r.reason.as_deref().unwrap_or("")
+        );
+    }
+    for r in rows {
+        if let Some(cv) = &r.curves {
+            let _ = writeln!(
+                s,
+                "\n# Green-Kubo curves, alpha = {}\n{:>10} {:>12} {:>12} {:>12}",
+                r.alpha, "s", "kappa(s)", "mu(s)", "eta(s)"
+            );
+            for (i, t) in cv.s.iter().enumerate() {
+                let g = |v: &Option<Vec<f64>>| {
+                    v.as_ref()
+                        .map(|x| format!("{:>12.6}", x[i]))
+                        .unwrap_or_else(|| format!("{:>12}", "-"))
+                };
+                let _ = writeln!(s, "{t:>10.4} {} {} {}", g(&cv.kappa), g(&cv.mu), g(&cv.eta));
+            }
+        }
+    }
+    s
 }

@@ -66,7 +66,9 @@ impl Quantities {
             }
         }
         if !(q.kappa || q.mu || q.eta) {
-            return Err(SonineError::InvalidParameter("no quantity requested".into()));
+            return Err(SonineError::InvalidParameter(
+                "no quantity requested".into(),
+            ));
         }
         Ok(q)
     }
@@ -230,7 +232,9 @@ fn vectors(refs: &ReferenceState, nb: usize, theta: f64, q: &Quantities) -> Resu
         for n in 0..nb {
             // y_n = int psi_n Sigma_z = sq K theta^(-1/2) gt int c^(d+1) e^(-c^2/theta) p_n (c^2 - (d+2)/2)
             y_sigma.push(radial_integral(d, 1, theta, nq, |c| {
-                gt * sq * kn / theta.sqrt() * pvals(d, 1, nb, theta, c)[n] * (c * c - (df + 2.0) / 2.0)
+                gt * sq * kn / theta.sqrt()
+                    * pvals(d, 1, nb, theta, c)[n]
+                    * (c * c - (df + 2.0) / 2.0)
             })?);
             // trial coefficients of c_z g(c): x_n = sq K theta^(-1/2) int c^(d+1) p_n g
             let pre = sq * kn / theta.sqrt();
@@ -277,7 +281,9 @@ fn solve_dot(a: &Mat<f64>, shift: f64, b: &[f64], y: &[f64]) -> Result<f64> {
     let z = m.partial_piv_lu().solve(col(b));
     let v: f64 = (0..n).map(|i| y[i] * z[(i, 0)]).sum();
     if !v.is_finite() {
-        return Err(SonineError::LinearAlgebra("singular Green-Kubo solve".into()));
+        return Err(SonineError::LinearAlgebra(
+            "singular Green-Kubo solve".into(),
+        ));
     }
     Ok(v)
 }
@@ -370,9 +376,9 @@ pub fn from_assembly(
     });
     let mut mom = None;
     if q.kappa || q.mu {
-        let b1 = asm.block(1).ok_or_else(|| {
-            SonineError::InvalidParameter("kappa/mu need the l = 1 block".into())
-        })?;
+        let b1 = asm
+            .block(1)
+            .ok_or_else(|| SonineError::InvalidParameter("kappa/mu need the l = 1 block".into()))?;
         let e = spectrum::eigen(&b1.lambda)?;
         let m = momentum_index(&e, z);
         mom = Some([e.values[m].re, e.values[m].im]);
@@ -439,7 +445,9 @@ pub fn from_assembly(
         } else {
             None
         };
-        let values = vals.as_ref().unwrap_or_else(|| &e2.as_ref().expect("eigen").values);
+        let values = vals
+            .as_ref()
+            .unwrap_or_else(|| &e2.as_ref().expect("eigen").values);
         let lead = leading(values, None);
         let me = lead.map(|v| 0.5 * z - v.re).unwrap_or(f64::INFINITY);
         margins.eta = Some(me);
@@ -488,7 +496,9 @@ fn deflate(a: &Mat<f64>, e: &Eigen, m: usize) -> Mat<f64> {
     let n = a.nrows();
     let lr: c64 = (0..n).map(|i| l[(i, m)].conj() * r[(i, m)]).sum();
     let shift = e.values[m] + c64::new(1.0, 0.0);
-    Mat::from_fn(n, n, |i, j| a[(i, j)] - (shift * r[(i, m)] * l[(j, m)].conj() / lr).re)
+    Mat::from_fn(n, n, |i, j| {
+        a[(i, j)] - (shift * r[(i, m)] * l[(j, m)].conj() / lr).re
+    })
 }
 
 /// Compute the requested coefficients at one alpha: assembles only the blocks they need.
