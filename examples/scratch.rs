@@ -1,47 +1,20 @@
-use sonine::collision::gauss::GaussEngine;
-use sonine::hcs::ReferenceState;
-use sonine::transport::{transport, Quantities};
+use sonine::collision::{gauss::GaussEngine, BlockSpec, CollisionEngine};
 fn main() {
-    for d in [3usize, 2] {
-        let chi = ReferenceState::first_sonine(d, 1.0).unwrap();
-        for n in 1..=8 {
-            let t = transport(
-                &chi,
-                n,
-                1.0,
-                &Quantities::ALL,
-                None,
-                &GaussEngine::default(),
-            )
-            .unwrap();
-            println!(
-                "d={d} N={n} kappa {:?} mu {:?} eta {:?}",
-                t.kappa.unwrap().value(),
-                t.mu.unwrap().value(),
-                t.eta.unwrap().value()
-            );
-        }
-        for al in [0.9, 0.7, 0.5] {
-            let chi = ReferenceState::first_sonine(d, al).unwrap();
-            let t = transport(
-                &chi,
-                8,
-                1.0,
-                &Quantities::ALL,
-                None,
-                &GaussEngine::default(),
-            )
-            .unwrap();
-            let r = sonine::references::first_sonine(d, al).unwrap();
-            println!(
-                "d={d} alpha={al} kappa {:?} mu {:?} eta {:?} | sonine1 {} {} {}",
-                t.kappa.unwrap().value(),
-                t.mu.unwrap().value(),
-                t.eta.unwrap().value(),
-                r.kappa_star,
-                r.mu_star,
-                r.eta_star
-            );
-        }
+    for th in [1.0f64, 1.2] {
+        let spec = BlockSpec {
+            d: 3,
+            l: 0,
+            beta: 0.95,
+            theta: th,
+            n: 3,
+            chi_theta: th,
+        };
+        let (m, _) = GaussEngine::default().components(&spec, &[0, 1]).unwrap();
+        println!(
+            "th={th} first0 row1 {:?} first1 row1 {:?} second0 row1 {:?}",
+            (0..3).map(|k| m[0].first[(1, k)]).collect::<Vec<_>>(),
+            (0..3).map(|k| m[1].first[(1, k)]).collect::<Vec<_>>(),
+            (0..3).map(|k| m[0].second[(1, k)]).collect::<Vec<_>>()
+        );
     }
 }

@@ -278,7 +278,11 @@ fn term(
         });
     let df = d as f64;
     let sphere = 2.0 * PI.powf(df / 2.0) / libm::tgamma(df / 2.0);
-    let pref = PI.powf(-df) * th.powf(-df / 2.0 - l as f64) * libm::tgamma(df / 2.0) * sphere;
+    let pref = PI.powf(-df)
+        * th.powf(-df / 2.0 - l as f64)
+        * thc.powf(-df / 2.0)
+        * libm::tgamma(df / 2.0)
+        * sphere;
     Ok(partial
         .into_iter()
         .map(|mut m| {

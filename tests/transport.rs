@@ -1,0 +1,149 @@
+//! Transport coefficients from the full operator (issue 3; physics.md sections 6-8).
+
+use sonine::collision::gauss::GaussEngine;
+use sonine::hcs::ReferenceState;
+use sonine::transport::{transport, Coefficient, Quantities, Transport};
+
+fn run(d: usize, alpha: f64, n: usize, theta: f64, q: Quantities) -> Transport {
+    let chi = ReferenceState::first_sonine(d, alpha).unwrap();
+    transport(&chi, n, theta, &q, None, &GaussEngine::default()).unwrap()
+}
+
+const KAPPA: Quantities = Quantities {
+    kappa: true,
+    mu: false,
+    eta: false,
+};
+const ETA: Quantities = Quantities {
+    kappa: false,
+    mu: false,
+    eta: true,
+};
+
+fn val(c: &Option<Coefficient>) -> f64 {
+    c.as_ref().unwrap().value().unwrap()
+}
+
+/// Exact Galerkin elastic values at small N (physics.md section 8): rational numbers.
+#[test]
+fn elastic_ratios_at_small_n() {
+    let cases: &[(usize, Quantities, usize, f64)] = &[
+        (3, KAPPA, 2, 1.0),
+        (3, KAPPA, 3, 45.0 / 44.0),
+        (3, ETA, 2, 205.0 / 202.0),
+        (2, KAPPA, 3, 39.0 / 38.0),
+        (2, ETA, 2, 51.0 / 50.0),
+        (3, ETA, 1, 1.0),
+        (2, ETA, 1, 1.0),
+    ];
+    for &(d, q, n, want) in cases {
+        let t = run(d, 1.0, n, 1.0, q);
+        let got = if q.kappa { val(&t.kappa) } else { val(&t.eta) };
+        assert!((got - want).abs() < 1e-12, "d={d} N={n}: {got} vs {want}");
+    }
+}
+
+/// Converged elastic values (physics.md section 8) at the largest supported basis.
+#[test]
+fn elastic_converged_values_at_max_basis() {
+    let n = sonine::collision::MAX_BASIS;
+    for &(d, k, e) in &[(3, 1.0252182, 1.0160339), (2, 1.029724, 1.021971)] {
+        let t = run(d, 1.0, n, 1.0, Quantities::ALL);
+        let (kk, ee) = (val(&t.kappa), val(&t.eta));
+        assert!((kk - k).abs() < 1e-6, "d={d}: kappa* {kk} vs {k}");
+        assert!((ee - e).abs() < 1e-6, "d={d}: eta* {ee} vs {e}");
+        assert!(val(&t.mu).abs() < 1e-12, "d={d}: mu* = {}", val(&t.mu));
+    }
+}
+
+#[test]
+fn mu_vanishes_at_alpha_one() {
+    for d in [2, 3] {
+        for n in [2, 5, 9] {
+            let t = run(d, 1.0, n, 1.0, Quantities::ALL);
+            assert!(val(&t.mu).abs() < 1e-12, "d={d} N={n}: {}", val(&t.mu));
+        }
+    }
+}
+
+/// mu* ~ (1 - alpha) near the elastic limit without loss of digits.
+#[test]
+fn mu_linear_near_elastic_limit() {
+    let q = Quantities {
+        kappa: false,
+        mu: true,
+        eta: false,
+    };
+    for d in [2, 3] {
+        let m6 = val(&run(d, 1.0 - 1e-6, 8, 1.0, q).mu) / 1e-6;
+        let m4 = val(&run(d, 1.0 - 1e-4, 8, 1.0, q).mu) / 1e-4;
+        assert!(((m6 - m4) / m4).abs() < 1e-3, "d={d}: {m6} vs {m4}");
+        assert!(m4 > 0.0);
+    }
+}
+
+/// d = 2, alpha = 0.3, theta = 1, N = 8: a spurious l = 1 eigenvalue crosses the bound
+/// (physics.md section 8), so kappa and mu must come back as NoPlateau.
+#[test]
+fn no_plateau_is_reported() {
+    let t = run(2, 0.3, 8, 1.0, Quantities::ALL);
+    for c in [&t.kappa, &t.mu] {
+        match c.as_ref().unwrap() {
+            Coefficient::NoPlateau {
+                l,
+                eigenvalue,
+                bound,
+                reason,
+            } => {
+                assert_eq!(*l, 1);
+                assert!(eigenvalue[0] >= *bound);
+                assert!(reason.contains("no hydrodynamic plateau"));
+            }
+            other => panic!("expected NoPlateau, got {other:?}"),
+        }
+    }
+    assert!(t.margins.kappa.unwrap() <= 0.0);
+}
+
+/// The Green-Kubo curves start at 0 and approach the plateau value.
+#[test]
+fn curves_approach_plateau() {
+    let chi = ReferenceState::first_sonine(3, 0.8).unwrap();
+    let s: Vec<f64> = (0..200).map(|i| i as f64 * 0.5).collect();
+    let t = transport(
+        &chi,
+        8,
+        1.0,
+        &Quantities::ALL,
+        Some(&s),
+        &GaussEngine::default(),
+    )
+    .unwrap();
+    let c = t.curves.as_ref().unwrap();
+    for (curve, plateau) in [(&c.kappa, &t.kappa), (&c.mu, &t.mu), (&c.eta, &t.eta)] {
+        let v = curve.as_ref().unwrap();
+        let p = val(plateau);
+        assert!(v[0].abs() < 1e-14);
+        assert!(
+            (v[v.len() - 1] - p).abs() < 1e-8 * p.abs().max(1.0),
+            "{} vs {p}",
+            v[v.len() - 1]
+        );
+        assert!(
+            (v[2] - p).abs() > 1e-3,
+            "curve should not start at the plateau"
+        );
+    }
+}
+
+/// Only the blocks the requested quantities need are assembled.
+#[test]
+fn quantities_select_blocks() {
+    assert_eq!(Quantities::parse("eta").unwrap().blocks(), vec![2]);
+    assert_eq!(Quantities::parse("kappa,mu").unwrap().blocks(), vec![1]);
+    assert_eq!(Quantities::parse("kappa,eta").unwrap().blocks(), vec![1, 2]);
+    assert!(Quantities::parse("zeta").is_err());
+    assert!(Quantities::parse("").is_err());
+    let t = run(3, 0.8, 4, 1.0, ETA);
+    assert!(t.kappa.is_none() && t.mu.is_none() && t.eta.is_some());
+}
