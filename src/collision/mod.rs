@@ -16,6 +16,7 @@
 //! Engines: [`gauss::GaussEngine`] (exact tensor Gauss quadrature, section 5).
 
 pub mod gauss;
+pub mod montecarlo;
 
 use crate::basis::{laguerre_exponent, Laguerre, MAX_L};
 use crate::error::{check_alpha, check_dim, Result, SonineError};

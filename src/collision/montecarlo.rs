@@ -1,0 +1,1 @@
+//! Monte Carlo collision engine (placeholder; being written).
