@@ -5,6 +5,7 @@ pub use error::{Result, SonineError};
 pub mod basis;
 pub mod cli;
 pub mod collision;
+pub mod convergence;
 pub mod quadrature;
 pub mod references;
 pub mod spectrum;

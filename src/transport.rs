@@ -130,6 +130,19 @@ pub struct Margins {
     pub eta: Option<f64>,
 }
 
+/// Spectral diagnostics that explain a coefficient's behaviour with N.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Diagnostics {
+    /// Leading kinetic eigenvalue of the l = 1 block (momentum mode excluded) [re, im].
+    pub leading_l1: Option<[f64; 2]>,
+    /// Leading eigenvalue of the l = 2 block [re, im].
+    pub leading_l2: Option<[f64; 2]>,
+    /// Worst eigenvalue condition number of the l = 1 block (momentum excluded).
+    pub worst_condition_l1: Option<f64>,
+    /// Worst eigenvalue condition number of the l = 2 block.
+    pub worst_condition_l2: Option<f64>,
+}
+
 /// Finite-time Green-Kubo curves on a grid of s (reduced like the coefficients).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Curves {
@@ -166,6 +179,8 @@ pub struct Transport {
     pub margins: Margins,
     /// Momentum eigenvalue used for the projection [re, im].
     pub momentum_eigenvalue: Option<[f64; 2]>,
+    /// Spectral diagnostics of the blocks used.
+    pub diagnostics: Diagnostics,
     /// Green-Kubo curves if requested.
     pub curves: Option<Curves>,
 }
@@ -375,6 +390,7 @@ pub fn from_assembly(
         eta: None,
     });
     let mut mom = None;
+    let mut diag = Diagnostics::default();
     if q.kappa || q.mu {
         let b1 = asm
             .block(1)
@@ -383,6 +399,8 @@ pub fn from_assembly(
         let m = momentum_index(&e, z);
         mom = Some([e.values[m].re, e.values[m].im]);
         let lead = leading(&e.values, Some(m));
+        diag.leading_l1 = lead.map(|v| [v.re, v.im]);
+        diag.worst_condition_l1 = worst(&e, Some(m));
         let mk = lead.map(|v| -0.5 * z - v.re).unwrap_or(f64::INFINITY);
         let mm = lead.map(|v| (0.0 - v.re).min(mk)).unwrap_or(f64::INFINITY);
         margins.kappa = Some(mk);
@@ -435,20 +453,10 @@ pub fn from_assembly(
             .block(2)
             .ok_or_else(|| SonineError::InvalidParameter("eta needs the l = 2 block".into()))?;
         let pre = sphere(d) / (d as f64 * (d as f64 + 2.0));
-        let vals = if curves.is_some() {
-            None
-        } else {
-            Some(spectrum::eigenvalues(&b2.lambda)?)
-        };
-        let e2 = if curves.is_some() {
-            Some(spectrum::eigen(&b2.lambda)?)
-        } else {
-            None
-        };
-        let values = vals
-            .as_ref()
-            .unwrap_or_else(|| &e2.as_ref().expect("eigen").values);
-        let lead = leading(values, None);
+        let e2 = spectrum::eigen(&b2.lambda)?;
+        let lead = leading(&e2.values, None);
+        diag.leading_l2 = lead.map(|v| [v.re, v.im]);
+        diag.worst_condition_l2 = worst(&e2, None);
         let me = lead.map(|v| 0.5 * z - v.re).unwrap_or(f64::INFINITY);
         margins.eta = Some(me);
         eta = Some(if me > 0.0 {
@@ -468,8 +476,8 @@ pub fn from_assembly(
                 ),
             }
         });
-        if let (Some(c), Some(s), Some(e2)) = (curves.as_mut(), curve_s, e2.as_ref()) {
-            let ec = curve(e2, None, -0.5 * z, &v.x2, &v.y_d, s);
+        if let (Some(c), Some(s)) = (curves.as_mut(), curve_s) {
+            let ec = curve(&e2, None, -0.5 * z, &v.x2, &v.y_d, s);
             c.eta = Some(ec.iter().map(|x| pre * x / e0).collect());
         }
     }
@@ -484,7 +492,18 @@ pub fn from_assembly(
         eta,
         margins,
         momentum_eigenvalue: mom,
+        diagnostics: diag,
         curves,
+    })
+}
+
+/// Largest eigenvalue condition number 1/|y^H x| of a block (optionally skipping one mode).
+fn worst(e: &Eigen, skip: Option<usize>) -> Option<f64> {
+    e.condition.as_ref().map(|c| {
+        c.iter()
+            .enumerate()
+            .filter(|(i, _)| Some(*i) != skip)
+            .fold(0.0f64, |a, (_, &x)| a.max(x))
     })
 }
 

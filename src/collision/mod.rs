@@ -202,6 +202,34 @@ pub struct Assembly {
 }
 
 impl Assembly {
+    /// The same assembly restricted to the first n radial functions of every block (the basis is
+    /// hierarchical, so this equals an assembly at basis size n exactly).
+    pub fn truncate(&self, n: usize) -> Result<Assembly> {
+        if n == 0 || n > self.basis {
+            return Err(SonineError::InvalidBasis {
+                got: n,
+                max: self.basis,
+            });
+        }
+        let sub = |m: &Mat<f64>| Mat::from_fn(n, n, |i, j| m[(i, j)]);
+        Ok(Assembly {
+            basis: n,
+            blocks: self
+                .blocks
+                .iter()
+                .map(|b| Block {
+                    l: b.l,
+                    collision: sub(&b.collision),
+                    drift: sub(&b.drift),
+                    lambda: sub(&b.lambda),
+                    lambda_err: b.lambda_err.as_ref().map(sub),
+                    orders: b.orders,
+                })
+                .collect(),
+            ..self.clone()
+        })
+    }
+
     /// The block with angular momentum l, if it was requested.
     pub fn block(&self, l: usize) -> Option<&Block> {
         self.blocks.iter().find(|b| b.l == l)
