@@ -443,9 +443,18 @@ pub struct TransportArgs {
     /// alpha: one value, a list `0.5,0.7,0.9`, or a range `start:stop:step` (stop included).
     #[arg(long, default_value = "0.8", allow_hyphen_values = true)]
     alpha: String,
-    /// Radial functions per block.
+    /// Radial functions per block, or `auto` (convergence study with error bars and verdicts).
     #[arg(long, default_value = "10")]
     basis: String,
+    /// With --basis auto: largest N studied.
+    #[arg(long, default_value_t = 16)]
+    auto_max: usize,
+    /// With --basis auto: basis scales tried.
+    #[arg(long, default_value = "1,1.5,2", value_delimiter = ',')]
+    auto_thetas: Vec<f64>,
+    /// With --basis auto: time budget per alpha in seconds (no new theta after it is spent).
+    #[arg(long, default_value_t = 60.0)]
+    time_budget: f64,
     /// Quantities to compute: comma list of kappa, mu, eta.
     #[arg(long, default_value = "kappa,mu,eta")]
     quantities: String,
@@ -507,7 +516,7 @@ pub fn parse_curves(s: &str) -> Result<Vec<f64>> {
 struct TransportRow {
     dim: usize,
     alpha: f64,
-    basis: usize,
+    basis: serde_json::Value,
     theta: f64,
     reference: String,
     a2: f64,
@@ -520,9 +529,17 @@ struct TransportRow {
     kappa_status: Option<&'static str>,
     mu_status: Option<&'static str>,
     eta_status: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    kappa_star_err: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mu_star_err: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    eta_star_err: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    verdict: Option<std::collections::BTreeMap<&'static str, crate::convergence::Verdict>>,
     status: &'static str,
     reason: Option<String>,
-    margins: crate::transport::Margins,
+    margins: Option<crate::transport::Margins>,
     momentum_eigenvalue: Option<[f64; 2]>,
     approximations: crate::references::References,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -545,12 +562,66 @@ fn split(
 fn transport_row(
     c: &Common,
     alpha: f64,
-    basis: usize,
+    basis: Option<usize>,
+    auto: &crate::convergence::AutoOptions,
     q: &crate::transport::Quantities,
     curves: Option<&[f64]>,
     engine: &dyn CollisionEngine,
 ) -> Result<TransportRow> {
     let refs = parse_reference(&c.reference, c.dim, alpha)?;
+    let Some(basis) = basis else {
+        let st = crate::convergence::auto(&refs, q, auto, engine)?;
+        let get = |name: &str| st.verdicts.iter().find(|v| v.quantity == name);
+        let val = |name: &str| get(name).and_then(|v| v.value);
+        let err = |name: &str| get(name).and_then(|v| v.error);
+        let stat = |name: &str| get(name).map(|v| v.status);
+        let broken: Vec<String> = st
+            .verdicts
+            .iter()
+            .filter(|v| v.status == "broken_down")
+            .map(|v| format!("{}: {}", v.quantity, v.reason))
+            .collect();
+        return Ok(TransportRow {
+            dim: c.dim,
+            alpha,
+            basis: serde_json::Value::String("auto".into()),
+            theta: c.theta,
+            reference: c.reference.clone(),
+            a2: refs.a.first().copied().unwrap_or(0.0),
+            a: refs.a.clone(),
+            zeta0: refs.zeta0,
+            engine: engine.name().into(),
+            kappa_star: val("kappa"),
+            mu_star: val("mu"),
+            eta_star: val("eta"),
+            kappa_status: stat("kappa"),
+            mu_status: stat("mu"),
+            eta_status: stat("eta"),
+            kappa_star_err: err("kappa"),
+            mu_star_err: err("mu"),
+            eta_star_err: err("eta"),
+            verdict: Some(
+                st.verdicts
+                    .iter()
+                    .map(|v| (v.quantity, v.clone()))
+                    .collect(),
+            ),
+            status: if broken.is_empty() {
+                "ok"
+            } else {
+                "broken_down"
+            },
+            reason: if broken.is_empty() {
+                None
+            } else {
+                Some(broken.join("; "))
+            },
+            margins: None,
+            momentum_eigenvalue: None,
+            approximations: crate::references::all_references(c.dim, alpha)?,
+            curves: None,
+        });
+    };
     let t = crate::transport::transport(&refs, basis, c.theta, q, curves, engine)?;
     let (k, ks, kr) = split(&t.kappa);
     let (m, ms, mr) = split(&t.mu);
@@ -559,7 +630,7 @@ fn transport_row(
     Ok(TransportRow {
         dim: c.dim,
         alpha,
-        basis,
+        basis: serde_json::Value::from(basis),
         theta: c.theta,
         reference: c.reference.clone(),
         a2: refs.a.first().copied().unwrap_or(0.0),
@@ -572,6 +643,10 @@ fn transport_row(
         kappa_status: ks,
         mu_status: ms,
         eta_status: es,
+        kappa_star_err: None,
+        mu_star_err: None,
+        eta_star_err: None,
+        verdict: None,
         status: if reasons.is_empty() {
             "ok"
         } else {
@@ -582,7 +657,7 @@ fn transport_row(
         } else {
             Some(reasons.join("; "))
         },
-        margins: t.margins,
+        margins: Some(t.margins),
         momentum_eigenvalue: t.momentum_eigenvalue,
         approximations: crate::references::all_references(c.dim, alpha)?,
         curves: t.curves,
@@ -609,21 +684,42 @@ fn run_transport(a: &TransportArgs, engine: &dyn CollisionEngine) -> Result<Stri
     crate::collision::check_theta(c.theta)?;
     let alphas = parse_alphas(&a.alpha)?;
     let q = crate::transport::Quantities::parse(&a.quantities)?;
-    let basis: usize = a.basis.parse().map_err(|_| {
-        SonineError::InvalidParameter(format!("--basis expects an integer, got `{}`", a.basis))
-    })?;
-    if basis == 0 || basis > crate::collision::MAX_BASIS {
+    let basis: Option<usize> = if a.basis.trim() == "auto" {
+        None
+    } else {
+        Some(a.basis.trim().parse().map_err(|_| {
+            SonineError::InvalidParameter(format!(
+                "--basis expects an integer or `auto`, got `{}`",
+                a.basis
+            ))
+        })?)
+    };
+    let max = basis.unwrap_or(a.auto_max);
+    if max == 0 || max > crate::collision::MAX_BASIS {
         return Err(SonineError::InvalidBasis {
-            got: basis,
+            got: max,
             max: crate::collision::MAX_BASIS,
         });
     }
+    for &t in &a.auto_thetas {
+        crate::collision::check_theta(t)?;
+    }
+    if basis.is_none() && a.curves.is_some() {
+        return Err(SonineError::InvalidParameter(
+            "--curves needs a fixed --basis N".into(),
+        ));
+    }
+    let auto = crate::convergence::AutoOptions {
+        max_basis: a.auto_max,
+        thetas: a.auto_thetas.clone(),
+        time_budget_s: a.time_budget,
+    };
     let curves = a.curves.as_deref().map(parse_curves).transpose()?;
     let pb = progress(alphas.len(), c.quiet, "transport");
     let rows: Vec<TransportRow> = alphas
         .par_iter()
         .map(|&al| {
-            let r = transport_row(c, al, basis, &q, curves.as_deref(), engine);
+            let r = transport_row(c, al, basis, &auto, &q, curves.as_deref(), engine);
             pb.inc(1);
             r
         })
@@ -676,6 +772,25 @@ fn transport_table(rows: &[TransportRow]) -> String {
             f(Some(ap.first_sonine.eta_star)),
             f(Some(ap.modified_sonine.eta_star)),
         );
+    }
+    for r in rows {
+        if let Some(v) = &r.verdict {
+            let parts: Vec<String> = v
+                .values()
+                .map(|x| match (x.value, x.error) {
+                    (Some(val), Some(e)) => format!(
+                        "{}* = {val:.8} +- {e:.2e} ({}, theta = {}, N = {}..{})",
+                        x.quantity,
+                        x.status,
+                        x.theta.unwrap_or(f64::NAN),
+                        x.window.map(|w| w[0]).unwrap_or(0),
+                        x.window.map(|w| w[1]).unwrap_or(0)
+                    ),
+                    _ => format!("{}*: {}", x.quantity, x.status),
+                })
+                .collect();
+            let _ = writeln!(s, "# alpha = {}: {}", r.alpha, parts.join("; "));
+        }
     }
     for r in rows.iter().filter(|r| r.reason.is_some()) {
         let _ = writeln!(

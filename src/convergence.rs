@@ -30,6 +30,8 @@ pub const WINDOW: usize = 3;
 pub const MARGIN_FLOOR: f64 = 0.02;
 /// Eigenvalue condition number above which the expansion is declared broken down.
 pub const CONDITION_CEILING: f64 = 1e8;
+/// Smallest magnitude used to make error bars relative (mu* vanishes at alpha = 1).
+pub const SCALE_FLOOR: f64 = 1e-8;
 /// Largest relative error bar of a `converged` verdict.
 pub const CONVERGED_TOL: f64 = 1e-5;
 /// Largest relative error bar of an `asymptotic` verdict.
@@ -352,7 +354,7 @@ fn judge(q: Quantity, rows: &[Row], thetas: &[f64]) -> Verdict {
             first_break = b;
         }
         if let Some(c) = c {
-            let rel = |c: &Candidate| c.error / c.value.abs().max(1e-300);
+            let rel = |c: &Candidate| c.error / c.value.abs().max(SCALE_FLOOR);
             if best.as_ref().is_none_or(|(_, b)| rel(&c) < rel(b)) {
                 best = Some((th, c));
             }
@@ -360,7 +362,7 @@ fn judge(q: Quantity, rows: &[Row], thetas: &[f64]) -> Verdict {
     }
     match best {
         Some((th, c)) => {
-            let rel = c.error / c.value.abs().max(1e-300);
+            let rel = c.error / c.value.abs().max(SCALE_FLOOR);
             let status = if rel <= CONVERGED_TOL {
                 "converged"
             } else if rel <= ASYMPTOTIC_TOL {
@@ -418,4 +420,43 @@ fn judge(q: Quantity, rows: &[Row], thetas: &[f64]) -> Verdict {
             ),
         },
     }
+}
+
+/// Options of the automatic basis choice (`--basis auto`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AutoOptions {
+    /// Largest basis size studied (size budget).
+    pub max_basis: usize,
+    /// Basis scales tried, in order.
+    pub thetas: Vec<f64>,
+    /// Time budget in seconds: no further theta is started after it is spent.
+    pub time_budget_s: f64,
+}
+
+impl Default for AutoOptions {
+    fn default() -> Self {
+        Self {
+            max_basis: 16,
+            thetas: vec![1.0, 1.5, 2.0],
+            time_budget_s: 60.0,
+        }
+    }
+}
+
+/// Transport coefficients with error bars and verdicts from a convergence study within the
+/// given size and time budget (N = 2..max_basis for each theta).
+pub fn auto(
+    reference: &ReferenceState,
+    quantities: &Quantities,
+    opts: &AutoOptions,
+    engine: &dyn CollisionEngine,
+) -> Result<Study> {
+    let req = StudyRequest {
+        reference: reference.clone(),
+        quantities: *quantities,
+        basis: (2, opts.max_basis),
+        thetas: opts.thetas.clone(),
+        time_budget_s: Some(opts.time_budget_s),
+    };
+    study(&req, engine, &|| {})
 }
