@@ -179,7 +179,8 @@ pub struct CollisionTensor {
     d: usize,
     k: usize,
     sigma: Vec<f64>,
-    t: Vec<faer::Mat<f64>>,
+    /// t[[j, i, k]] = <phi_i, J[chi_j, chi_k]>.
+    t: ndarray::Array3<f64>,
     drift: faer::Mat<f64>,
 }
 
@@ -206,10 +207,9 @@ impl CollisionTensor {
         let chi: Vec<usize> = (0..=k).collect();
         let (mats, _) = GaussEngine::default().components(&spec, &chi)?;
         let sigma: Vec<f64> = (0..=k).map(|j| sonine_to_basis(d, j)).collect();
-        let t = mats
-            .iter()
-            .map(|m| faer::Mat::from_fn(k + 1, k + 1, |i, kk| sigma[kk] * m.first[(i, kk)]))
-            .collect();
+        let t = ndarray::Array3::from_shape_fn((k + 1, k + 1, k + 1), |(j, i, kk)| {
+            sigma[kk] * mats[j].first[(i, kk)]
+        });
         Ok(Self {
             d,
             k,
@@ -227,7 +227,7 @@ impl CollisionTensor {
                 let mut s = 0.0;
                 for (j, aj) in a.iter().enumerate() {
                     for (k, ak) in a.iter().enumerate() {
-                        s += aj * ak * self.t[j][(i, k)];
+                        s += aj * ak * self.t[[j, i, k]];
                     }
                 }
                 s
@@ -244,6 +244,11 @@ impl CollisionTensor {
                     .sum::<f64>()
             })
             .collect()
+    }
+
+    /// The tensor t[[j, i, k]] = <phi_i, J[chi_j, chi_k]> (phi_i the l = 0 test functions).
+    pub fn tensor(&self) -> &ndarray::Array3<f64> {
+        &self.t
     }
 
     /// Largest K available.
@@ -308,7 +313,7 @@ pub fn solve_with(t: &CollisionTensor, alpha: f64, k: usize, theta: f64) -> Resu
         let f1: Vec<f64> = (0..=k)
             .map(|mm| {
                 (0..=k)
-                    .map(|kk| a[kk] * (t.t[mm][(1, kk)] + t.t[kk][(1, mm)]))
+                    .map(|kk| a[kk] * (t.t[[mm, 1, kk]] + t.t[[kk, 1, mm]]))
                     .sum()
             })
             .collect();
@@ -317,7 +322,7 @@ pub fn solve_with(t: &CollisionTensor, alpha: f64, k: usize, theta: f64) -> Resu
         for i in 2..=k {
             for mm in 2..=k {
                 let dfi: f64 = (0..=k)
-                    .map(|kk| a[kk] * (t.t[mm][(i, kk)] + t.t[kk][(i, mm)]))
+                    .map(|kk| a[kk] * (t.t[[mm, i, kk]] + t.t[[kk, i, mm]]))
                     .sum();
                 let dz = 2.0 * f1[mm] / g[1];
                 jac[(i - 2, mm - 2)] =
@@ -382,7 +387,7 @@ pub fn linearized_first_sonine(d: usize, alpha: f64) -> Result<(f64, f64)> {
     let f0 = t.collision(&at(0.0));
     let g0 = t.drift(&at(0.0));
     // derivatives are exact polynomials: use the linear parts directly
-    let df: Vec<f64> = (0..3).map(|i| t.t[0][(i, 2)] + t.t[2][(i, 0)]).collect();
+    let df: Vec<f64> = (0..3).map(|i| t.t[[0, i, 2]] + t.t[[2, i, 0]]).collect();
     let dg: Vec<f64> = (0..3).map(|i| -t.sigma[2] * t.drift[(i, 2)]).collect();
     let z0 = 2.0 * f0[1] / g0[1];
     let dz = 2.0 * df[1] / g0[1];

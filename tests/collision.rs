@@ -203,3 +203,35 @@ fn bad_requests_are_errors() {
     assert!(AssemblyRequest::first_sonine(3, 0.0, &[0], 4).is_err());
     assert!(AssemblyRequest::first_sonine(3, f64::NAN, &[0], 4).is_err());
 }
+
+/// Independent eigenvalue cross-check with nalgebra (real Schur form) against faer.
+#[test]
+fn eigenvalues_agree_with_nalgebra() {
+    for &(d, alpha) in &[(3, 1.0), (3, 0.7), (2, 0.5)] {
+        let a = asm(d, alpha, &[0, 1, 2], 8, 1.0, 0);
+        for b in &a.blocks {
+            let n = b.lambda.nrows();
+            let m = nalgebra::DMatrix::from_fn(n, n, |i, j| b.lambda[(i, j)]);
+            let mut na: Vec<(f64, f64)> = m
+                .complex_eigenvalues()
+                .iter()
+                .map(|c| (c.re, c.im))
+                .collect();
+            let mut fa: Vec<(f64, f64)> = spectrum::eigenvalues(&b.lambda)
+                .unwrap()
+                .iter()
+                .map(|c| (c.re, c.im))
+                .collect();
+            let key = |x: &(f64, f64), y: &(f64, f64)| x.partial_cmp(y).unwrap();
+            na.sort_by(key);
+            fa.sort_by(key);
+            for (x, y) in na.iter().zip(&fa) {
+                assert!(
+                    (x.0 - y.0).abs() < 1e-10 && (x.1 - y.1).abs() < 1e-10,
+                    "d={d} l={}: {x:?} vs {y:?}",
+                    b.l
+                );
+            }
+        }
+    }
+}
