@@ -78,12 +78,12 @@ impl Laguerre {
         let mut pm = 0.0;
         let mut p = self.p0;
         out[0] = p;
-        for k in 1..n {
+        for (k, o) in out.iter_mut().enumerate().skip(1) {
             let alpha = 2.0 * (k - 1) as f64 + self.a + 1.0;
             let pn = ((x - alpha) * p - self.b[k - 1] * pm) / self.b[k];
             pm = p;
             p = pn;
-            out[k] = p;
+            *o = p;
         }
     }
 

@@ -473,7 +473,8 @@ pub fn parse_alphas(s: &str) -> Result<Vec<f64>> {
             return Err(bad());
         }
         let (a, b, h) = (num(p[0])?, num(p[1])?, num(p[2])?);
-        if !(h > 0.0) || !(b >= a) || !a.is_finite() || !b.is_finite() {
+        let ok = h > 0.0 && b >= a && a.is_finite() && b.is_finite();
+        if !ok {
             return Err(SonineError::InvalidParameter(format!(
                 "alpha range `{s}` needs start <= stop and step > 0"
             )));
@@ -506,7 +507,7 @@ pub fn parse_curves(s: &str) -> Result<Vec<f64>> {
     let (a, b) = s.split_once(':').ok_or_else(bad)?;
     let smax: f64 = a.trim().parse().map_err(|_| bad())?;
     let n: usize = b.trim().parse().map_err(|_| bad())?;
-    if !(smax > 0.0 && smax.is_finite()) || !(2..=100_000).contains(&n) {
+    if !(smax > 0.0 && smax.is_finite() && (2..=100_000).contains(&n)) {
         return Err(bad());
     }
     Ok((0..n).map(|i| smax * i as f64 / (n - 1) as f64).collect())

@@ -164,7 +164,7 @@ pub fn sonine_to_basis(d: usize, k: usize) -> f64 {
     let kf = k as f64;
     let s =
         (0.5 * (libm::lgamma(kf + a + 1.0) - libm::lgamma(kf + 1.0) - libm::lgamma(a + 1.0))).exp();
-    if k % 2 == 0 {
+    if k.is_multiple_of(2) {
         s
     } else {
         -s

@@ -37,6 +37,9 @@ fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
+/// A direction of g, its weight, and the impact vectors over the hemisphere with weights.
+type Direction = ([f64; 3], f64, Vec<([f64; 3], f64)>);
+
 /// A^(l)_(nn') for theta = 1 by brute force; q = nodes per rule.
 fn brute(
     d: usize,
@@ -88,7 +91,7 @@ fn brute(
     let ntr = 2 * q + 1;
     // directions of g with weights (sum = |S|) and, for each, impact vectors with weights
     // (s.g^) dOmega_s over the hemisphere (the |g| of the kernel is in the radial weight)
-    let mut dirs: Vec<([f64; 3], f64, Vec<([f64; 3], f64)>)> = Vec::new();
+    let mut dirs: Vec<Direction> = Vec::new();
     if d == 3 {
         for (ct, wt) in leg.nodes.iter().zip(&leg.weights) {
             let st = (1.0 - ct * ct).sqrt();
@@ -203,13 +206,13 @@ fn gauss_engine_matches_brute_force() {
         let (m, _) = GaussEngine::default().components(&spec, &[0, 2]).unwrap();
         let mut scale: f64 = 0.0;
         let mut diff: f64 = 0.0;
-        for i in 0..n {
-            for k in 0..n {
+        for (i, brow) in b.iter().enumerate() {
+            for (k, &bv) in brow.iter().enumerate() {
                 let g = m[0].first[(i, k)]
                     + m[0].second[(i, k)]
                     + chi.a[0] * (m[1].first[(i, k)] + m[1].second[(i, k)]);
                 scale = scale.max(g.abs());
-                diff = diff.max((g - b[i][k]).abs());
+                diff = diff.max((g - bv).abs());
             }
         }
         assert!(

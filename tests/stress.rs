@@ -24,25 +24,46 @@ fn extreme_parameters_give_values_or_breakdown() {
                 .unwrap_or_else(|e| panic!("d={d} alpha={alpha}: {e}"));
             for r in &st.rows {
                 for v in [r.kappa, r.mu, r.eta].into_iter().flatten() {
-                    assert!(v.is_finite(), "d={d} alpha={alpha} theta={} N={}: {v}", r.theta, r.n);
+                    assert!(
+                        v.is_finite(),
+                        "d={d} alpha={alpha} theta={} N={}: {v}",
+                        r.theta,
+                        r.n
+                    );
                 }
             }
             for v in &st.verdicts {
                 match v.status {
                     "converged" | "asymptotic" => {
                         let (x, e) = (v.value.unwrap(), v.error.unwrap());
-                        assert!(x.is_finite() && e.is_finite() && e >= 0.0, "d={d} alpha={alpha}: {v:?}");
+                        assert!(
+                            x.is_finite() && e.is_finite() && e >= 0.0,
+                            "d={d} alpha={alpha}: {v:?}"
+                        );
                     }
                     "broken_down" => assert!(v.value.is_none() && !v.reason.is_empty()),
                     s => panic!("unknown status {s}"),
                 }
-                summary.push(format!("d={d} alpha={alpha:e} {}: {} {:?} +- {:?}", v.quantity, v.status, v.value, v.error));
+                summary.push(format!(
+                    "d={d} alpha={alpha:e} {}: {} {:?} +- {:?}",
+                    v.quantity, v.status, v.value, v.error
+                ));
             }
         }
     }
     // physically required outcomes
-    let find = |s: &str| summary.iter().find(|x| x.starts_with(s)).cloned().unwrap_or_default();
-    assert!(find("d=3 alpha=1e0 kappa").contains("converged"), "{}", find("d=3 alpha=1e0 kappa"));
+    let find = |s: &str| {
+        summary
+            .iter()
+            .find(|x| x.starts_with(s))
+            .cloned()
+            .unwrap_or_default()
+    };
+    assert!(
+        find("d=3 alpha=1e0 kappa").contains("converged"),
+        "{}",
+        find("d=3 alpha=1e0 kappa")
+    );
     assert!(find("d=2 alpha=1e0 eta").contains("converged"));
     println!("{}", summary.join("\n"));
 }
