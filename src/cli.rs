@@ -28,6 +28,8 @@ enum Command {
     Transport(TransportArgs),
     /// Convergence study in the basis size N (and scale theta) with verdicts per quantity.
     Converge(ConvergeArgs),
+    /// Run time against error: Gauss and Monte Carlo engines against a high-accuracy Gauss reference.
+    BenchAccuracy(BenchAccuracyArgs),
     /// Self-consistent homogeneous cooling state in K Sonine terms, with the convergence-in-K table.
     Hcs(HcsArgs),
 }
@@ -167,6 +169,62 @@ pub struct Common {
     /// No progress output on stderr.
     #[arg(long)]
     pub quiet: bool,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+}
+
+/// Collision-integral engine selection.
+#[derive(Args, Debug, Clone)]
+pub struct EngineArgs {
+    /// Collision engine: `gauss` (exact quadrature) or `montecarlo`.
+    #[arg(long, default_value = "gauss")]
+    pub engine: String,
+    /// Monte Carlo: samples per block (over all batches).
+    #[arg(long, default_value_t = 1_000_000)]
+    pub samples: u64,
+    /// Monte Carlo: random seed (same seed, same numbers).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Monte Carlo: independent batches for the transport error bars.
+    #[arg(long, default_value_t = 8)]
+    pub batches: usize,
+}
+
+impl EngineArgs {
+    fn is_mc(&self) -> Result<bool> {
+        match self.engine.as_str() {
+            "gauss" => Ok(false),
+            "montecarlo" => {
+                if self.samples < 2 || self.batches < 2 {
+                    return Err(SonineError::InvalidParameter(
+                        "--samples and --batches must be at least 2".into(),
+                    ));
+                }
+                Ok(true)
+            }
+            e => Err(SonineError::InvalidParameter(format!(
+                "unknown engine `{e}` (use gauss or montecarlo)"
+            ))),
+        }
+    }
+
+    /// The engine for batch b (Monte Carlo: samples/batches each, seed derived from --seed and b);
+    /// `whole` uses all samples in one engine.
+    fn make(&self, b: usize, whole: bool) -> Result<Box<dyn CollisionEngine>> {
+        Ok(if self.is_mc()? {
+            let samples = if whole {
+                self.samples
+            } else {
+                (self.samples / self.batches as u64).max(2)
+            };
+            Box::new(crate::collision::montecarlo::MonteCarloEngine {
+                samples,
+                seed: self.seed.wrapping_mul(1_000_003).wrapping_add(b as u64),
+            })
+        } else {
+            Box::new(GaussEngine::default())
+        })
+    }
 }
 
 /// Arguments of `spectrum`.
@@ -342,8 +400,15 @@ fn spectrum_table(r: &SpectrumOut) -> String {
                 .find(|h| h.index == i)
                 .map(|h| {
                     format!(
-                        "{} (expected {:.10}, deviation {:.3e})",
-                        h.mode, h.expected, h.deviation
+                        "{} (expected {:.10}, deviation {:.3e}){}",
+                        h.mode,
+                        h.expected,
+                        h.deviation,
+                        if h.suspect {
+                            " SUSPECT: far from the exact value"
+                        } else {
+                            ""
+                        }
                     )
                 })
                 .unwrap_or_default();
@@ -389,9 +454,12 @@ fn parse_or_exit<T: Parser>(
 }
 
 fn emit(r: Result<String>) -> i32 {
+    use std::io::Write;
     match r {
         Ok(s) => {
-            println!("{s}");
+            // a closed pipe (`sonine ... | head`) is not an error worth a panic
+            let mut out = std::io::stdout().lock();
+            let _ = writeln!(out, "{s}").and_then(|_| out.flush());
             0
         }
         Err(e) => fail(e),
@@ -406,10 +474,20 @@ pub fn main_sonine(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
     };
     faer::set_global_parallelism(faer::Par::Seq);
     match cli.command {
-        Command::Spectrum(a) => emit(run_spectrum(&a, &GaussEngine::default())),
+        Command::Spectrum(a) => emit(
+            a.common
+                .engine
+                .make(0, true)
+                .and_then(|e| run_spectrum(&a, e.as_ref())),
+        ),
         Command::Hcs(a) => emit(run_hcs(&a)),
-        Command::Transport(a) => emit(run_transport(&a, &GaussEngine::default())),
-        Command::Converge(a) => emit(run_converge(&a, &GaussEngine::default())),
+        Command::Transport(a) => emit(run_transport(&a)),
+        Command::Converge(a) => emit(
+            a.engine
+                .make(0, true)
+                .and_then(|e| run_converge(&a, e.as_ref())),
+        ),
+        Command::BenchAccuracy(a) => emit(run_bench_accuracy(&a)),
     }
 }
 
@@ -432,7 +510,13 @@ pub fn main_spectrum(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 
         Err(code) => return code,
     };
     faer::set_global_parallelism(faer::Par::Seq);
-    emit(run_spectrum(&cli.args, &GaussEngine::default()))
+    emit(
+        cli.args
+            .common
+            .engine
+            .make(0, true)
+            .and_then(|e| run_spectrum(&cli.args, e.as_ref())),
+    )
 }
 
 /// Arguments of `transport`.
@@ -530,11 +614,8 @@ struct TransportRow {
     kappa_status: Option<&'static str>,
     mu_status: Option<&'static str>,
     eta_status: Option<&'static str>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     kappa_star_err: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     mu_star_err: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     eta_star_err: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     verdict: Option<std::collections::BTreeMap<&'static str, crate::convergence::Verdict>>,
@@ -570,6 +651,50 @@ fn transport_row(
     engine: &dyn CollisionEngine,
 ) -> Result<TransportRow> {
     let refs = parse_reference(&c.reference, c.dim, alpha)?;
+    if let (true, Some(n)) = (c.engine.is_mc()?, basis) {
+        let make = |b: usize| c.engine.make(b, false).expect("engine validated");
+        let est =
+            crate::transport::transport_batches(&refs, n, c.theta, q, c.engine.batches, &make)?;
+        let st = |x: &Option<(f64, f64)>, want: bool| {
+            want.then_some(if x.is_some() { "ok" } else { "no_plateau" })
+        };
+        return Ok(TransportRow {
+            dim: c.dim,
+            alpha,
+            basis: serde_json::Value::from(n),
+            theta: c.theta,
+            reference: c.reference.clone(),
+            a2: refs.a.first().copied().unwrap_or(0.0),
+            a: refs.a.clone(),
+            zeta0: refs.zeta0,
+            engine: "montecarlo".into(),
+            kappa_star: est.kappa.map(|x| x.0),
+            mu_star: est.mu.map(|x| x.0),
+            eta_star: est.eta.map(|x| x.0),
+            kappa_status: st(&est.kappa, q.kappa),
+            mu_status: st(&est.mu, q.mu),
+            eta_status: st(&est.eta, q.eta),
+            kappa_star_err: est.kappa.map(|x| x.1),
+            mu_star_err: est.mu.map(|x| x.1),
+            eta_star_err: est.eta.map(|x| x.1),
+            verdict: None,
+            status: if est.no_plateau == 0 {
+                "ok"
+            } else {
+                "no_plateau"
+            },
+            reason: (est.no_plateau > 0).then(|| {
+                format!(
+                    "{} of {} batches had no plateau",
+                    est.no_plateau, est.batches
+                )
+            }),
+            margins: None,
+            momentum_eigenvalue: None,
+            approximations: crate::references::all_references(c.dim, alpha)?,
+            curves: None,
+        });
+    }
     let Some(basis) = basis else {
         let st = crate::convergence::auto(&refs, q, auto, engine)?;
         let get = |name: &str| st.verdicts.iter().find(|v| v.quantity == name);
@@ -678,7 +803,10 @@ fn progress(n: usize, quiet: bool, what: &str) -> indicatif::ProgressBar {
     pb
 }
 
-fn run_transport(a: &TransportArgs, engine: &dyn CollisionEngine) -> Result<String> {
+fn run_transport(a: &TransportArgs) -> Result<String> {
+    let mc = a.common.engine.is_mc()?;
+    let gauss = GaussEngine::default();
+    let engine: &dyn CollisionEngine = &gauss;
     use rayon::prelude::*;
     let c = &a.common;
     crate::error::check_dim(c.dim)?;
@@ -704,6 +832,11 @@ fn run_transport(a: &TransportArgs, engine: &dyn CollisionEngine) -> Result<Stri
     }
     for &t in &a.auto_thetas {
         crate::collision::check_theta(t)?;
+    }
+    if mc && (basis.is_none() || a.curves.is_some()) {
+        return Err(SonineError::InvalidParameter(
+            "the Monte Carlo engine needs a fixed --basis N and no --curves".into(),
+        ));
     }
     if basis.is_none() && a.curves.is_some() {
         return Err(SonineError::InvalidParameter(
@@ -793,6 +926,28 @@ fn transport_table(rows: &[TransportRow]) -> String {
             let _ = writeln!(s, "# alpha = {}: {}", r.alpha, parts.join("; "));
         }
     }
+    for r in rows.iter().filter(|r| r.verdict.is_none()) {
+        let parts: Vec<String> = [
+            ("kappa", r.kappa_star, r.kappa_star_err),
+            ("mu", r.mu_star, r.mu_star_err),
+            ("eta", r.eta_star, r.eta_star_err),
+        ]
+        .iter()
+        .filter_map(|(n, v, e)| match (v, e) {
+            (Some(v), Some(e)) => Some(format!("{n}* = {v:.6} +- {e:.1e}")),
+            _ => None,
+        })
+        .collect();
+        if !parts.is_empty() {
+            let _ = writeln!(
+                s,
+                "# alpha = {} ({}, batch standard errors): {}",
+                r.alpha,
+                r.engine,
+                parts.join("; ")
+            );
+        }
+    }
     for r in rows.iter().filter(|r| r.reason.is_some()) {
         let _ = writeln!(
             s,
@@ -851,6 +1006,8 @@ pub struct ConvergeArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    #[command(flatten)]
+    engine: EngineArgs,
 }
 
 /// Parse `min:max` (inclusive) for basis ranges.
@@ -1004,6 +1161,152 @@ fn run_converge(a: &ConvergeArgs, engine: &dyn CollisionEngine) -> Result<String
             f(v.value),
             e(v.error),
             v.reason
+        );
+    }
+    Ok(s)
+}
+
+/// Arguments of `bench-accuracy`.
+#[derive(Args, Debug, Clone)]
+pub struct BenchAccuracyArgs {
+    /// Dimensions.
+    #[arg(long, default_value = "2,3", value_delimiter = ',')]
+    dims: Vec<usize>,
+    /// alpha values.
+    #[arg(long, default_value = "0.9,0.6", value_delimiter = ',')]
+    alphas: Vec<f64>,
+    /// Gauss basis sizes.
+    #[arg(long, default_value = "2,4,6,8,10,12,16", value_delimiter = ',')]
+    gauss_basis: Vec<usize>,
+    /// Monte Carlo basis sizes.
+    #[arg(long, default_value = "4", value_delimiter = ',')]
+    mc_basis: Vec<usize>,
+    /// Monte Carlo sample counts per block.
+    #[arg(long, default_value = "10000,100000,1000000", value_delimiter = ',')]
+    samples: Vec<u64>,
+    /// Monte Carlo batches.
+    #[arg(long, default_value_t = 8)]
+    batches: usize,
+    /// Seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Largest N of the reference study.
+    #[arg(long, default_value_t = 20)]
+    reference_max_basis: usize,
+    /// Write the table as CSV to this file.
+    #[arg(long)]
+    csv: Option<std::path::PathBuf>,
+    /// JSON output.
+    #[arg(long)]
+    json: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Serialize)]
+struct BenchOut {
+    references: Vec<crate::benchmark::AccuracyReference>,
+    rows: Vec<crate::benchmark::AccuracyRow>,
+}
+
+fn run_bench_accuracy(a: &BenchAccuracyArgs) -> Result<String> {
+    for &d in &a.dims {
+        crate::error::check_dim(d)?;
+    }
+    for &al in &a.alphas {
+        crate::error::check_alpha(al)?;
+    }
+    for &n in a
+        .gauss_basis
+        .iter()
+        .chain(&a.mc_basis)
+        .chain(std::iter::once(&a.reference_max_basis))
+    {
+        if n == 0 || n > crate::collision::MAX_BASIS {
+            return Err(SonineError::InvalidBasis {
+                got: n,
+                max: crate::collision::MAX_BASIS,
+            });
+        }
+    }
+    if a.batches < 2 || a.samples.iter().any(|&s| s < 2 * a.batches as u64) {
+        return Err(SonineError::InvalidParameter(
+            "need --batches >= 2 and every --samples >= 2 x batches".into(),
+        ));
+    }
+    let opts = crate::benchmark::AccuracyOptions {
+        dims: a.dims.clone(),
+        alphas: a.alphas.clone(),
+        gauss_basis: a.gauss_basis.clone(),
+        mc_basis: a.mc_basis.clone(),
+        samples: a.samples.clone(),
+        batches: a.batches,
+        seed: a.seed,
+        reference: crate::convergence::AutoOptions {
+            max_basis: a.reference_max_basis,
+            ..crate::benchmark::AccuracyOptions::default().reference
+        },
+    };
+    let n =
+        a.dims.len() * a.alphas.len() * (a.gauss_basis.len() + a.mc_basis.len() * a.samples.len());
+    let pb = progress(n, a.quiet, "bench-accuracy");
+    let (refs, rows) = crate::benchmark::run(&opts, &|| pb.inc(1))?;
+    pb.finish_and_clear();
+    if let Some(p) = &a.csv {
+        std::fs::write(p, crate::benchmark::csv(&rows)).map_err(|e| {
+            SonineError::InvalidParameter(format!("cannot write {}: {e}", p.display()))
+        })?;
+    }
+    if a.json {
+        return serde_json::to_string_pretty(&BenchOut {
+            references: refs,
+            rows,
+        })
+        .map_err(|e| SonineError::InvalidParameter(e.to_string()));
+    }
+    use std::fmt::Write;
+    let mut s = String::new();
+    let e = |x: Option<f64>| {
+        x.map(|v| format!("{v:>9.1e}"))
+            .unwrap_or_else(|| format!("{:>9}", "-"))
+    };
+    for r in &refs {
+        let _ = writeln!(
+            s,
+            "# reference d = {}, alpha = {}: kappa* {:?} +- {:?} ({}), mu* {:?} +- {:?} ({}), eta* {:?} +- {:?} ({})",
+            r.d, r.alpha, r.values[0], r.errors[0], r.status[0], r.values[1], r.errors[1], r.status[1], r.values[2], r.errors[2], r.status[2]
+        );
+    }
+    let _ = writeln!(
+        s,
+        "{:>2} {:>5} {:>10} {:>3} {:>6} {:>9} {:>10} | {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9}",
+        "d", "alpha", "engine", "N", "order", "samples", "time_s", "err_k", "err_mu", "err_eta", "mc-g_k", "mc-g_mu", "mc-g_eta", "est_k", "est_mu", "est_eta"
+    );
+    for r in &rows {
+        let _ = writeln!(
+            s,
+            "{:>2} {:>5} {:>10} {:>3} {:>6} {:>9} {:>10.2e} | {} {} {} | {} {} {} | {} {} {}",
+            r.d,
+            r.alpha,
+            r.engine,
+            r.n,
+            r.quadrature_order
+                .map(|x| x.to_string())
+                .unwrap_or_else(|| "-".into()),
+            r.samples
+                .map(|x| x.to_string())
+                .unwrap_or_else(|| "-".into()),
+            r.wall_time_s,
+            e(r.error_vs_reference[0]),
+            e(r.error_vs_reference[1]),
+            e(r.error_vs_reference[2]),
+            e(r.error_vs_gauss_same_n[0]),
+            e(r.error_vs_gauss_same_n[1]),
+            e(r.error_vs_gauss_same_n[2]),
+            e(r.estimated_error[0]),
+            e(r.estimated_error[1]),
+            e(r.estimated_error[2]),
         );
     }
     Ok(s)

@@ -3,6 +3,7 @@ pub mod error;
 pub mod hcs;
 pub use error::{Result, SonineError};
 pub mod basis;
+pub mod benchmark;
 pub mod cli;
 pub mod collision;
 pub mod convergence;

@@ -126,6 +126,10 @@ pub struct HydroMode {
     pub deviation: f64,
     /// Position of the eigenvalue in the sorted list.
     pub index: usize,
+    /// True when the closest eigenvalue is farther from the exact value than a quarter of
+    /// zeta0/2 (or 1e-6 at zeta0 = 0): the identification is then doubtful, typically because the
+    /// expansion is breaking down (physics.md section 8).
+    pub suspect: bool,
 }
 
 /// Identify the hydrodynamic modes of block l among sorted eigenvalues (2.16).
@@ -156,6 +160,7 @@ pub fn hydrodynamic_modes(l: usize, values: &[c64], zeta0: f64) -> Vec<HydroMode
                 found: [v.re, v.im],
                 deviation: (*v - c64::new(expected, 0.0)).norm(),
                 index: i,
+                suspect: (*v - c64::new(expected, 0.0)).norm() > (0.125 * zeta0.abs()).max(1e-6),
             });
         }
     }

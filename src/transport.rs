@@ -408,7 +408,7 @@ pub fn from_assembly(
         let x3 = project(&e, m, &v.x3);
         let x1 = project(&e, m, &v.x1);
         // deflate the momentum mode so the solves stay regular at alpha = 1
-        let lam = deflate(&b1.lambda, &e, m);
+        let lam = deflate(&b1.lambda, &e, m, -(1.0 + z));
         let kt = -0.5 * solve_dot(&lam, 0.5 * z, &x3, &v.y_sigma)?;
         let no_plateau = |bound: f64, what: &str| {
             let v = lead.unwrap_or(c64::new(f64::NAN, f64::NAN));
@@ -507,14 +507,15 @@ fn worst(e: &Eigen, skip: Option<usize>) -> Option<f64> {
     })
 }
 
-/// A - (lambda_m + 1) r_m l_m^H/(l_m^H r_m): moves the momentum eigenvalue to -1 and leaves the
-/// others and all eigenvectors unchanged (used with right-hand sides free of r_m).
-fn deflate(a: &Mat<f64>, e: &Eigen, m: usize) -> Mat<f64> {
+/// A - (lambda_m - target) r_m l_m^H/(l_m^H r_m): moves the momentum eigenvalue to `target` and
+/// leaves the others and all eigenvectors unchanged (used with right-hand sides free of r_m, so
+/// the solution does not depend on the target; -(1 + zeta0) keeps both shifted solves regular).
+fn deflate(a: &Mat<f64>, e: &Eigen, m: usize, target: f64) -> Mat<f64> {
     let r = e.right.as_ref().expect("vectors");
     let l = e.left.as_ref().expect("vectors");
     let n = a.nrows();
     let lr: c64 = (0..n).map(|i| l[(i, m)].conj() * r[(i, m)]).sum();
-    let shift = e.values[m] + c64::new(1.0, 0.0);
+    let shift = e.values[m] - c64::new(target, 0.0);
     Mat::from_fn(n, n, |i, j| {
         a[(i, j)] - (shift * r[(i, m)] * l[(j, m)].conj() / lr).re
     })
@@ -551,4 +552,73 @@ pub fn transport(
     };
     let asm = assemble(&req, engine)?;
     from_assembly(&asm, refs, q, curve_s)
+}
+
+/// A coefficient estimate with a statistical error from independent batches (Monte Carlo).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct BatchEstimate {
+    /// (mean, standard error of the mean) of kappa* over the batches that had a plateau.
+    pub kappa: Option<(f64, f64)>,
+    /// mu*.
+    pub mu: Option<(f64, f64)>,
+    /// eta*.
+    pub eta: Option<(f64, f64)>,
+    /// Number of batches.
+    pub batches: usize,
+    /// Batches in which some requested coefficient had no plateau.
+    pub no_plateau: usize,
+}
+
+/// Uncertainty propagation by repeated batches: the coefficients are computed from `batches`
+/// independent assemblies (engines from `make(b)`, e.g. Monte Carlo with different seeds) and
+/// reported as mean +- standard error of the mean. The spread includes every correlation between
+/// matrix elements; the bias of the nonlinear map (of the order of the variance of one batch) is
+/// not corrected.
+pub fn transport_batches(
+    refs: &ReferenceState,
+    basis: usize,
+    theta: f64,
+    q: &Quantities,
+    batches: usize,
+    make: &dyn Fn(usize) -> Box<dyn CollisionEngine>,
+) -> Result<BatchEstimate> {
+    if batches < 2 {
+        return Err(SonineError::InvalidParameter(
+            "at least 2 batches are needed for an error estimate".into(),
+        ));
+    }
+    let mut vals: [Vec<f64>; 3] = [vec![], vec![], vec![]];
+    let mut bad = 0;
+    for b in 0..batches {
+        let e = make(b);
+        let t = transport(refs, basis, theta, q, None, e.as_ref())?;
+        let mut ok = true;
+        for (i, c) in [&t.kappa, &t.mu, &t.eta].iter().enumerate() {
+            if let Some(c) = c {
+                match c.value() {
+                    Some(v) => vals[i].push(v),
+                    None => ok = false,
+                }
+            }
+        }
+        if !ok {
+            bad += 1;
+        }
+    }
+    let stat = |v: &Vec<f64>| -> Option<(f64, f64)> {
+        if v.len() < 2 {
+            return None;
+        }
+        let n = v.len() as f64;
+        let m = v.iter().sum::<f64>() / n;
+        let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
+        Some((m, (var / n).sqrt()))
+    };
+    Ok(BatchEstimate {
+        kappa: stat(&vals[0]),
+        mu: stat(&vals[1]),
+        eta: stat(&vals[2]),
+        batches,
+        no_plateau: bad,
+    })
 }

@@ -1,0 +1,237 @@
+//! Run time against error (issue 5): Gauss and Monte Carlo engines against a high-accuracy
+//! Gauss reference.
+//!
+//! For each (d, alpha) the reference is the `--basis auto` estimate of [`crate::convergence::auto`]
+//! (value and error bar). Each Gauss row is a calculation at basis size N with the exact node
+//! counts of physics.md section 5; its error against the reference is the truncation error in N.
+//! Each Monte Carlo row uses the same N with S samples split into batches; its error is reported
+//! both against the exact Gauss value at the same N (the pure sampling error) and against the
+//! reference, together with the engine's own error estimate (batch standard error).
+
+use crate::collision::gauss::{exact_orders, GaussEngine};
+use crate::collision::montecarlo::MonteCarloEngine;
+use crate::collision::CollisionEngine;
+use crate::convergence::{auto, AutoOptions, Quantity};
+use crate::error::Result;
+use crate::hcs::ReferenceState;
+use crate::transport::{transport, transport_batches, Quantities};
+use std::time::Instant;
+
+/// One row of the run-time-against-error table.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct AccuracyRow {
+    /// Dimension.
+    pub d: usize,
+    /// alpha.
+    pub alpha: f64,
+    /// "gauss" or "montecarlo".
+    pub engine: &'static str,
+    /// Basis size N.
+    pub n: usize,
+    /// Gauss: Hermite nodes per component of the l = 2 block (the largest rule).
+    pub quadrature_order: Option<usize>,
+    /// Monte Carlo: samples per block (all batches together).
+    pub samples: Option<u64>,
+    /// Wall time of the calculation (seconds).
+    pub wall_time_s: f64,
+    /// kappa*, mu*, eta* obtained.
+    pub values: [Option<f64>; 3],
+    /// |value - reference| for kappa*, mu*, eta*.
+    pub error_vs_reference: [Option<f64>; 3],
+    /// Monte Carlo: |value - Gauss at the same N|.
+    pub error_vs_gauss_same_n: [Option<f64>; 3],
+    /// Monte Carlo: the engine's own error estimate (batch standard error).
+    pub estimated_error: [Option<f64>; 3],
+}
+
+/// The reference values used for one (d, alpha).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct AccuracyReference {
+    /// Dimension.
+    pub d: usize,
+    /// alpha.
+    pub alpha: f64,
+    /// kappa*, mu*, eta* reference values.
+    pub values: [Option<f64>; 3],
+    /// Their error bars.
+    pub errors: [Option<f64>; 3],
+    /// Their verdicts.
+    pub status: [&'static str; 3],
+}
+
+/// Options of the study.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AccuracyOptions {
+    /// Dimensions.
+    pub dims: Vec<usize>,
+    /// alpha values.
+    pub alphas: Vec<f64>,
+    /// Gauss basis sizes.
+    pub gauss_basis: Vec<usize>,
+    /// Monte Carlo basis sizes.
+    pub mc_basis: Vec<usize>,
+    /// Monte Carlo sample counts (per block, total over batches).
+    pub samples: Vec<u64>,
+    /// Monte Carlo batches (error estimate from their spread).
+    pub batches: usize,
+    /// Seed.
+    pub seed: u64,
+    /// Options of the reference study.
+    pub reference: AutoOptions,
+}
+
+impl Default for AccuracyOptions {
+    fn default() -> Self {
+        Self {
+            dims: vec![2, 3],
+            alphas: vec![0.9, 0.6],
+            gauss_basis: vec![2, 4, 6, 8, 10, 12, 16],
+            mc_basis: vec![4],
+            samples: vec![10_000, 100_000, 1_000_000],
+            batches: 8,
+            seed: 1,
+            reference: AutoOptions {
+                max_basis: 20,
+                thetas: vec![1.0, 1.5, 2.0],
+                time_budget_s: 120.0,
+            },
+        }
+    }
+}
+
+fn diff(a: [Option<f64>; 3], b: [Option<f64>; 3]) -> [Option<f64>; 3] {
+    let mut o = [None; 3];
+    for i in 0..3 {
+        o[i] = match (a[i], b[i]) {
+            (Some(x), Some(y)) => Some((x - y).abs()),
+            _ => None,
+        };
+    }
+    o
+}
+
+/// Run the study; `progress` is called after every row.
+pub fn run(
+    opts: &AccuracyOptions,
+    progress: &dyn Fn(),
+) -> Result<(Vec<AccuracyReference>, Vec<AccuracyRow>)> {
+    let q = Quantities::ALL;
+    let mut refs_out = Vec::new();
+    let mut rows = Vec::new();
+    for &d in &opts.dims {
+        for &alpha in &opts.alphas {
+            let chi = ReferenceState::first_sonine(d, alpha)?;
+            let st = auto(&chi, &q, &opts.reference, &GaussEngine::default())?;
+            let qs = [Quantity::Kappa, Quantity::Mu, Quantity::Eta];
+            let rv = qs.map(|x| st.verdict(x).and_then(|v| v.value));
+            let re = qs.map(|x| st.verdict(x).and_then(|v| v.error));
+            let rs = qs.map(|x| st.verdict(x).map(|v| v.status).unwrap_or("broken_down"));
+            refs_out.push(AccuracyReference {
+                d,
+                alpha,
+                values: rv,
+                errors: re,
+                status: rs,
+            });
+            let mut gauss_at = std::collections::BTreeMap::new();
+            let mut ns: Vec<usize> = opts.gauss_basis.clone();
+            ns.extend(opts.mc_basis.iter().copied());
+            ns.sort_unstable();
+            ns.dedup();
+            for &n in &ns {
+                let t0 = Instant::now();
+                let t = transport(&chi, n, 1.0, &q, None, &GaussEngine::default())?;
+                let wall = t0.elapsed().as_secs_f64();
+                let v = [
+                    t.kappa.as_ref().and_then(|c| c.value()),
+                    t.mu.as_ref().and_then(|c| c.value()),
+                    t.eta.as_ref().and_then(|c| c.value()),
+                ];
+                gauss_at.insert(n, v);
+                if opts.gauss_basis.contains(&n) {
+                    rows.push(AccuracyRow {
+                        d,
+                        alpha,
+                        engine: "gauss",
+                        n,
+                        quadrature_order: Some(exact_orders(2, n, chi.max_index(), 0).hermite),
+                        samples: None,
+                        wall_time_s: wall,
+                        values: v,
+                        error_vs_reference: diff(v, rv),
+                        error_vs_gauss_same_n: [None; 3],
+                        estimated_error: [None; 3],
+                    });
+                    progress();
+                }
+            }
+            for &n in &opts.mc_basis {
+                for &s in &opts.samples {
+                    let per = (s / opts.batches.max(1) as u64).max(2);
+                    let make = |b: usize| -> Box<dyn CollisionEngine> {
+                        Box::new(MonteCarloEngine {
+                            samples: per,
+                            seed: opts.seed.wrapping_mul(1_000_003).wrapping_add(b as u64),
+                        })
+                    };
+                    let t0 = Instant::now();
+                    let est = transport_batches(&chi, n, 1.0, &q, opts.batches, &make)?;
+                    let wall = t0.elapsed().as_secs_f64();
+                    let v = [
+                        est.kappa.map(|x| x.0),
+                        est.mu.map(|x| x.0),
+                        est.eta.map(|x| x.0),
+                    ];
+                    let e = [
+                        est.kappa.map(|x| x.1),
+                        est.mu.map(|x| x.1),
+                        est.eta.map(|x| x.1),
+                    ];
+                    rows.push(AccuracyRow {
+                        d,
+                        alpha,
+                        engine: "montecarlo",
+                        n,
+                        quadrature_order: None,
+                        samples: Some(per * opts.batches as u64),
+                        wall_time_s: wall,
+                        values: v,
+                        error_vs_reference: diff(v, rv),
+                        error_vs_gauss_same_n: diff(v, gauss_at[&n]),
+                        estimated_error: e,
+                    });
+                    progress();
+                }
+            }
+        }
+    }
+    Ok((refs_out, rows))
+}
+
+/// CSV with one line per row.
+pub fn csv(rows: &[AccuracyRow]) -> String {
+    let mut s = String::from(
+        "d,alpha,engine,n,quadrature_order,samples,wall_time_s,kappa,mu,eta,err_kappa,err_mu,err_eta,err_gauss_kappa,err_gauss_mu,err_gauss_eta,est_err_kappa,est_err_mu,est_err_eta\n",
+    );
+    let o = |x: Option<f64>| x.map(|v| format!("{v:.6e}")).unwrap_or_default();
+    for r in rows {
+        let triple = |a: &[Option<f64>; 3]| format!("{},{},{}", o(a[0]), o(a[1]), o(a[2]));
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{:.6e},{},{},{},{}\n",
+            r.d,
+            r.alpha,
+            r.engine,
+            r.n,
+            r.quadrature_order
+                .map(|x| x.to_string())
+                .unwrap_or_default(),
+            r.samples.map(|x| x.to_string()).unwrap_or_default(),
+            r.wall_time_s,
+            triple(&r.values),
+            triple(&r.error_vs_reference),
+            triple(&r.error_vs_gauss_same_n),
+            triple(&r.estimated_error)
+        ));
+    }
+    s
+}
