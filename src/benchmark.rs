@@ -28,6 +28,8 @@ pub struct AccuracyRow {
     pub engine: &'static str,
     /// Basis size N.
     pub n: usize,
+    /// Basis scale theta.
+    pub theta: f64,
     /// Gauss: Hermite nodes per component of the l = 2 block (the largest rule).
     pub quadrature_order: Option<usize>,
     /// Monte Carlo: samples per block (all batches together).
@@ -68,6 +70,8 @@ pub struct AccuracyOptions {
     pub alphas: Vec<f64>,
     /// Gauss basis sizes.
     pub gauss_basis: Vec<usize>,
+    /// Gauss basis scales (Monte Carlo rows use theta = 1).
+    pub gauss_thetas: Vec<f64>,
     /// Monte Carlo basis sizes.
     pub mc_basis: Vec<usize>,
     /// Monte Carlo sample counts (per block, total over batches).
@@ -86,6 +90,7 @@ impl Default for AccuracyOptions {
             dims: vec![2, 3],
             alphas: vec![0.9, 0.6],
             gauss_basis: vec![2, 4, 6, 8, 10, 12, 16],
+            gauss_thetas: vec![1.0, 2.0],
             mc_basis: vec![4],
             samples: vec![10_000, 100_000, 1_000_000],
             batches: 8,
@@ -138,22 +143,29 @@ pub fn run(
             ns.extend(opts.mc_basis.iter().copied());
             ns.sort_unstable();
             ns.dedup();
-            for &n in &ns {
+            let mut thetas = opts.gauss_thetas.clone();
+            if !thetas.contains(&1.0) && !opts.mc_basis.is_empty() {
+                thetas.insert(0, 1.0);
+            }
+            for (&theta, &n) in thetas.iter().flat_map(|t| ns.iter().map(move |n| (t, n))) {
                 let t0 = Instant::now();
-                let t = transport(&chi, n, 1.0, &q, None, &GaussEngine::default())?;
+                let t = transport(&chi, n, theta, &q, None, &GaussEngine::default())?;
                 let wall = t0.elapsed().as_secs_f64();
                 let v = [
                     t.kappa.as_ref().and_then(|c| c.value()),
                     t.mu.as_ref().and_then(|c| c.value()),
                     t.eta.as_ref().and_then(|c| c.value()),
                 ];
-                gauss_at.insert(n, v);
-                if opts.gauss_basis.contains(&n) {
+                if theta == 1.0 {
+                    gauss_at.insert(n, v);
+                }
+                if opts.gauss_basis.contains(&n) && opts.gauss_thetas.contains(&theta) {
                     rows.push(AccuracyRow {
                         d,
                         alpha,
                         engine: "gauss",
                         n,
+                        theta,
                         quadrature_order: Some(exact_orders(2, n, chi.max_index(), 0).hermite),
                         samples: None,
                         wall_time_s: wall,
@@ -192,6 +204,7 @@ pub fn run(
                         alpha,
                         engine: "montecarlo",
                         n,
+                        theta: 1.0,
                         quadrature_order: None,
                         samples: Some(per * opts.batches as u64),
                         wall_time_s: wall,
@@ -211,17 +224,18 @@ pub fn run(
 /// CSV with one line per row.
 pub fn csv(rows: &[AccuracyRow]) -> String {
     let mut s = String::from(
-        "d,alpha,engine,n,quadrature_order,samples,wall_time_s,kappa,mu,eta,err_kappa,err_mu,err_eta,err_gauss_kappa,err_gauss_mu,err_gauss_eta,est_err_kappa,est_err_mu,est_err_eta\n",
+        "d,alpha,engine,n,theta,quadrature_order,samples,wall_time_s,kappa,mu,eta,err_kappa,err_mu,err_eta,err_gauss_kappa,err_gauss_mu,err_gauss_eta,est_err_kappa,est_err_mu,est_err_eta\n",
     );
     let o = |x: Option<f64>| x.map(|v| format!("{v:.6e}")).unwrap_or_default();
     for r in rows {
         let triple = |a: &[Option<f64>; 3]| format!("{},{},{}", o(a[0]), o(a[1]), o(a[2]));
         s.push_str(&format!(
-            "{},{},{},{},{},{},{:.6e},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{:.6e},{},{},{},{}\n",
             r.d,
             r.alpha,
             r.engine,
             r.n,
+            r.theta,
             r.quadrature_order
                 .map(|x| x.to_string())
                 .unwrap_or_default(),

@@ -1178,6 +1178,9 @@ pub struct BenchAccuracyArgs {
     /// Gauss basis sizes.
     #[arg(long, default_value = "2,4,6,8,10,12,16", value_delimiter = ',')]
     gauss_basis: Vec<usize>,
+    /// Gauss basis scales.
+    #[arg(long, default_value = "1,2", value_delimiter = ',')]
+    gauss_thetas: Vec<f64>,
     /// Monte Carlo basis sizes.
     #[arg(long, default_value = "4", value_delimiter = ',')]
     mc_basis: Vec<usize>,
@@ -1217,6 +1220,9 @@ fn run_bench_accuracy(a: &BenchAccuracyArgs) -> Result<String> {
     for &al in &a.alphas {
         crate::error::check_alpha(al)?;
     }
+    for &t in &a.gauss_thetas {
+        crate::collision::check_theta(t)?;
+    }
     for &n in a
         .gauss_basis
         .iter()
@@ -1239,6 +1245,7 @@ fn run_bench_accuracy(a: &BenchAccuracyArgs) -> Result<String> {
         dims: a.dims.clone(),
         alphas: a.alphas.clone(),
         gauss_basis: a.gauss_basis.clone(),
+        gauss_thetas: a.gauss_thetas.clone(),
         mc_basis: a.mc_basis.clone(),
         samples: a.samples.clone(),
         batches: a.batches,
@@ -1248,8 +1255,9 @@ fn run_bench_accuracy(a: &BenchAccuracyArgs) -> Result<String> {
             ..crate::benchmark::AccuracyOptions::default().reference
         },
     };
-    let n =
-        a.dims.len() * a.alphas.len() * (a.gauss_basis.len() + a.mc_basis.len() * a.samples.len());
+    let n = a.dims.len()
+        * a.alphas.len()
+        * (a.gauss_basis.len() * a.gauss_thetas.len() + a.mc_basis.len() * a.samples.len());
     let pb = progress(n, a.quiet, "bench-accuracy");
     let (refs, rows) = crate::benchmark::run(&opts, &|| pb.inc(1))?;
     pb.finish_and_clear();
@@ -1280,17 +1288,18 @@ fn run_bench_accuracy(a: &BenchAccuracyArgs) -> Result<String> {
     }
     let _ = writeln!(
         s,
-        "{:>2} {:>5} {:>10} {:>3} {:>6} {:>9} {:>10} | {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9}",
-        "d", "alpha", "engine", "N", "order", "samples", "time_s", "err_k", "err_mu", "err_eta", "mc-g_k", "mc-g_mu", "mc-g_eta", "est_k", "est_mu", "est_eta"
+        "{:>2} {:>5} {:>10} {:>3} {:>5} {:>6} {:>9} {:>10} | {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9}",
+        "d", "alpha", "engine", "N", "theta", "order", "samples", "time_s", "err_k", "err_mu", "err_eta", "mc-g_k", "mc-g_mu", "mc-g_eta", "est_k", "est_mu", "est_eta"
     );
     for r in &rows {
         let _ = writeln!(
             s,
-            "{:>2} {:>5} {:>10} {:>3} {:>6} {:>9} {:>10.2e} | {} {} {} | {} {} {} | {} {} {}",
+            "{:>2} {:>5} {:>10} {:>3} {:>5} {:>6} {:>9} {:>10.2e} | {} {} {} | {} {} {} | {} {} {}",
             r.d,
             r.alpha,
             r.engine,
             r.n,
+            r.theta,
             r.quadrature_order
                 .map(|x| x.to_string())
                 .unwrap_or_else(|| "-".into()),
