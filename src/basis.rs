@@ -211,3 +211,52 @@ impl RadialBasis {
         }
     }
 }
+
+/// The orthonormal Laguerre recurrence of block (d, l) as a flat table for the hot loops of the
+/// collision engines: t[0] = p_0, t[k] = b_(k-1), t[n+k] = 1/b_k (k = 1..n-1), so that
+/// p_k = ((x - (2k - 1 + a)) p_(k-1) - t[k] p_(k-2)) t[n+k] costs no square root or division.
+#[derive(Clone, Debug)]
+pub struct RecurrenceTable {
+    a: f64,
+    n: usize,
+    t: Vec<f64>,
+}
+
+impl RecurrenceTable {
+    /// Table for N polynomials of block l in dimension d.
+    pub fn new(d: usize, l: usize, n: usize) -> Self {
+        let a = laguerre_exponent(d, l);
+        let mut t = vec![0.0; 2 * n.max(1)];
+        t[0] = (-0.5 * libm::lgamma(a + 1.0)).exp();
+        for k in 1..n {
+            let km = (k - 1) as f64;
+            t[k] = (km * (km + a)).sqrt();
+            let kf = k as f64;
+            t[n + k] = 1.0 / (kf * (kf + a)).sqrt();
+        }
+        Self { a, n, t }
+    }
+
+    /// out[k] += scale p_k(x), k < out.len() (<= N).
+    #[inline(always)]
+    pub fn accumulate(&self, x: f64, scale: f64, out: &mut [f64]) {
+        let (t, n) = (&self.t, self.n);
+        let mut pm = 0.0;
+        let mut p = scale * t[0];
+        out[0] += p;
+        for (k, o) in out.iter_mut().enumerate().skip(1) {
+            let alpha = 2.0 * (k - 1) as f64 + self.a + 1.0;
+            let pn = ((x - alpha) * p - t[k] * pm) * t[n + k];
+            pm = p;
+            p = pn;
+            *o += p;
+        }
+    }
+
+    /// out[k] = scale p_k(x), k < out.len() (<= N).
+    #[inline(always)]
+    pub fn write(&self, x: f64, scale: f64, out: &mut [f64]) {
+        out.iter_mut().for_each(|o| *o = 0.0);
+        self.accumulate(x, scale, out);
+    }
+}

@@ -20,7 +20,7 @@
 //! point is O(N) and the N x N matrix is a dense product Z W V^T per chunk of points.
 
 use super::{BlockSpec, CollisionEngine, ComponentMatrices, QuadratureOrders};
-use crate::basis::laguerre_exponent;
+use crate::basis::RecurrenceTable;
 use crate::error::{check_dim, Result, SonineError};
 use crate::hcs::sonine_values;
 use crate::quadrature;
@@ -72,23 +72,6 @@ pub fn zonal(d: usize, l: usize, s: f64, r: f64) -> f64 {
             }
             q
         }
-    }
-}
-
-/// out[k] += scale * p_k(x) for the orthonormal Laguerre family with exponent a, from the
-/// recurrence table b: b[0] = p_0, b[k] = b_(k-1), b[n+k] = 1/b_k (see `basis`).
-#[inline(always)]
-fn accumulate(b: &[f64], a: f64, x: f64, scale: f64, out: &mut [f64]) {
-    let n = out.len();
-    let mut pm = 0.0;
-    let mut p = scale * b[0];
-    out[0] += p;
-    for k in 1..n {
-        let alpha = 2.0 * (k - 1) as f64 + a + 1.0;
-        let pn = ((x - alpha) * p - b[k] * pm) * b[n + k];
-        pm = p;
-        p = pn;
-        out[k] += p;
     }
 }
 
@@ -192,16 +175,7 @@ fn term(
         (1.0 / th, 1.0 / thc)
     };
     let gam = (a - b) / (2.0 * (a + b));
-    let aexp = laguerre_exponent(d, l);
-    // recurrence table: b[0] = p_0, b[k] = sqrt(k-1 choose ...) coefficients, b[n+k] = 1/b_k
-    let mut rec = vec![0.0; 2 * n];
-    rec[0] = (-0.5 * libm::lgamma(aexp + 1.0)).exp();
-    for k in 1..n {
-        let km = (k - 1) as f64;
-        rec[k] = (km * (km + aexp)).sqrt();
-        let kf = k as f64;
-        rec[n + k] = 1.0 / (kf * (kf + aexp)).sqrt();
-    }
+    let rec = RecurrenceTable::new(d, l, n);
     let nd = nodes(d, a, b, ord)?;
     let bd = if d == 3 { PI } else { 2.0 };
     let kmax = chi.iter().copied().max().unwrap_or(0);
@@ -233,7 +207,7 @@ fn term(
                 let (cx, ct) = if chi_first { (c1, c2) } else { (c2, c1) };
                 let ct2 = ct[0] * ct[0] + ct[1] * ct[1] + ct[2] * ct[2];
                 let col = &mut v[ip * n..(ip + 1) * n];
-                accumulate(&rec, aexp, ct2 * inv_th, 1.0, col);
+                rec.accumulate(ct2 * inv_th, 1.0, col);
                 let cx2 = cx[0] * cx[0] + cx[1] * cx[1] + cx[2] * cx[2];
                 sonine_values(d, cx2 / thc, &mut sk);
                 for (j, &k) in chi.iter().enumerate() {
@@ -244,7 +218,7 @@ fn term(
                 let c12 = c1[0] * c1[0] + c1[1] * c1[1] + c1[2] * c1[2];
                 let sdot = c1[0] * ct[0] + c1[1] * ct[1] + c1[2] * ct[2];
                 let q = zonal(d, l, sdot, c12 * ct2);
-                accumulate(&rec, aexp, c12 * inv_th, -bd * q, zc);
+                rec.accumulate(c12 * inv_th, -bd * q, zc);
                 // gain: test at c1' = c1 - beta (s.g) s
                 for &(sp, spar, ws) in &nd.angular {
                     let vv = beta * g * spar;
@@ -254,7 +228,7 @@ fn term(
                     let e2s = e0 * e0 + e1 * e1 + e2 * e2;
                     let sdot = e0 * ct[0] + e1 * ct[1] + e2 * ct[2];
                     let q = zonal(d, l, sdot, e2s * ct2);
-                    accumulate(&rec, aexp, e2s * inv_th, ws * q, zc);
+                    rec.accumulate(e2s * inv_th, ws * q, zc);
                 }
             }
             let zm = MatRef::from_column_major_slice(&z, n, np);

@@ -71,7 +71,7 @@
 //! (N = 8) on one core for d = 3, l = 1, K = 2 (a sample = one draw for each term).
 
 use super::{BlockSpec, CollisionEngine, ComponentMatrices, QuadratureOrders, MAX_BASIS};
-use crate::basis::{laguerre_exponent, MAX_L};
+use crate::basis::{RecurrenceTable, MAX_L};
 use crate::error::{check_dim, Result, SonineError};
 use crate::hcs::sonine_values;
 use faer::Mat;
@@ -113,9 +113,8 @@ struct Setup {
     /// lambda^d (weight normalisation of the two particles).
     wnorm: f64,
     inv_th: f64,
-    aexp: f64,
-    /// Laguerre recurrence: rec[0] = p_0, rec[k] = b_(k-1), rec[n + k] = 1/b_k.
-    rec: Vec<f64>,
+    /// Laguerre recurrence of the block.
+    rec: RecurrenceTable,
     chi: Vec<usize>,
     kmax: usize,
     bd: f64,
@@ -134,23 +133,7 @@ struct Scratch {
     u: Vec<f64>,
     u2: Vec<f64>,
     z: Vec<f64>,
-    tmp: Vec<f64>,
     sk: Vec<f64>,
-}
-
-/// out[k] = scale * p_k(x), k < out.len(), by the three-term recurrence.
-#[inline(always)]
-fn laguerre(rec: &[f64], n: usize, a: f64, x: f64, scale: f64, out: &mut [f64]) {
-    let mut pm = 0.0;
-    let mut p = scale * rec[0];
-    out[0] = p;
-    for k in 1..out.len() {
-        let alpha = 2.0 * (k - 1) as f64 + a + 1.0;
-        let pn = ((x - alpha) * p - rec[k] * pm) * rec[n + k];
-        pm = p;
-        p = pn;
-        out[k] = p;
-    }
 }
 
 /// Uniform variate in the open interval (0, 1).
@@ -212,7 +195,7 @@ impl Setup {
         s1: &mut [f64],
         s2: &mut [f64],
     ) {
-        let (n, l, d, a) = (self.n, self.l, self.d, self.aexp);
+        let (n, l, d) = (self.n, self.l, self.d);
         // (c1, c2), the trial velocity t, |t|^2/theta and |c_chi|^2/theta_chi
         let (c1, c2, xt, xchi) = if first {
             (
@@ -236,7 +219,7 @@ impl Setup {
         let c1p = [c1[0] - v * s[0], c1[1] - v * s[1], c1[2] - v * s[2]];
         let t2 = dot(&t, &t);
         // trial values p_n'(|t|^2/theta) and their squares
-        laguerre(&self.rec, n, a, xt, 1.0, &mut w.u);
+        self.rec.write(xt, 1.0, &mut w.u);
         for (y, &x) in w.u2.iter_mut().zip(&w.u) {
             *y = x * x;
         }
@@ -244,22 +227,13 @@ impl Setup {
         let c1p2 = dot(&c1p, &c1p);
         let q = super::gauss::zonal(d, l, dot(&c1p, &t), c1p2 * t2);
         let kern = self.half_sphere * sg.abs();
-        laguerre(&self.rec, n, a, c1p2 * self.inv_th, kern * q, &mut w.z);
+        self.rec.write(c1p2 * self.inv_th, kern * q, &mut w.z);
         // loss: exact s-integral b_d |g|, test function at c1
         let c12 = dot(&c1, &c1);
         let q = super::gauss::zonal(d, l, dot(&c1, &t), c12 * t2);
         let gn = dot(&g, &g).sqrt();
-        laguerre(
-            &self.rec,
-            n,
-            a,
-            c12 * self.inv_th,
-            self.bd * gn * q,
-            &mut w.tmp,
-        );
-        for (z, &x) in w.z.iter_mut().zip(&w.tmp) {
-            *z -= x;
-        }
+        self.rec
+            .accumulate(c12 * self.inv_th, -self.bd * gn * q, &mut w.z);
         if l == 0 {
             // phi_0 is constant: phi(c1') - phi(c1) = 0 for every sample (mass conservation)
             w.z[0] = 0.0;
@@ -294,7 +268,6 @@ impl Setup {
             u: vec![0.0; n],
             u2: vec![0.0; n],
             z: vec![0.0; n],
-            tmp: vec![0.0; n],
             sk: vec![0.0; self.kmax + 1],
         };
         let (f1, f2) = s1.split_at_mut(per);
@@ -381,15 +354,7 @@ impl MonteCarloEngine {
     /// The estimator of the module doc (input already validated).
     fn run(&self, spec: &BlockSpec, chi: &[usize], lambda: f64) -> Vec<ComponentMatrices> {
         let (d, l, n) = (spec.d, spec.l, spec.n);
-        let aexp = laguerre_exponent(d, l);
-        let mut rec = vec![0.0; 2 * n];
-        rec[0] = (-0.5 * libm::lgamma(aexp + 1.0)).exp();
-        for k in 1..n {
-            let km = (k - 1) as f64;
-            rec[k] = (km * (km + aexp)).sqrt();
-            let kf = k as f64;
-            rec[n + k] = 1.0 / (kf * (kf + aexp)).sqrt();
-        }
+        let rec = RecurrenceTable::new(d, l, n);
         let df = d as f64;
         let sphere = 2.0 * PI.powf(df / 2.0) / libm::tgamma(df / 2.0);
         let setup = Setup {
@@ -402,7 +367,6 @@ impl MonteCarloEngine {
             lambda,
             wnorm: lambda.powi(d as i32),
             inv_th: 1.0 / spec.theta,
-            aexp,
             rec,
             chi: chi.to_vec(),
             kmax: chi.iter().copied().max().unwrap_or(0),
