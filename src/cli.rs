@@ -649,8 +649,12 @@ fn transport_row(
     q: &crate::transport::Quantities,
     curves: Option<&[f64]>,
     engine: &dyn CollisionEngine,
+    precomputed: Option<(crate::hcs::ReferenceState, crate::transport::Transport)>,
 ) -> Result<TransportRow> {
-    let refs = parse_reference(&c.reference, c.dim, alpha)?;
+    let (refs, pre) = match precomputed {
+        Some((r, t)) => (r, Some(t)),
+        None => (parse_reference(&c.reference, c.dim, alpha)?, None),
+    };
     if let (true, Some(n)) = (c.engine.is_mc()?, basis) {
         let make = |b: usize| c.engine.make(b, false).expect("engine validated");
         let est =
@@ -748,7 +752,10 @@ fn transport_row(
             curves: None,
         });
     };
-    let t = crate::transport::transport(&refs, basis, c.theta, q, curves, engine)?;
+    let t = match pre {
+        Some(t) => t,
+        None => crate::transport::transport(&refs, basis, c.theta, q, curves, engine)?,
+    };
     let (k, ks, kr) = split(&t.kappa);
     let (m, ms, mr) = split(&t.mu);
     let (e, es, er) = split(&t.eta);
@@ -849,21 +856,50 @@ fn run_transport(a: &TransportArgs) -> Result<String> {
         time_budget_s: a.time_budget,
     };
     let curves = a.curves.as_deref().map(parse_curves).transpose()?;
+    if let (Some(n), false, true) = (basis, mc, alphas.len() > 1) {
+        // fixed-N Gauss sweep: tabulated in beta when that is cheaper (transport::sweep)
+        let refs: Vec<crate::hcs::ReferenceState> = alphas
+            .par_iter()
+            .map(|&al| parse_reference(&c.reference, c.dim, al))
+            .collect::<Result<_>>()?;
+        let ts = crate::transport::sweep(&refs, n, c.theta, &q, curves.as_deref(), engine)?;
+        let rows: Vec<TransportRow> = alphas
+            .iter()
+            .zip(refs.into_iter().zip(ts))
+            .map(|(&al, pre)| {
+                transport_row(
+                    c,
+                    al,
+                    basis,
+                    &auto,
+                    &q,
+                    curves.as_deref(),
+                    engine,
+                    Some(pre),
+                )
+            })
+            .collect::<Result<_>>()?;
+        return transport_output(c, &rows);
+    }
     let pb = progress(alphas.len(), c.quiet, "transport");
     let rows: Vec<TransportRow> = alphas
         .par_iter()
         .map(|&al| {
-            let r = transport_row(c, al, basis, &auto, &q, curves.as_deref(), engine);
+            let r = transport_row(c, al, basis, &auto, &q, curves.as_deref(), engine, None);
             pb.inc(1);
             r
         })
         .collect::<Result<_>>()?;
     pb.finish_and_clear();
+    transport_output(c, &rows)
+}
+
+fn transport_output(c: &Common, rows: &[TransportRow]) -> Result<String> {
     if c.json {
-        return serde_json::to_string_pretty(&rows)
+        return serde_json::to_string_pretty(rows)
             .map_err(|e| SonineError::InvalidParameter(e.to_string()));
     }
-    Ok(transport_table(&rows))
+    Ok(transport_table(rows))
 }
 
 fn transport_table(rows: &[TransportRow]) -> String {

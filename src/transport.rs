@@ -622,3 +622,42 @@ pub fn transport_batches(
         no_plateau: bad,
     })
 }
+
+/// Transport coefficients for many reference states (an alpha sweep at fixed N and theta).
+/// When the sweep has more points than the Chebyshev nodes an exact tabulation in beta needs
+/// (2(N-1) + l + 1, see [`crate::collision::tabulation`]), the blocks are tabulated once and
+/// evaluated per alpha; otherwise every alpha is assembled directly. The two routes agree to
+/// rounding. All states must share d, the Sonine indices and the expansion scale.
+pub fn sweep(
+    refs: &[ReferenceState],
+    basis: usize,
+    theta: f64,
+    q: &Quantities,
+    curve_s: Option<&[f64]>,
+    engine: &dyn CollisionEngine,
+) -> Result<Vec<Transport>> {
+    use crate::collision::tabulation::{node_count, Sweep};
+    use rayon::prelude::*;
+    let Some(first) = refs.first() else {
+        return Ok(Vec::new());
+    };
+    let blocks = q.blocks();
+    let nodes = blocks
+        .iter()
+        .map(|&l| node_count(l, basis))
+        .max()
+        .unwrap_or(1);
+    if refs.len() <= nodes {
+        return refs
+            .par_iter()
+            .map(|r| transport(r, basis, theta, q, curve_s, engine))
+            .collect();
+    }
+    let table = Sweep::new(first, &blocks, basis, theta, engine)?;
+    refs.par_iter()
+        .map(|r| {
+            let asm = table.assemble(r)?;
+            from_assembly(&asm, r, q, curve_s)
+        })
+        .collect()
+}

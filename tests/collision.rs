@@ -235,3 +235,39 @@ fn eigenvalues_agree_with_nalgebra() {
         }
     }
 }
+
+/// The beta tabulation (physics.md section 9) reproduces direct assembly at arbitrary alpha.
+#[test]
+fn beta_tabulation_matches_direct_assembly() {
+    use sonine::collision::tabulation::Sweep;
+    use sonine::hcs::ReferenceState;
+    for &(d, theta, n) in &[(3, 1.0, 6), (2, 2.0, 8)] {
+        let t = Sweep::new(
+            &ReferenceState::first_sonine(d, 0.5).unwrap(),
+            &[0, 1, 2],
+            n,
+            theta,
+            &GaussEngine::default(),
+        )
+        .unwrap();
+        for &alpha in &[0.13, 0.5, 0.777, 0.999, 1.0] {
+            let chi = ReferenceState::first_sonine(d, alpha).unwrap();
+            let a = t.assemble(&chi).unwrap();
+            let b = asm(d, alpha, &[0, 1, 2], n, theta, 0);
+            for (x, y) in a.blocks.iter().zip(&b.blocks) {
+                let scale = max_abs(&y.lambda);
+                let diff = max_abs(&(&x.lambda - &y.lambda));
+                assert!(
+                    diff <= 1e-12 * scale,
+                    "d={d} alpha={alpha} l={}: {diff:e}",
+                    x.l
+                );
+            }
+        }
+        let hcs = sonine::hcs::self_consistent_reference(d, 0.8, 4, 1.0).unwrap();
+        assert!(
+            t.assemble(&hcs).is_err(),
+            "different Sonine components must be refused"
+        );
+    }
+}

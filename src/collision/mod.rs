@@ -17,6 +17,7 @@
 
 pub mod gauss;
 pub mod montecarlo;
+pub mod tabulation;
 
 use crate::basis::{laguerre_exponent, Laguerre, MAX_L};
 use crate::error::{check_alpha, check_dim, Result, SonineError};
@@ -296,6 +297,19 @@ pub fn assemble(req: &AssemblyRequest, engine: &dyn CollisionEngine) -> Result<A
     })
 }
 
+/// Lambda = A + (zeta0/2) D for block l, refusing non-finite elements.
+pub(crate) fn combine(a: &Mat<f64>, drift: &Mat<f64>, zeta0: f64, l: usize) -> Result<Mat<f64>> {
+    let lambda = a + faer::Scale(0.5 * zeta0) * drift;
+    let finite =
+        (0..lambda.ncols()).all(|j| (0..lambda.nrows()).all(|i| lambda[(i, j)].is_finite()));
+    if !finite {
+        return Err(SonineError::LinearAlgebra(format!(
+            "non-finite element in block l = {l}"
+        )));
+    }
+    Ok(lambda)
+}
+
 /// Lambda = sum_k a_k (first_k + second_k) + (zeta0/2) D, with errors added in quadrature.
 fn combine_block(
     spec: &BlockSpec,
@@ -324,22 +338,7 @@ fn combine_block(
         }
     }
     let drift = drift_matrix(spec.d, spec.l, n)?;
-    let mut lambda = a.clone();
-    for j in 0..n {
-        for i in 0..n {
-            lambda[(i, j)] += 0.5 * zeta0 * drift[(i, j)];
-        }
-    }
-    if lambda
-        .col_iter()
-        .flat_map(|c| c.iter().copied().collect::<Vec<_>>())
-        .any(|x| !x.is_finite())
-    {
-        return Err(SonineError::LinearAlgebra(format!(
-            "non-finite element in block l = {}",
-            spec.l
-        )));
-    }
+    let lambda = combine(&a, &drift, zeta0, spec.l)?;
     Ok(Block {
         l: spec.l,
         collision: a,
