@@ -641,16 +641,28 @@ fn split(
     }
 }
 
+/// What every row of a `transport` run shares.
+struct RowPlan<'a> {
+    basis: Option<usize>,
+    auto: &'a crate::convergence::AutoOptions,
+    q: &'a crate::transport::Quantities,
+    curves: Option<&'a [f64]>,
+    engine: &'a dyn CollisionEngine,
+}
+
 fn transport_row(
     c: &Common,
     alpha: f64,
-    basis: Option<usize>,
-    auto: &crate::convergence::AutoOptions,
-    q: &crate::transport::Quantities,
-    curves: Option<&[f64]>,
-    engine: &dyn CollisionEngine,
+    plan: &RowPlan,
     precomputed: Option<(crate::hcs::ReferenceState, crate::transport::Transport)>,
 ) -> Result<TransportRow> {
+    let RowPlan {
+        basis,
+        auto,
+        q,
+        curves,
+        engine,
+    } = *plan;
     let (refs, pre) = match precomputed {
         Some((r, t)) => (r, Some(t)),
         None => (parse_reference(&c.reference, c.dim, alpha)?, None),
@@ -856,6 +868,13 @@ fn run_transport(a: &TransportArgs) -> Result<String> {
         time_budget_s: a.time_budget,
     };
     let curves = a.curves.as_deref().map(parse_curves).transpose()?;
+    let plan = RowPlan {
+        basis,
+        auto: &auto,
+        q: &q,
+        curves: curves.as_deref(),
+        engine,
+    };
     if let (Some(n), false, true) = (basis, mc, alphas.len() > 1) {
         // fixed-N Gauss sweep: tabulated in beta when that is cheaper (transport::sweep)
         let refs: Vec<crate::hcs::ReferenceState> = alphas
@@ -866,18 +885,7 @@ fn run_transport(a: &TransportArgs) -> Result<String> {
         let rows: Vec<TransportRow> = alphas
             .iter()
             .zip(refs.into_iter().zip(ts))
-            .map(|(&al, pre)| {
-                transport_row(
-                    c,
-                    al,
-                    basis,
-                    &auto,
-                    &q,
-                    curves.as_deref(),
-                    engine,
-                    Some(pre),
-                )
-            })
+            .map(|(&al, pre)| transport_row(c, al, &plan, Some(pre)))
             .collect::<Result<_>>()?;
         return transport_output(c, &rows);
     }
@@ -885,7 +893,7 @@ fn run_transport(a: &TransportArgs) -> Result<String> {
     let rows: Vec<TransportRow> = alphas
         .par_iter()
         .map(|&al| {
-            let r = transport_row(c, al, basis, &auto, &q, curves.as_deref(), engine, None);
+            let r = transport_row(c, al, &plan, None);
             pb.inc(1);
             r
         })

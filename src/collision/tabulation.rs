@@ -15,6 +15,9 @@ use crate::hcs::ReferenceState;
 use faer::Mat;
 use rayon::prelude::*;
 
+/// Per-component matrices at one node and the quadrature orders used.
+type NodeResult = (Vec<Mat<f64>>, Option<QuadratureOrders>);
+
 /// One block tabulated in beta.
 #[derive(Clone, Debug)]
 pub struct BetaTable {
@@ -49,7 +52,7 @@ impl BetaTable {
                 (0.75 + 0.25 * x, w)
             })
             .unzip();
-        let res: Result<Vec<(Vec<Mat<f64>>, Option<QuadratureOrders>)>> = nodes
+        let res: Result<Vec<NodeResult>> = nodes
             .par_iter()
             .map(|&beta| {
                 let s = BlockSpec { beta, ..*spec };
