@@ -147,3 +147,36 @@ fn quantities_select_blocks() {
     let t = run(3, 0.8, 4, 1.0, ETA);
     assert!(t.kappa.is_none() && t.mu.is_none() && t.eta.is_some());
 }
+
+/// An alpha sweep long enough to be tabulated in beta gives the per-alpha results.
+#[test]
+fn tabulated_sweep_matches_direct() {
+    let alphas: Vec<f64> = (0..30).map(|i| 0.42 + 0.02 * i as f64).collect();
+    let refs: Vec<ReferenceState> = alphas
+        .iter()
+        .map(|&a| ReferenceState::first_sonine(3, a).unwrap())
+        .collect();
+    let swept = sonine::transport::sweep(
+        &refs,
+        6,
+        1.0,
+        &Quantities::ALL,
+        None,
+        &GaussEngine::default(),
+    )
+    .unwrap();
+    for (r, s) in refs.iter().zip(&swept).step_by(7) {
+        let d = transport(r, 6, 1.0, &Quantities::ALL, None, &GaussEngine::default()).unwrap();
+        for (x, y) in [(&s.kappa, &d.kappa), (&s.mu, &d.mu), (&s.eta, &d.eta)] {
+            let (x, y) = (
+                x.as_ref().unwrap().value().unwrap(),
+                y.as_ref().unwrap().value().unwrap(),
+            );
+            assert!(
+                (x - y).abs() < 1e-10 * y.abs().max(1.0),
+                "alpha={}: {x} vs {y}",
+                r.alpha
+            );
+        }
+    }
+}
