@@ -148,9 +148,25 @@ pub fn run(
                 thetas.insert(0, 1.0);
             }
             for (&theta, &n) in thetas.iter().flat_map(|t| ns.iter().map(move |n| (t, n))) {
-                let t0 = Instant::now();
-                let t = transport(&chi, n, theta, &q, None, &GaussEngine::default())?;
-                let wall = t0.elapsed().as_secs_f64();
+                // best of two for short runs (the first call also builds and caches the rules)
+                let mut wall = f64::INFINITY;
+                let mut t = None;
+                for _ in 0..2 {
+                    let t0 = Instant::now();
+                    t = Some(transport(
+                        &chi,
+                        n,
+                        theta,
+                        &q,
+                        None,
+                        &GaussEngine::default(),
+                    )?);
+                    wall = wall.min(t0.elapsed().as_secs_f64());
+                    if wall > 0.5 {
+                        break;
+                    }
+                }
+                let t = t.expect("at least one run");
                 let v = [
                     t.kappa.as_ref().and_then(|c| c.value()),
                     t.mu.as_ref().and_then(|c| c.value()),

@@ -1253,8 +1253,24 @@ pub struct BenchAccuracyArgs {
 
 #[derive(Serialize)]
 struct BenchOut {
+    parameters: BenchParams,
     references: Vec<crate::benchmark::AccuracyReference>,
     rows: Vec<crate::benchmark::AccuracyRow>,
+}
+
+#[derive(Serialize)]
+struct BenchParams {
+    dims: Vec<usize>,
+    alphas: Vec<f64>,
+    gauss_basis: Vec<usize>,
+    gauss_thetas: Vec<f64>,
+    mc_basis: Vec<usize>,
+    samples: Vec<u64>,
+    batches: usize,
+    seed: u64,
+    reference_max_basis: usize,
+    reference_thetas: Vec<f64>,
+    wall_time_s: f64,
 }
 
 fn run_bench_accuracy(a: &BenchAccuracyArgs) -> Result<String> {
@@ -1303,7 +1319,9 @@ fn run_bench_accuracy(a: &BenchAccuracyArgs) -> Result<String> {
         * a.alphas.len()
         * (a.gauss_basis.len() * a.gauss_thetas.len() + a.mc_basis.len() * a.samples.len());
     let pb = progress(n, a.quiet, "bench-accuracy");
+    let t0 = std::time::Instant::now();
     let (refs, rows) = crate::benchmark::run(&opts, &|| pb.inc(1))?;
+    let wall = t0.elapsed().as_secs_f64();
     pb.finish_and_clear();
     if let Some(p) = &a.csv {
         std::fs::write(p, crate::benchmark::csv(&rows)).map_err(|e| {
@@ -1311,7 +1329,21 @@ fn run_bench_accuracy(a: &BenchAccuracyArgs) -> Result<String> {
         })?;
     }
     if a.json {
+        let parameters = BenchParams {
+            dims: opts.dims.clone(),
+            alphas: opts.alphas.clone(),
+            gauss_basis: opts.gauss_basis.clone(),
+            gauss_thetas: opts.gauss_thetas.clone(),
+            mc_basis: opts.mc_basis.clone(),
+            samples: opts.samples.clone(),
+            batches: opts.batches,
+            seed: opts.seed,
+            reference_max_basis: opts.reference.max_basis,
+            reference_thetas: opts.reference.thetas.clone(),
+            wall_time_s: wall,
+        };
         return serde_json::to_string_pretty(&BenchOut {
+            parameters,
             references: refs,
             rows,
         })

@@ -5,8 +5,11 @@
 //! as N grows. For each basis scale theta the blocks are assembled once at the largest N and the
 //! coefficients are evaluated on the leading n x n sub-blocks (exact: the basis is hierarchical),
 //! with spectral diagnostics for every n. A breakdown at n is declared when the plateau does not
-//! exist, its margin falls below [`MARGIN_FLOOR`], or an eigenvalue condition number exceeds
-//! [`CONDITION_CEILING`]; no estimate ever uses an n at or past the first breakdown.
+//! exist, its margin falls below [`MARGIN_FLOOR`], an eigenvalue condition number exceeds
+//! [`CONDITION_CEILING`], or a value that had settled jumps (its change from n-1 exceeds both
+//! [`JUMP_TOL`] of the value and [`JUMP_FACTOR`] times the smallest earlier change: a spurious mode
+//! can spoil a coefficient before any margin looks bad); no estimate ever uses an n at or past
+//! the first breakdown.
 //!
 //! Verdict per quantity, from the window of [`WINDOW`] consecutive n (before breakdown) with the
 //! smallest spread:
@@ -30,6 +33,10 @@ pub const WINDOW: usize = 3;
 pub const MARGIN_FLOOR: f64 = 0.02;
 /// Eigenvalue condition number above which the expansion is declared broken down.
 pub const CONDITION_CEILING: f64 = 1e8;
+/// A settled sequence that then changes by more than this fraction of its value ...
+pub const JUMP_TOL: f64 = 0.05;
+/// ... and by more than this factor times its smallest earlier change has broken down.
+pub const JUMP_FACTOR: f64 = 100.0;
 /// Smallest magnitude used to make error bars relative (mu* vanishes at alpha = 1).
 pub const SCALE_FLOOR: f64 = 1e-8;
 /// Largest relative error bar of a `converged` verdict.
@@ -116,9 +123,10 @@ pub struct Verdict {
     pub value: Option<f64>,
     /// Error bar (absolute).
     pub error: Option<f64>,
-    /// Basis scale of the estimate.
+    /// Basis scale of the estimate (for `broken_down`: of the best, rejected, window).
     pub theta: Option<f64>,
-    /// The window of N the estimate comes from.
+    /// The window of N the estimate comes from (for `broken_down`: the best, rejected, window;
+    /// None when no window of valid N existed).
     pub window: Option<[usize; 2]>,
     /// First N at which a breakdown was detected for the chosen theta (None: none seen).
     pub breakdown_at: Option<usize>,
@@ -240,6 +248,7 @@ pub fn study(
         times.push(t0.elapsed().as_secs_f64());
         thetas.push(theta);
         let mut prev: Option<Row> = None;
+        let mut min_change = [f64::INFINITY; 3];
         for n in n0..=n1 {
             let t1 = Instant::now();
             let sub = full.truncate(n)?;
@@ -248,7 +257,21 @@ pub fn study(
             let v = |q: Quantity| pick(q, &t).and_then(Coefficient::value);
             let mut breakdown = Vec::new();
             for &q in &qs {
-                let bad = v(q).is_none_or(|x| !x.is_finite())
+                // N = 1 has no heat-flux function in l = 1, so no change is judged from it
+                let prev_v = prev.as_ref().filter(|p| p.n > 1).and_then(|p| value(q, p));
+                let qi = q as usize;
+                let jump = match (v(q), prev_v) {
+                    (Some(x), Some(y)) => {
+                        let dx = (x - y).abs();
+                        let j = dx > JUMP_TOL * x.abs().max(y.abs()).max(SCALE_FLOOR)
+                            && dx > JUMP_FACTOR * min_change[qi];
+                        min_change[qi] = min_change[qi].min(dx);
+                        j
+                    }
+                    _ => false,
+                };
+                let bad = jump
+                    || v(q).is_none_or(|x| !x.is_finite())
                     || margin(q, &t.margins).is_some_and(|m| m < MARGIN_FLOOR)
                     || condition(q, &t.diagnostics).is_some_and(|c| c > CONDITION_CEILING);
                 if bad {
