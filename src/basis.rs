@@ -213,8 +213,8 @@ impl RadialBasis {
 }
 
 /// The orthonormal Laguerre recurrence of block (d, l) as a flat table for the hot loops of the
-/// collision engines: t[0] = p_0, t[k] = b_(k-1), t[n+k] = 1/b_k (k = 1..n-1), so that
-/// p_k = ((x - (2k - 1 + a)) p_(k-1) - t[k] p_(k-2)) t[n+k] costs no square root or division.
+/// collision engines: `t[0] = p_0, t[k] = b_(k-1), t[n+k] = 1/b_k` (k = 1..n-1), so that
+/// `p_k = ((x - (2k - 1 + a)) p_(k-1) - t[k] p_(k-2)) t[n+k]` costs no square root or division.
 #[derive(Clone, Debug)]
 pub struct RecurrenceTable {
     a: f64,
@@ -237,7 +237,7 @@ impl RecurrenceTable {
         Self { a, n, t }
     }
 
-    /// out[k] += scale p_k(x), k < out.len() (<= N).
+    /// `out[k] += scale p_k(x)`, k < out.len() (<= N).
     #[inline(always)]
     pub fn accumulate(&self, x: f64, scale: f64, out: &mut [f64]) {
         let (t, n) = (&self.t, self.n);
@@ -253,7 +253,7 @@ impl RecurrenceTable {
         }
     }
 
-    /// out[k] = scale p_k(x), k < out.len() (<= N).
+    /// `out[k] = scale p_k(x)`, k < out.len() (<= N).
     #[inline(always)]
     pub fn write(&self, x: f64, scale: f64, out: &mut [f64]) {
         out.iter_mut().for_each(|o| *o = 0.0);

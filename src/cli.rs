@@ -169,6 +169,7 @@ pub struct Common {
     /// No progress output on stderr.
     #[arg(long)]
     pub quiet: bool,
+    /// Collision engine selection.
     #[command(flatten)]
     pub engine: EngineArgs,
 }

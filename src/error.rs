@@ -13,16 +13,38 @@ pub enum SonineError {
     InvalidDimension(usize),
     /// Basis size outside the supported range.
     #[error("basis size {got} out of range: supported 1..={max}")]
-    InvalidBasis { got: usize, max: usize },
+    InvalidBasis {
+        /// Requested size.
+        got: usize,
+        /// Largest supported size.
+        max: usize,
+    },
     /// Angular momentum outside the supported range.
     #[error("block l = {got} not supported (l <= {max})")]
-    InvalidBlock { got: usize, max: usize },
+    InvalidBlock {
+        /// Requested l.
+        got: usize,
+        /// Largest supported l.
+        max: usize,
+    },
     /// Basis scale theta outside the supported range.
     #[error("basis scale theta must be finite and in [{min}, {max}], got {got}")]
-    InvalidTheta { got: f64, min: f64, max: f64 },
+    InvalidTheta {
+        /// Requested theta.
+        got: f64,
+        /// Smallest supported theta.
+        min: f64,
+        /// Largest supported theta.
+        max: f64,
+    },
     /// Quadrature order out of range.
     #[error("quadrature order {got} out of range: supported 1..={max}")]
-    InvalidOrder { got: usize, max: usize },
+    InvalidOrder {
+        /// Requested number of nodes.
+        got: usize,
+        /// Largest supported number.
+        max: usize,
+    },
     /// Any other invalid parameter, with a one-line explanation.
     #[error("invalid parameter: {0}")]
     InvalidParameter(String),

@@ -7,7 +7,7 @@
 //!   D^(l)_(nn') = int psi_n'l (c . grad phi_nl) dc,
 //!
 //! (row n = test function, column n' = trial function), with the weak form of the collision
-//! operator int phi J[f,h] = int dc1 dc2 f(c1) h(c2) int ds Theta(s.g)(s.g)[phi(c1') - phi(c1)].
+//! operator `int phi J[f,h] = int dc1 dc2 f(c1) h(c2) int ds Theta(s.g)(s.g)[phi(c1') - phi(c1)]`.
 //! chi = M sum_k a_k S_k is linear in its Sonine coefficients, so an engine returns, for each Sonine
 //! index k, the two matrices <phi, J[M S_k, psi]> ("first") and <phi, J[psi, M S_k]> ("second");
 //! the block is their a_k-weighted sum. Units: the scaled units of physics.md section 1 (lengths
