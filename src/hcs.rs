@@ -571,6 +571,14 @@ pub fn sonine_values_and_derivatives(d: usize, x: f64, vals: &mut [f64], ders: &
 impl ReferenceState {
     /// (chi(c), c chi'(c)) at speed c (physics.md section 2; chi normalised to int chi = 1).
     pub fn chi_and_radial_derivative(&self, c: f64) -> (f64, f64) {
+        let (a, b) = self.chi_and_radial_derivative_unweighted(c);
+        let e = (-c * c / self.theta).exp();
+        (a * e, b * e)
+    }
+
+    /// (chi(c), c chi'(c)) divided by the Gaussian e^(-c^2/theta) of the expansion (polynomials in
+    /// c^2; used with Gauss rules that carry the Gaussian in their weight).
+    pub fn chi_and_radial_derivative_unweighted(&self, c: f64) -> (f64, f64) {
         let df = self.d as f64;
         let th = self.theta;
         let x = c * c / th;
@@ -582,7 +590,7 @@ impl ReferenceState {
             sum += a * s[kk];
             dsum += a * ds[kk];
         }
-        let g = th.powf(-df / 2.0) * std::f64::consts::PI.powf(-df / 2.0) * (-x).exp();
+        let g = th.powf(-df / 2.0) * std::f64::consts::PI.powf(-df / 2.0);
         // c d/dc [e^(-x) S(x)] = 2x e^(-x) (S'(x) - S(x))
         (g * sum, g * 2.0 * x * (dsum - sum))
     }

@@ -195,27 +195,28 @@ fn sphere(d: usize) -> f64 {
     2.0 * PI.powf(df / 2.0) / libm::tgamma(df / 2.0)
 }
 
-/// int_0^inf c^(d-1+2l) e^(-c^2/tw) f(c) dc with an n-node Gauss-Laguerre rule in x = c^2/tw
-/// (exact when f is a polynomial in c^2 of degree < n).
-fn radial_integral(d: usize, l: usize, tw: f64, n: usize, f: impl Fn(f64) -> f64) -> Result<f64> {
+/// v_n = int_0^inf c^(d-1+2l) e^(-c^2/tw) f(c) p_n(c^2/theta) dc, n < nb (p_n the orthonormal
+/// Laguerre polynomials of block l), with an nq-node Gauss-Laguerre rule in x = c^2/tw; exact when
+/// f is a polynomial in c^2 of degree < 2 nq - nb.
+fn radial_projection(
+    d: usize,
+    l: usize,
+    tw: f64,
+    nq: usize,
+    (nb, theta): (usize, f64),
+    f: impl Fn(f64) -> f64,
+) -> Result<Vec<f64>> {
     let a = l as f64 + d as f64 / 2.0 - 1.0;
-    let rule = crate::quadrature::gauss_laguerre(n, a)?;
-    let s: f64 = rule
-        .nodes
-        .iter()
-        .zip(&rule.weights)
-        .map(|(x, w)| w * f((tw * x).sqrt()))
-        .sum();
-    Ok(0.5 * tw.powf(a + 1.0) * s)
-}
-
-/// Orthonormal Laguerre values p_n(c^2/theta), n < nb, for block l.
-fn pvals(d: usize, l: usize, nb: usize, theta: f64, c: f64) -> Vec<f64> {
-    let lag = crate::basis::Laguerre::new(nb, crate::basis::laguerre_exponent(d, l))
-        .expect("exponent > -1");
+    let rule = crate::quadrature::gauss_laguerre(nq, a)?;
+    let table = crate::basis::RecurrenceTable::new(d, l, nb);
     let mut v = vec![0.0; nb];
-    lag.values(c * c / theta, &mut v);
-    v
+    for (x, w) in rule.nodes.iter().zip(&rule.weights) {
+        let c = (tw * x).sqrt();
+        table.accumulate(c * c / theta, w * f(c), &mut v);
+    }
+    let scale = 0.5 * tw.powf(a + 1.0);
+    v.iter_mut().for_each(|x| *x *= scale);
+    Ok(v)
 }
 
 /// Source and observable vectors of the Green-Kubo integrands.
@@ -234,47 +235,35 @@ fn vectors(refs: &ReferenceState, nb: usize, theta: f64, q: &Quantities) -> Resu
     let sq = (sphere(d) / df).sqrt();
     let nq = nb + refs.max_index() + 4;
     let thc = refs.theta;
+    let basis = (nb, theta);
     // trial-side Gaussian prefactor theta^(-d/2) pi^(-d/2) (its e^(-c^2/theta) is in the rule)
     let gt = theta.powf(-df / 2.0) * PI.powf(-df / 2.0);
-    let chi_parts = |c: f64| {
-        // chi and c chi' divided by e^(-c^2/thc)
-        let (chi, cdchi) = refs.chi_and_radial_derivative(c);
-        let e = (c * c / thc).exp();
-        (chi * e, cdchi * e)
-    };
+    // chi and c chi' without their Gaussian e^(-c^2/thc), which is in the rule
+    let chi = |c: f64| refs.chi_and_radial_derivative_unweighted(c);
     let (mut y_sigma, mut x3, mut x1, mut y_d, mut x2) = (vec![], vec![], vec![], vec![], vec![]);
     if q.kappa || q.mu {
-        for n in 0..nb {
-            // y_n = int psi_n Sigma_z = sq K theta^(-1/2) gt int c^(d+1) e^(-c^2/theta) p_n (c^2 - (d+2)/2)
-            y_sigma.push(radial_integral(d, 1, theta, nq, |c| {
-                gt * sq * kn / theta.sqrt()
-                    * pvals(d, 1, nb, theta, c)[n]
-                    * (c * c - (df + 2.0) / 2.0)
-            })?);
-            // trial coefficients of c_z g(c): x_n = sq K theta^(-1/2) int c^(d+1) p_n g
-            let pre = sq * kn / theta.sqrt();
-            x3.push(radial_integral(d, 1, thc, nq, |c| {
-                let (chi, cd) = chi_parts(c);
-                pre * pvals(d, 1, nb, theta, c)[n] * (-(df * chi + cd))
-            })?);
-            x1.push(radial_integral(d, 1, thc, nq, |c| {
-                let (chi, cd) = chi_parts(c);
-                pre * pvals(d, 1, nb, theta, c)[n] * ((1.0 + df) * chi + cd)
-            })?);
-        }
+        // test side of Sigma_z: y_n = int psi_n Sigma_z
+        //   = sq K theta^(-1/2) gt int c^(d+1) e^(-c^2/theta) p_n (c^2 - (d+2)/2)
+        let pre = sq * kn / theta.sqrt();
+        y_sigma = radial_projection(d, 1, theta, nq, basis, |c| {
+            gt * pre * (c * c - (df + 2.0) / 2.0)
+        })?;
+        // trial coefficients of c_z g(c): x_n = sq K theta^(-1/2) int c^(d+1) p_n g, with
+        // g = -(d chi + c chi') for c xi3 and (1 + d) chi + c chi' for c xi1 (2.17)
+        x3 = radial_projection(d, 1, thc, nq, basis, |c| {
+            let (ch, cd) = chi(c);
+            -pre * (df * ch + cd)
+        })?;
+        x1 = radial_projection(d, 1, thc, nq, basis, |c| {
+            let (ch, cd) = chi(c);
+            pre * ((1.0 + df) * ch + cd)
+        })?;
     }
     if q.eta {
-        for n in 0..nb {
-            // y_n = int psi_n c^2 Y_2m = K/theta gt int c^(d+3) e^(-c^2/theta) p_n
-            y_d.push(radial_integral(d, 2, theta, nq, |c| {
-                gt * kn / theta * pvals(d, 2, nb, theta, c)[n]
-            })?);
-            // c_i c_j xi2_j = c_i c_j f with f = -chi'/c: x_n = K/theta int c^(d+3) p_n f
-            x2.push(radial_integral(d, 2, thc, nq, |c| {
-                let (_, cd) = chi_parts(c);
-                kn / theta * pvals(d, 2, nb, theta, c)[n] * (-cd / (c * c))
-            })?);
-        }
+        // y_n = int psi_n c^2 Y_2m = K/theta gt int c^(d+3) e^(-c^2/theta) p_n
+        y_d = radial_projection(d, 2, theta, nq, basis, |_| gt * kn / theta)?;
+        // c_i c_j xi2_j = c_i c_j f with f = -chi'/c: x_n = K/theta int c^(d+3) p_n f
+        x2 = radial_projection(d, 2, thc, nq, basis, |c| -kn / theta * chi(c).1 / (c * c))?;
     }
     Ok(Vectors {
         y_sigma,
