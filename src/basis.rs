@@ -253,6 +253,56 @@ impl RecurrenceTable {
         }
     }
 
+    /// `out[k] += sum_j scale[j] p_k(x[j])` for M points at once: the M recurrences are
+    /// independent, so they run in parallel in the pipeline instead of waiting on each other.
+    #[inline(always)]
+    pub fn accumulate_many<const M: usize>(&self, x: [f64; M], scale: [f64; M], out: &mut [f64]) {
+        let (t, n) = (&self.t, self.n);
+        let mut pm = [0.0; M];
+        let mut p: [f64; M] = std::array::from_fn(|j| scale[j] * t[0]);
+        out[0] += p.iter().sum::<f64>();
+        for (k, o) in out.iter_mut().enumerate().skip(1) {
+            let alpha = 2.0 * (k - 1) as f64 + self.a + 1.0;
+            let (b, ib) = (t[k], t[n + k]);
+            let mut sum = 0.0;
+            for j in 0..M {
+                let pn = ((x[j] - alpha) * p[j] - b * pm[j]) * ib;
+                pm[j] = p[j];
+                p[j] = pn;
+                sum += pn;
+            }
+            *o += sum;
+        }
+    }
+
+    /// `out_a[k] += sa p_k(xa)` and `out_b[k] += sb p_k(xb)` with the two recurrences interleaved.
+    #[inline(always)]
+    pub fn accumulate2(
+        &self,
+        (xa, sa): (f64, f64),
+        out_a: &mut [f64],
+        (xb, sb): (f64, f64),
+        out_b: &mut [f64],
+    ) {
+        let (t, n) = (&self.t, self.n);
+        let (mut pma, mut pa) = (0.0, sa * t[0]);
+        let (mut pmb, mut pb) = (0.0, sb * t[0]);
+        out_a[0] += pa;
+        out_b[0] += pb;
+        for k in 1..out_a.len().min(out_b.len()) {
+            let alpha = 2.0 * (k - 1) as f64 + self.a + 1.0;
+            let (b, ib) = (t[k], t[n + k]);
+            let na = ((xa - alpha) * pa - b * pma) * ib;
+            let nb = ((xb - alpha) * pb - b * pmb) * ib;
+            pma = pa;
+            pa = na;
+            pmb = pb;
+            pb = nb;
+            out_a[k] += pa;
+            out_b[k] += pb;
+        }
+    }
+
     /// `out[k] = scale p_k(x)`, k < out.len() (<= N).
     #[inline(always)]
     pub fn write(&self, x: f64, scale: f64, out: &mut [f64]) {

@@ -158,6 +158,8 @@ fn nodes(d: usize, a: f64, b: f64, ord: &QuadratureOrders) -> Result<Nodes> {
 }
 
 const CHUNK: usize = 2048;
+/// Impact nodes whose test-function recurrences are interleaved (instruction-level parallelism).
+const GAIN_GROUP: usize = 8;
 
 /// The collision matrices <phi_n, J[M S_k, psi_n']> (chi_first) or <phi_n, J[psi_n', M S_k]>
 /// (!chi_first), gain minus loss, for every k in `chi`.
@@ -206,8 +208,6 @@ fn term(
                 let c2 = [p[0], p[1] + off2, p[2]];
                 let (cx, ct) = if chi_first { (c1, c2) } else { (c2, c1) };
                 let ct2 = ct[0] * ct[0] + ct[1] * ct[1] + ct[2] * ct[2];
-                let col = &mut v[ip * n..(ip + 1) * n];
-                rec.accumulate(ct2 * inv_th, 1.0, col);
                 let cx2 = cx[0] * cx[0] + cx[1] * cx[1] + cx[2] * cx[2];
                 sonine_values(d, cx2 / thc, &mut sk);
                 for (j, &k) in chi.iter().enumerate() {
@@ -218,17 +218,34 @@ fn term(
                 let c12 = c1[0] * c1[0] + c1[1] * c1[1] + c1[2] * c1[2];
                 let sdot = c1[0] * ct[0] + c1[1] * ct[1] + c1[2] * ct[2];
                 let q = zonal(d, l, sdot, c12 * ct2);
-                rec.accumulate(c12 * inv_th, -bd * q, zc);
+                // trial values p_n'(|ct|^2/theta) into V, loss into Z, interleaved
+                let col = &mut v[ip * n..(ip + 1) * n];
+                rec.accumulate2((ct2 * inv_th, 1.0), col, (c12 * inv_th, -bd * q), zc);
                 // gain: test at c1' = c1 - beta (s.g) s
-                for &(sp, spar, ws) in &nd.angular {
+                // (argument, weight) of the test function at c1' for every impact node
+                let gain = |&(sp, spar, ws): &(f64, f64, f64)| {
                     let vv = beta * g * spar;
                     let e0 = c1[0] - vv * sp;
                     let e1 = c1[1] - vv * spar;
                     let e2 = c1[2];
                     let e2s = e0 * e0 + e1 * e1 + e2 * e2;
                     let sdot = e0 * ct[0] + e1 * ct[1] + e2 * ct[2];
-                    let q = zonal(d, l, sdot, e2s * ct2);
-                    rec.accumulate(e2s * inv_th, ws * q, zc);
+                    (e2s * inv_th, ws * zonal(d, l, sdot, e2s * ct2))
+                };
+                let mut groups = nd.angular.chunks_exact(GAIN_GROUP);
+                for grp in groups.by_ref() {
+                    let v: [(f64, f64); GAIN_GROUP] = std::array::from_fn(|j| gain(&grp[j]));
+                    rec.accumulate_many(v.map(|x| x.0), v.map(|x| x.1), zc);
+                }
+                let rest = groups.remainder();
+                let mut quads = rest.chunks_exact(4);
+                for grp in quads.by_ref() {
+                    let v: [(f64, f64); 4] = std::array::from_fn(|j| gain(&grp[j]));
+                    rec.accumulate_many(v.map(|x| x.0), v.map(|x| x.1), zc);
+                }
+                for node in quads.remainder() {
+                    let (x, w) = gain(node);
+                    rec.accumulate(x, w, zc);
                 }
             }
             let zm = MatRef::from_column_major_slice(&z, n, np);
