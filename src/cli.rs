@@ -651,11 +651,59 @@ struct RowPlan<'a> {
     engine: &'a dyn CollisionEngine,
 }
 
+impl TransportRow {
+    /// A row with the fields every engine and basis choice shares; values still empty.
+    fn base(
+        c: &Common,
+        alpha: f64,
+        refs: &ReferenceState,
+        basis: serde_json::Value,
+        engine: &str,
+    ) -> Result<Self> {
+        Ok(TransportRow {
+            dim: c.dim,
+            alpha,
+            basis,
+            theta: c.theta,
+            reference: c.reference.clone(),
+            a2: refs.a.first().copied().unwrap_or(0.0),
+            a: refs.a.clone(),
+            zeta0: refs.zeta0,
+            engine: engine.into(),
+            kappa_star: None,
+            mu_star: None,
+            eta_star: None,
+            kappa_status: None,
+            mu_status: None,
+            eta_status: None,
+            kappa_star_err: None,
+            mu_star_err: None,
+            eta_star_err: None,
+            verdict: None,
+            status: "ok",
+            reason: None,
+            margins: None,
+            momentum_eigenvalue: None,
+            approximations: crate::references::all_references(c.dim, alpha)?,
+            curves: None,
+        })
+    }
+
+    /// Set `status`/`reason` from the reasons of the quantities that have no number.
+    fn finish(mut self, failed: &'static str, reasons: Vec<String>) -> Self {
+        if !reasons.is_empty() {
+            self.status = failed;
+            self.reason = Some(reasons.join("; "));
+        }
+        self
+    }
+}
+
 fn transport_row(
     c: &Common,
     alpha: f64,
     plan: &RowPlan,
-    precomputed: Option<(crate::hcs::ReferenceState, crate::transport::Transport)>,
+    precomputed: Option<(ReferenceState, crate::transport::Transport)>,
 ) -> Result<TransportRow> {
     let RowPlan {
         basis,
@@ -675,139 +723,70 @@ fn transport_row(
         let st = |x: &Option<(f64, f64)>, want: bool| {
             want.then_some(if x.is_some() { "ok" } else { "no_plateau" })
         };
-        return Ok(TransportRow {
-            dim: c.dim,
-            alpha,
-            basis: serde_json::Value::from(n),
-            theta: c.theta,
-            reference: c.reference.clone(),
-            a2: refs.a.first().copied().unwrap_or(0.0),
-            a: refs.a.clone(),
-            zeta0: refs.zeta0,
-            engine: "montecarlo".into(),
-            kappa_star: est.kappa.map(|x| x.0),
-            mu_star: est.mu.map(|x| x.0),
-            eta_star: est.eta.map(|x| x.0),
-            kappa_status: st(&est.kappa, q.kappa),
-            mu_status: st(&est.mu, q.mu),
-            eta_status: st(&est.eta, q.eta),
-            kappa_star_err: est.kappa.map(|x| x.1),
-            mu_star_err: est.mu.map(|x| x.1),
-            eta_star_err: est.eta.map(|x| x.1),
-            verdict: None,
-            status: if est.no_plateau == 0 {
-                "ok"
-            } else {
-                "no_plateau"
-            },
-            reason: (est.no_plateau > 0).then(|| {
-                format!(
-                    "{} of {} batches had no plateau",
-                    est.no_plateau, est.batches
-                )
-            }),
-            margins: None,
-            momentum_eigenvalue: None,
-            approximations: crate::references::all_references(c.dim, alpha)?,
-            curves: None,
+        let mut row = TransportRow::base(c, alpha, &refs, n.into(), "montecarlo")?;
+        (row.kappa_star, row.kappa_star_err) = (est.kappa.map(|x| x.0), est.kappa.map(|x| x.1));
+        (row.mu_star, row.mu_star_err) = (est.mu.map(|x| x.0), est.mu.map(|x| x.1));
+        (row.eta_star, row.eta_star_err) = (est.eta.map(|x| x.0), est.eta.map(|x| x.1));
+        row.kappa_status = st(&est.kappa, q.kappa);
+        row.mu_status = st(&est.mu, q.mu);
+        row.eta_status = st(&est.eta, q.eta);
+        let reasons = (est.no_plateau > 0).then(|| {
+            format!(
+                "{} of {} batches had no plateau",
+                est.no_plateau, est.batches
+            )
         });
+        return Ok(row.finish("no_plateau", reasons.into_iter().collect()));
     }
     let Some(basis) = basis else {
         let st = crate::convergence::auto(&refs, q, auto, engine)?;
-        let get = |name: &str| st.verdicts.iter().find(|v| v.quantity == name);
-        let val = |name: &str| get(name).and_then(|v| v.value);
-        let err = |name: &str| get(name).and_then(|v| v.error);
-        let stat = |name: &str| get(name).map(|v| v.status);
+        let mut row = TransportRow::base(c, alpha, &refs, "auto".into(), engine.name())?;
+        for v in &st.verdicts {
+            let (val, err, stat) = match v.quantity {
+                "kappa" => (
+                    &mut row.kappa_star,
+                    &mut row.kappa_star_err,
+                    &mut row.kappa_status,
+                ),
+                "mu" => (&mut row.mu_star, &mut row.mu_star_err, &mut row.mu_status),
+                _ => (
+                    &mut row.eta_star,
+                    &mut row.eta_star_err,
+                    &mut row.eta_status,
+                ),
+            };
+            (*val, *err, *stat) = (v.value, v.error, Some(v.status));
+        }
         let broken: Vec<String> = st
             .verdicts
             .iter()
             .filter(|v| v.status == "broken_down")
             .map(|v| format!("{}: {}", v.quantity, v.reason))
             .collect();
-        return Ok(TransportRow {
-            dim: c.dim,
-            alpha,
-            basis: serde_json::Value::String("auto".into()),
-            theta: c.theta,
-            reference: c.reference.clone(),
-            a2: refs.a.first().copied().unwrap_or(0.0),
-            a: refs.a.clone(),
-            zeta0: refs.zeta0,
-            engine: engine.name().into(),
-            kappa_star: val("kappa"),
-            mu_star: val("mu"),
-            eta_star: val("eta"),
-            kappa_status: stat("kappa"),
-            mu_status: stat("mu"),
-            eta_status: stat("eta"),
-            kappa_star_err: err("kappa"),
-            mu_star_err: err("mu"),
-            eta_star_err: err("eta"),
-            verdict: Some(
-                st.verdicts
-                    .iter()
-                    .map(|v| (v.quantity, v.clone()))
-                    .collect(),
-            ),
-            status: if broken.is_empty() {
-                "ok"
-            } else {
-                "broken_down"
-            },
-            reason: if broken.is_empty() {
-                None
-            } else {
-                Some(broken.join("; "))
-            },
-            margins: None,
-            momentum_eigenvalue: None,
-            approximations: crate::references::all_references(c.dim, alpha)?,
-            curves: None,
-        });
+        row.verdict = Some(
+            st.verdicts
+                .iter()
+                .map(|v| (v.quantity, v.clone()))
+                .collect(),
+        );
+        return Ok(row.finish("broken_down", broken));
     };
     let t = match pre {
         Some(t) => t,
         None => crate::transport::transport(&refs, basis, c.theta, q, curves, engine)?,
     };
+    let mut row = TransportRow::base(c, alpha, &refs, basis.into(), engine.name())?;
     let (k, ks, kr) = split(&t.kappa);
     let (m, ms, mr) = split(&t.mu);
     let (e, es, er) = split(&t.eta);
-    let reasons: Vec<String> = [kr, mr, er].into_iter().flatten().collect();
-    Ok(TransportRow {
-        dim: c.dim,
-        alpha,
-        basis: serde_json::Value::from(basis),
-        theta: c.theta,
-        reference: c.reference.clone(),
-        a2: refs.a.first().copied().unwrap_or(0.0),
-        a: refs.a.clone(),
-        zeta0: t.zeta0,
-        engine: engine.name().into(),
-        kappa_star: k,
-        mu_star: m,
-        eta_star: e,
-        kappa_status: ks,
-        mu_status: ms,
-        eta_status: es,
-        kappa_star_err: None,
-        mu_star_err: None,
-        eta_star_err: None,
-        verdict: None,
-        status: if reasons.is_empty() {
-            "ok"
-        } else {
-            "no_plateau"
-        },
-        reason: if reasons.is_empty() {
-            None
-        } else {
-            Some(reasons.join("; "))
-        },
-        margins: Some(t.margins),
-        momentum_eigenvalue: t.momentum_eigenvalue,
-        approximations: crate::references::all_references(c.dim, alpha)?,
-        curves: t.curves,
-    })
+    (row.kappa_star, row.kappa_status) = (k, ks);
+    (row.mu_star, row.mu_status) = (m, ms);
+    (row.eta_star, row.eta_status) = (e, es);
+    row.zeta0 = t.zeta0;
+    row.margins = Some(t.margins);
+    row.momentum_eigenvalue = t.momentum_eigenvalue;
+    row.curves = t.curves;
+    Ok(row.finish("no_plateau", [kr, mr, er].into_iter().flatten().collect()))
 }
 
 fn progress(n: usize, quiet: bool, what: &str) -> indicatif::ProgressBar {

@@ -13,7 +13,8 @@
 //!
 //! Verdict per quantity, from the window of [`WINDOW`] consecutive n (before breakdown) with the
 //! smallest spread:
-//! - `converged`: the relative error bar is at most [`CONVERGED_TOL`];
+//! - `converged`: the relative error bar is at most [`CONVERGED_TOL`], or at most
+//!   [`SHRINKING_TOL`] while the changes are still shrinking at the largest N studied;
 //! - `asymptotic`: the error bar is larger but at most [`ASYMPTOTIC_TOL`] relative;
 //! - `broken_down`: no such window (too few valid n, or larger spread).
 //!
@@ -41,6 +42,9 @@ pub const JUMP_FACTOR: f64 = 100.0;
 pub const SCALE_FLOOR: f64 = 1e-8;
 /// Largest relative error bar of a `converged` verdict.
 pub const CONVERGED_TOL: f64 = 1e-5;
+/// Largest relative error bar of a `converged` verdict whose sequence is still shrinking at the
+/// largest N studied (its error bar includes the geometric tail estimate).
+pub const SHRINKING_TOL: f64 = 1e-3;
 /// Largest relative error bar of an `asymptotic` verdict.
 pub const ASYMPTOTIC_TOL: f64 = 5e-2;
 
@@ -320,7 +324,9 @@ struct Candidate {
     error: f64,
     window: [usize; 2],
     breakdown_at: Option<usize>,
-    at_end: bool,
+    /// The window ends at the largest N studied, no breakdown was seen, and the last change is
+    /// smaller than the one before: the sequence is still converging.
+    shrinking: bool,
 }
 
 fn candidate(q: Quantity, rows: &[&Row]) -> (Option<Candidate>, Option<usize>) {
@@ -343,13 +349,11 @@ fn candidate(q: Quantity, rows: &[&Row]) -> (Option<Candidate>, Option<usize>) {
         let at_end = w + WINDOW == valid.len();
         let last = win[WINDOW - 1].1;
         let mut error = spread;
-        if at_end {
-            let d1 = (win[WINDOW - 1].1 - win[WINDOW - 2].1).abs();
-            let d0 = (win[WINDOW - 2].1 - win[WINDOW - 3].1).abs();
-            if d0 > 0.0 {
-                let r = (d1 / d0).min(0.95);
-                error += d1 * r / (1.0 - r);
-            }
+        let d1 = (win[WINDOW - 1].1 - win[WINDOW - 2].1).abs();
+        let d0 = (win[WINDOW - 2].1 - win[WINDOW - 3].1).abs();
+        if at_end && d0 > 0.0 {
+            let r = (d1 / d0).min(0.95);
+            error += d1 * r / (1.0 - r);
         }
         // rounding floor
         error = error.max(4.0 * f64::EPSILON * last.abs());
@@ -358,7 +362,7 @@ fn candidate(q: Quantity, rows: &[&Row]) -> (Option<Candidate>, Option<usize>) {
             error,
             window: [win[0].0, win[WINDOW - 1].0],
             breakdown_at,
-            at_end,
+            shrinking: at_end && breakdown_at.is_none() && d1 < d0,
         };
         if best.as_ref().is_none_or(|b| c.error < b.error) {
             best = Some(c);
@@ -386,7 +390,7 @@ fn judge(q: Quantity, rows: &[Row], thetas: &[f64]) -> Verdict {
     match best {
         Some((th, c)) => {
             let rel = c.error / c.value.abs().max(SCALE_FLOOR);
-            let status = if rel <= CONVERGED_TOL {
+            let status = if rel <= CONVERGED_TOL || (c.shrinking && rel <= SHRINKING_TOL) {
                 "converged"
             } else if rel <= ASYMPTOTIC_TOL {
                 "asymptotic"
@@ -394,11 +398,15 @@ fn judge(q: Quantity, rows: &[Row], thetas: &[f64]) -> Verdict {
                 "broken_down"
             };
             let reason = match status {
-                "converged" => format!(
+                "converged" if rel <= CONVERGED_TOL => format!(
                     "changes over N = {}..{} (theta = {th}) below {CONVERGED_TOL:e} relative{}",
                     c.window[0],
                     c.window[1],
-                    if c.at_end { " and still shrinking" } else { "" }
+                    if c.shrinking { " and still shrinking" } else { "" }
+                ),
+                "converged" => format!(
+                    "still converging at N = {} (theta = {th}); the error bar {rel:.1e} (relative) includes the geometric tail estimate, more N would shrink it",
+                    c.window[1]
                 ),
                 "asymptotic" => format!(
                     "best window N = {}..{} (theta = {th}) has relative spread {rel:.2e}; the expansion is asymptotic{}",
