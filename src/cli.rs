@@ -901,7 +901,11 @@ fn transport_table(rows: &[TransportRow]) -> String {
         let _ = writeln!(
             s,
             "# d = {}, N = {}, theta = {}, reference = {}, engine = {}\n# full = full operator; S1 = first Sonine; mS = modified Sonine; SE = single eigenvalue (4.12)-(4.13); MFP = mean free path (3.24)",
-            r.dim, r.basis, r.theta, r.reference, r.engine
+            r.dim,
+            r.basis.as_str().map(str::to_string).unwrap_or_else(|| r.basis.to_string()),
+            r.theta,
+            r.reference,
+            r.engine
         );
     }
     let _ = writeln!(
