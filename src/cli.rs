@@ -546,6 +546,9 @@ pub struct TransportArgs {
     /// Also compute the finite-time Green-Kubo curves on s = 0..s_max with n points: `s_max:n`.
     #[arg(long)]
     curves: Option<String>,
+    /// CSV output (one line per alpha) instead of the table.
+    #[arg(long)]
+    csv: bool,
 }
 
 /// Parse an alpha specification: `0.8`, `0.5,0.7,0.9` or `0.1:1.0:0.05` (stop included).
@@ -867,7 +870,7 @@ fn run_transport(a: &TransportArgs) -> Result<String> {
             .zip(refs.into_iter().zip(ts))
             .map(|(&al, pre)| transport_row(c, al, &plan, Some(pre)))
             .collect::<Result<_>>()?;
-        return transport_output(c, &rows);
+        return transport_output(c, a.csv, &rows);
     }
     let pb = progress(alphas.len(), c.quiet, "transport");
     let rows: Vec<TransportRow> = alphas
@@ -879,15 +882,63 @@ fn run_transport(a: &TransportArgs) -> Result<String> {
         })
         .collect::<Result<_>>()?;
     pb.finish_and_clear();
-    transport_output(c, &rows)
+    transport_output(c, a.csv, &rows)
 }
 
-fn transport_output(c: &Common, rows: &[TransportRow]) -> Result<String> {
+fn transport_output(c: &Common, csv: bool, rows: &[TransportRow]) -> Result<String> {
     if c.json {
         return serde_json::to_string_pretty(rows)
             .map_err(|e| SonineError::InvalidParameter(e.to_string()));
     }
+    if csv {
+        return Ok(transport_csv(rows));
+    }
     Ok(transport_table(rows))
+}
+
+fn transport_csv(rows: &[TransportRow]) -> String {
+    let o = |x: Option<f64>| x.map(|v| format!("{v:.10e}")).unwrap_or_default();
+    let mut s = String::from(
+        "dim,alpha,basis,theta,reference,zeta0,kappa_star,kappa_star_err,mu_star,mu_star_err,eta_star,eta_star_err,status,\
+         first_sonine_kappa,first_sonine_mu,first_sonine_eta,modified_sonine_kappa,modified_sonine_mu,modified_sonine_eta,\
+         single_eigenvalue_kappa,single_eigenvalue_mu,mean_free_path_kappa,mean_free_path_mu\n",
+    );
+    for r in rows {
+        let ap = &r.approximations;
+        let basis = r
+            .basis
+            .as_str()
+            .map(str::to_string)
+            .unwrap_or_else(|| r.basis.to_string());
+        let fields = [
+            r.dim.to_string(),
+            r.alpha.to_string(),
+            basis,
+            r.theta.to_string(),
+            r.reference.clone(),
+            o(Some(r.zeta0)),
+            o(r.kappa_star),
+            o(r.kappa_star_err),
+            o(r.mu_star),
+            o(r.mu_star_err),
+            o(r.eta_star),
+            o(r.eta_star_err),
+            r.status.to_string(),
+            o(Some(ap.first_sonine.kappa_star)),
+            o(Some(ap.first_sonine.mu_star)),
+            o(Some(ap.first_sonine.eta_star)),
+            o(Some(ap.modified_sonine.kappa_star)),
+            o(Some(ap.modified_sonine.mu_star)),
+            o(Some(ap.modified_sonine.eta_star)),
+            o(Some(ap.single_eigenvalue.kappa_star)),
+            o(Some(ap.single_eigenvalue.mu_star)),
+            o(Some(ap.mean_free_path.kappa_star)),
+            o(Some(ap.mean_free_path.mu_star)),
+        ];
+        s.push_str(&fields.join(","));
+        s.push('\n');
+    }
+    s
 }
 
 fn transport_table(rows: &[TransportRow]) -> String {

@@ -192,3 +192,26 @@ fn hcs_json_fields() {
     assert_eq!(v["by_terms"].as_array().unwrap().len(), 5);
     assert_eq!(v["verdict"]["status"], "settled");
 }
+
+#[test]
+fn transport_csv_has_one_line_per_alpha() {
+    let (code, out, _) = run(
+        SONINE,
+        &[
+            "transport",
+            "--alpha",
+            "0.5,0.7,0.9",
+            "--basis",
+            "6",
+            "--csv",
+        ],
+    );
+    assert_eq!(code, 0);
+    let lines: Vec<&str> = out.trim_end().lines().collect();
+    assert_eq!(lines.len(), 4);
+    let header: Vec<&str> = lines[0].split(',').collect();
+    assert!(header.contains(&"kappa_star") && header.contains(&"first_sonine_mu"));
+    for l in &lines[1..] {
+        assert_eq!(l.split(',').count(), header.len(), "{l}");
+    }
+}
