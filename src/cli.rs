@@ -312,8 +312,12 @@ fn columns(m: &faer::Mat<faer::c64>) -> Vec<Vec<[f64; 2]>> {
 fn run_spectrum(a: &SpectrumArgs, engine: &dyn CollisionEngine) -> Result<String> {
     let c = &a.common;
     let reference = parse_reference(&c.reference, c.dim, a.alpha)?;
-    let mut blocks = a.blocks.clone();
-    blocks.dedup();
+    let mut blocks: Vec<usize> = Vec::new();
+    for &l in &a.blocks {
+        if !blocks.contains(&l) {
+            blocks.push(l);
+        }
+    }
     let req = AssemblyRequest {
         d: c.dim,
         alpha: a.alpha,
@@ -561,7 +565,7 @@ pub fn parse_alphas(s: &str) -> Result<Vec<f64>> {
             return Err(bad());
         }
         let (a, b, h) = (num(p[0])?, num(p[1])?, num(p[2])?);
-        let ok = h > 0.0 && b >= a && a.is_finite() && b.is_finite();
+        let ok = h > 0.0 && h.is_finite() && b >= a && a.is_finite() && b.is_finite();
         if !ok {
             return Err(SonineError::InvalidParameter(format!(
                 "alpha range `{s}` needs start <= stop and step > 0"
@@ -595,10 +599,12 @@ pub fn parse_curves(s: &str) -> Result<Vec<f64>> {
     let (a, b) = s.split_once(':').ok_or_else(bad)?;
     let smax: f64 = a.trim().parse().map_err(|_| bad())?;
     let n: usize = b.trim().parse().map_err(|_| bad())?;
-    if !(smax > 0.0 && smax.is_finite() && (2..=100_000).contains(&n)) {
-        return Err(bad());
+    if !(smax > 0.0 && smax <= 1e6 && (2..=100_000).contains(&n)) {
+        return Err(SonineError::InvalidParameter(format!(
+            "--curves expects s_max:n with 0 < s_max <= 1e6 and 2 <= n <= 100000, got `{s}`"
+        )));
     }
-    Ok((0..n).map(|i| smax * i as f64 / (n - 1) as f64).collect())
+    Ok((0..n).map(|i| smax * (i as f64 / (n - 1) as f64)).collect())
 }
 
 #[derive(Serialize)]
@@ -606,7 +612,8 @@ struct TransportRow {
     dim: usize,
     alpha: f64,
     basis: serde_json::Value,
-    theta: f64,
+    /// Basis scale; null with `--basis auto` (each verdict names the theta it used).
+    theta: Option<f64>,
     reference: String,
     a2: f64,
     a: Vec<f64>,
@@ -667,7 +674,7 @@ impl TransportRow {
             dim: c.dim,
             alpha,
             basis,
-            theta: c.theta,
+            theta: Some(c.theta),
             reference: c.reference.clone(),
             a2: refs.a.first().copied().unwrap_or(0.0),
             a: refs.a.clone(),
@@ -744,6 +751,7 @@ fn transport_row(
     let Some(basis) = basis else {
         let st = crate::convergence::auto(&refs, q, auto, engine)?;
         let mut row = TransportRow::base(c, alpha, &refs, "auto".into(), engine.name())?;
+        row.theta = None;
         for v in &st.verdicts {
             let (val, err, stat) = match v.quantity {
                 "kappa" => (
@@ -825,6 +833,11 @@ fn run_transport(a: &TransportArgs) -> Result<String> {
             ))
         })?)
     };
+    if basis.is_none() && a.auto_max < 2 {
+        return Err(SonineError::InvalidParameter(
+            "--auto-max must be at least 2".into(),
+        ));
+    }
     let max = basis.unwrap_or(a.auto_max);
     if max == 0 || max > crate::collision::MAX_BASIS {
         return Err(SonineError::InvalidBasis {
@@ -914,7 +927,9 @@ fn transport_csv(rows: &[TransportRow]) -> String {
             r.dim.to_string(),
             r.alpha.to_string(),
             basis,
-            r.theta.to_string(),
+            r.theta
+                .map(|t| t.to_string())
+                .unwrap_or_else(|| "auto".into()),
             r.reference.clone(),
             o(Some(r.zeta0)),
             o(r.kappa_star),
@@ -954,7 +969,7 @@ fn transport_table(rows: &[TransportRow]) -> String {
             "# d = {}, N = {}, theta = {}, reference = {}, engine = {}\n# full = full operator; S1 = first Sonine; mS = modified Sonine; SE = single eigenvalue (4.12)-(4.13); MFP = mean free path (3.24)",
             r.dim,
             r.basis.as_str().map(str::to_string).unwrap_or_else(|| r.basis.to_string()),
-            r.theta,
+            r.theta.map(|t| t.to_string()).unwrap_or_else(|| "auto".into()),
             r.reference,
             r.engine
         );
@@ -1117,6 +1132,11 @@ struct ConvergeOut {
 }
 
 fn run_converge(a: &ConvergeArgs, engine: &dyn CollisionEngine) -> Result<String> {
+    if a.engine.is_mc()? {
+        return Err(SonineError::InvalidParameter(
+            "converge needs exact blocks: Monte Carlo samples are shared by every N, so its error bars would miss the sampling error".into(),
+        ));
+    }
     let refs = parse_reference(&a.reference, a.dim, a.alpha)?;
     let q = crate::transport::Quantities::parse(&a.quantities)?;
     let basis = parse_basis_range(&a.basis)?;
@@ -1330,6 +1350,11 @@ fn run_bench_accuracy(a: &BenchAccuracyArgs) -> Result<String> {
                 max: crate::collision::MAX_BASIS,
             });
         }
+    }
+    if a.reference_max_basis < 2 {
+        return Err(SonineError::InvalidParameter(
+            "--reference-max-basis must be at least 2".into(),
+        ));
     }
     if a.batches < 2 || a.samples.iter().any(|&s| s < 2 * a.batches as u64) {
         return Err(SonineError::InvalidParameter(

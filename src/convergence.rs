@@ -227,13 +227,20 @@ pub fn study(
     if req.thetas.is_empty() {
         return Err(SonineError::InvalidParameter("no theta given".into()));
     }
+    crate::transport::check_basis(n0, &req.quantities)?;
+    let mut thetas_unique: Vec<f64> = Vec::new();
+    for &t in &req.thetas {
+        if !thetas_unique.contains(&t) {
+            thetas_unique.push(t);
+        }
+    }
     let refs = &req.reference;
     let qs = Quantity::list(&req.quantities);
     let start = Instant::now();
     let mut rows = Vec::new();
     let mut times = Vec::new();
     let mut thetas = Vec::new();
-    for &theta in &req.thetas {
+    for &theta in &thetas_unique {
         if let Some(b) = req.time_budget_s {
             if !thetas.is_empty() && start.elapsed().as_secs_f64() > b {
                 break;

@@ -143,7 +143,8 @@ pub struct Diagnostics {
     pub worst_condition_l2: Option<f64>,
 }
 
-/// Finite-time Green-Kubo curves on a grid of s (reduced like the coefficients).
+/// Finite-time Green-Kubo curves on a grid of s (reduced like the coefficients). Without a
+/// plateau a growing mode makes the curve diverge; values that overflow are NaN (null in JSON).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Curves {
     /// Times s (units of l/v0 accumulated, (2.8)).
@@ -363,6 +364,7 @@ pub fn from_assembly(
     let d = asm.d;
     let z = asm.zeta0;
     let nb = asm.basis;
+    check_basis(nb, q)?;
     let v = vectors(refs, nb, asm.theta, q)?;
     let k0 = kappa_tilde_0(d)?;
     let e0 = eta_tilde_0(d)?;
@@ -510,6 +512,17 @@ fn deflate(a: &Mat<f64>, e: &Eigen, m: usize, target: f64) -> Mat<f64> {
     })
 }
 
+/// kappa and mu need a heat-flux function in l = 1: N >= 2 (n = 0 is the momentum mode).
+pub fn check_basis(n: usize, q: &Quantities) -> Result<()> {
+    if (q.kappa || q.mu) && n < 2 {
+        return Err(SonineError::InvalidParameter(
+            "kappa and mu need N >= 2: at N = 1 the l = 1 block holds only the momentum function"
+                .into(),
+        ));
+    }
+    Ok(())
+}
+
 /// Compute the requested coefficients at one alpha: assembles only the blocks they need.
 ///
 /// ```
@@ -531,6 +544,7 @@ pub fn transport(
     curve_s: Option<&[f64]>,
     engine: &dyn CollisionEngine,
 ) -> Result<Transport> {
+    check_basis(basis, q)?;
     let req = AssemblyRequest {
         d: refs.d,
         alpha: refs.alpha,
@@ -546,7 +560,8 @@ pub fn transport(
 /// A coefficient estimate with a statistical error from independent batches (Monte Carlo).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct BatchEstimate {
-    /// (mean, standard error of the mean) of kappa* over the batches that had a plateau.
+    /// (mean, standard error of the mean) of kappa* over the batches; None when any batch had
+    /// no plateau for it.
     pub kappa: Option<(f64, f64)>,
     /// mu*.
     pub mu: Option<(f64, f64)>,
@@ -577,6 +592,7 @@ pub fn transport_batches(
         ));
     }
     let mut vals: [Vec<f64>; 3] = [vec![], vec![], vec![]];
+    let mut failed = [0usize; 3];
     let mut bad = 0;
     for b in 0..batches {
         let e = make(b);
@@ -586,7 +602,10 @@ pub fn transport_batches(
             if let Some(c) = c {
                 match c.value() {
                     Some(v) => vals[i].push(v),
-                    None => ok = false,
+                    None => {
+                        ok = false;
+                        failed[i] += 1;
+                    }
                 }
             }
         }
@@ -594,8 +613,10 @@ pub fn transport_batches(
             bad += 1;
         }
     }
-    let stat = |v: &Vec<f64>| -> Option<(f64, f64)> {
-        if v.len() < 2 {
+    // a quantity without a plateau in any batch gets no value: averaging only the batches that
+    // had one would select on the noise
+    let stat = |v: &Vec<f64>, failed: usize| -> Option<(f64, f64)> {
+        if failed > 0 || v.len() < 2 {
             return None;
         }
         let n = v.len() as f64;
@@ -604,9 +625,9 @@ pub fn transport_batches(
         Some((m, (var / n).sqrt()))
     };
     Ok(BatchEstimate {
-        kappa: stat(&vals[0]),
-        mu: stat(&vals[1]),
-        eta: stat(&vals[2]),
+        kappa: stat(&vals[0], failed[0]),
+        mu: stat(&vals[1], failed[1]),
+        eta: stat(&vals[2], failed[2]),
         batches,
         no_plateau: bad,
     })

@@ -167,8 +167,11 @@ impl AssemblyRequest {
     }
 }
 
-/// Smallest and largest supported basis scale.
-pub const THETA_RANGE: (f64, f64) = (0.25, 16.0);
+/// Smallest and largest supported basis scale. Below theta = 1/2 the reference chi ~ e^(-c^2) is
+/// not square integrable with the weight 1/M_theta and the Galerkin sequence diverges; the issue's
+/// supported range starts at theta = 1 (wider trial Gaussians), and beyond theta ~ 8 small bases
+/// resolve chi too poorly to be useful.
+pub const THETA_RANGE: (f64, f64) = (1.0, 8.0);
 
 /// Validate the basis scale theta.
 pub fn check_theta(theta: f64) -> Result<f64> {
