@@ -533,9 +533,15 @@ pub fn study(d: usize, alpha: f64, k: usize, theta: f64) -> Result<HcsStudy> {
             reason: if ok {
                 format!("a2, a3, zeta0 vary by <= {SETTLED_TOL:e} over the last three K")
             } else {
-                format!(
-                    "a2, a3 or zeta0 vary by more than {SETTLED_TOL:e} over the last three K: the Sonine expansion is breaking down"
-                )
+                if theta == 1.0 {
+                    format!(
+                        "a2, a3 or zeta0 vary by more than {SETTLED_TOL:e} over the last three K: the Sonine expansion is breaking down"
+                    )
+                } else {
+                    format!(
+                        "a2, a3 or zeta0 vary by more than {SETTLED_TOL:e} over the last three K: the Sonine expansion is breaking down, or the theta = {theta} expansion (whose a_k differ from the theta = 1 ones) converges slowly; compare with theta = 1"
+                    )
+                }
             },
         }
     };
