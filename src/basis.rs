@@ -29,10 +29,7 @@ pub fn laguerre_exponent(d: usize, l: usize) -> f64 {
 /// Orthonormal Laguerre polynomials p_0..p_(n-1) for the weight x^a e^(-x) (a > -1).
 #[derive(Clone, Debug)]
 pub struct Laguerre {
-    a: f64,
-    p0: f64,
-    /// b_k = sqrt(k (k + a)) for k = 0..=n (b_0 unused).
-    b: Vec<f64>,
+    table: RecurrenceTable,
 }
 
 impl Laguerre {
@@ -43,19 +40,14 @@ impl Laguerre {
                 "Laguerre exponent must be > -1, got {a}"
             )));
         }
-        let b = (0..=n)
-            .map(|k| (k as f64 * (k as f64 + a)).sqrt())
-            .collect();
         Ok(Self {
-            a,
-            p0: (-0.5 * libm::lgamma(a + 1.0)).exp(),
-            b,
+            table: RecurrenceTable::with_exponent(n, a),
         })
     }
 
     /// Number of polynomials.
     pub fn len(&self) -> usize {
-        self.b.len() - 1
+        self.table.n
     }
 
     /// True when the family is empty.
@@ -65,25 +57,14 @@ impl Laguerre {
 
     /// Exponent a of the weight x^a e^(-x).
     pub fn exponent(&self) -> f64 {
-        self.a
+        self.table.a
     }
 
     /// Values p_k(x), k < out.len() (<= len()).
     #[inline]
     pub fn values(&self, x: f64, out: &mut [f64]) {
-        let n = out.len();
-        if n == 0 {
-            return;
-        }
-        let mut pm = 0.0;
-        let mut p = self.p0;
-        out[0] = p;
-        for (k, o) in out.iter_mut().enumerate().skip(1) {
-            let alpha = 2.0 * (k - 1) as f64 + self.a + 1.0;
-            let pn = ((x - alpha) * p - self.b[k - 1] * pm) / self.b[k];
-            pm = p;
-            p = pn;
-            *o = p;
+        if !out.is_empty() {
+            self.table.write(x, 1.0, out);
         }
     }
 
@@ -94,14 +75,15 @@ impl Laguerre {
         if n == 0 {
             return;
         }
-        let (mut pm, mut p) = (0.0, self.p0);
+        let (t, tn, a) = (&self.table.t, self.table.n, self.table.a);
+        let (mut pm, mut p) = (0.0, t[0]);
         let (mut dm, mut dp) = (0.0, 0.0);
         vals[0] = p;
         ders[0] = 0.0;
         for k in 1..n {
-            let alpha = 2.0 * (k - 1) as f64 + self.a + 1.0;
-            let pn = ((x - alpha) * p - self.b[k - 1] * pm) / self.b[k];
-            let dn = (p + (x - alpha) * dp - self.b[k - 1] * dm) / self.b[k];
+            let alpha = 2.0 * (k - 1) as f64 + a + 1.0;
+            let pn = ((x - alpha) * p - t[k] * pm) * t[tn + k];
+            let dn = (p + (x - alpha) * dp - t[k] * dm) * t[tn + k];
             pm = p;
             p = pn;
             dm = dp;
@@ -225,7 +207,11 @@ pub struct RecurrenceTable {
 impl RecurrenceTable {
     /// Table for N polynomials of block l in dimension d.
     pub fn new(d: usize, l: usize, n: usize) -> Self {
-        let a = laguerre_exponent(d, l);
+        Self::with_exponent(n, laguerre_exponent(d, l))
+    }
+
+    /// Table for N polynomials of the weight x^a e^(-x) (a > -1, checked by [`Laguerre::new`]).
+    pub fn with_exponent(n: usize, a: f64) -> Self {
         let mut t = vec![0.0; 2 * n.max(1)];
         t[0] = (-0.5 * libm::lgamma(a + 1.0)).exp();
         for k in 1..n {
