@@ -312,17 +312,11 @@ fn columns(m: &faer::Mat<faer::c64>) -> Vec<Vec<[f64; 2]>> {
 fn run_spectrum(a: &SpectrumArgs, engine: &dyn CollisionEngine) -> Result<String> {
     let c = &a.common;
     let reference = parse_reference(&c.reference, c.dim, a.alpha)?;
-    let mut blocks: Vec<usize> = Vec::new();
-    for &l in &a.blocks {
-        if !blocks.contains(&l) {
-            blocks.push(l);
-        }
-    }
     let req = AssemblyRequest {
         d: c.dim,
         alpha: a.alpha,
         reference: reference.clone(),
-        blocks,
+        blocks: a.blocks.clone(),
         basis: a.basis,
         theta: c.theta,
     };

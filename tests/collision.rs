@@ -271,3 +271,11 @@ fn beta_tabulation_matches_direct_assembly() {
         );
     }
 }
+
+/// A block requested twice is assembled and returned once.
+#[test]
+fn repeated_blocks_assembled_once() {
+    let a = asm(3, 0.8, &[0, 1, 0, 1], 3, 1.0, 0);
+    let ls: Vec<usize> = a.blocks.iter().map(|b| b.l).collect();
+    assert_eq!(ls, vec![0, 1]);
+}

@@ -116,7 +116,7 @@ pub struct AssemblyRequest {
     pub alpha: f64,
     /// Reference state chi and its zeta0.
     pub reference: ReferenceState,
-    /// Blocks l to assemble (each <= MAX_L); only these are computed.
+    /// Blocks l to assemble (each <= MAX_L); only these are computed, each once.
     pub blocks: Vec<usize>,
     /// Radial functions per block, n = 0..N-1.
     pub basis: usize,
@@ -273,8 +273,14 @@ pub fn assemble(req: &AssemblyRequest, engine: &dyn CollisionEngine) -> Result<A
     let comps = req.reference.components();
     let ks: Vec<usize> = comps.iter().map(|c| c.0).collect();
     let beta = 0.5 * (1.0 + req.alpha);
-    let blocks: Result<Vec<Block>> = req
-        .blocks
+    // each distinct block once, in the order requested
+    let mut wanted: Vec<usize> = Vec::new();
+    for &l in &req.blocks {
+        if !wanted.contains(&l) {
+            wanted.push(l);
+        }
+    }
+    let blocks: Result<Vec<Block>> = wanted
         .par_iter()
         .map(|&l| {
             let spec = BlockSpec {
