@@ -4,7 +4,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use rayon::prelude::*;
 use sonine::collision::gauss::GaussEngine;
-use sonine::hcs::ReferenceState;
+use sonine::model::reference::ReferenceState;
 use sonine::transport::{sweep, transport, Quantities};
 use std::time::Duration;
 

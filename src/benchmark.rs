@@ -13,7 +13,7 @@ use crate::collision::montecarlo::MonteCarloEngine;
 use crate::collision::CollisionEngine;
 use crate::convergence::{auto, AutoOptions, Quantity};
 use crate::error::Result;
-use crate::hcs::ReferenceState;
+use crate::model::reference::ReferenceState;
 use crate::transport::{transport, transport_batches, Quantities};
 use std::time::Instant;
 

@@ -24,7 +24,7 @@
 
 use crate::collision::{assemble, AssemblyRequest, CollisionEngine};
 use crate::error::{Result, SonineError};
-use crate::hcs::ReferenceState;
+use crate::model::reference::ReferenceState;
 use crate::transport::{from_assembly, Coefficient, Diagnostics, Margins, Quantities};
 use std::time::Instant;
 

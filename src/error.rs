@@ -58,21 +58,3 @@ pub enum SonineError {
 
 /// Shorthand result type.
 pub type Result<T> = std::result::Result<T, SonineError>;
-
-/// Validate alpha in (0, 1].
-pub fn check_alpha(alpha: f64) -> Result<f64> {
-    if alpha.is_finite() && alpha > 0.0 && alpha <= 1.0 {
-        Ok(alpha)
-    } else {
-        Err(SonineError::InvalidAlpha(alpha))
-    }
-}
-
-/// Validate d in {2, 3}.
-pub fn check_dim(d: usize) -> Result<usize> {
-    if d == 2 || d == 3 {
-        Ok(d)
-    } else {
-        Err(SonineError::InvalidDimension(d))
-    }
-}

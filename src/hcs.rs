@@ -1,175 +1,17 @@
-//! Reference (homogeneous cooling) state chi(c) = M(c) [1 + sum_k a_k S_k(c^2)] (physics.md section 2).
+//! Self-consistent homogeneous cooling state (docs/theory.md, section 2).
 //!
-//! `S_k = L_k^{(d/2-1)}` are the standard Sonine (generalized Laguerre) polynomials, M the
-//! Maxwellian pi^{-d/2} exp(-c^2). The first-Sonine state of the seed uses a2 from (2.6) and
-//! zeta0 from (2.7).
+//! The Galerkin projection of the HCS equation (zeta0/2) div_c(c chi) = J[chi, chi] onto the l = 0
+//! test functions phi_0..phi_K, with chi = theta^(-d/2) M(c/sqrt theta) sum_k a_k S_k(c^2/theta),
+//! is a set of quadratic equations in a_2..a_K (a_0 = 1, a_1 = 1 - 1/theta fixed by the
+//! normalisation), solved by Newton with the exact projected collision tensor
+//! <phi_i, J[chi_j, chi_k]> from the Gauss engine; zeta0 = -(2/d) int c^2 J[chi, chi] comes from
+//! the energy equation. The reference state itself lives in [`crate::model::reference`].
 
-use crate::error::{check_alpha, check_dim, Result};
-
-/// First-Sonine kurtosis coefficient a2(alpha), seed eq. (2.6). Dimensionless.
-pub fn a2_first_sonine(d: usize, alpha: f64) -> Result<f64> {
-    let d = check_dim(d)? as f64;
-    let a = check_alpha(alpha)?;
-    Ok(16.0 * (1.0 - a) * (1.0 - 2.0 * a * a)
-        / (9.0 + 24.0 * d + (8.0 * d - 41.0) * a + 30.0 * a * a - 30.0 * a * a * a))
-}
-
-/// Dimensionless cooling rate zeta0 = zeta_H l / v0 of the seed, eq. (2.7), for a given a2
-/// (the linearised form, exactly as printed).
-pub fn zeta0_linear(d: usize, alpha: f64, a2: f64) -> Result<f64> {
-    let di = check_dim(d)?;
-    let a = check_alpha(alpha)?;
-    let df = di as f64;
-    let g = libm::tgamma(df / 2.0);
-    Ok(
-        std::f64::consts::SQRT_2 * std::f64::consts::PI.powf((df - 1.0) / 2.0) * (1.0 - a * a)
-            / (g * df)
-            * (1.0 + 3.0 * a2 / 16.0),
-    )
-}
-
-/// zeta0 of the first-Sonine state: (2.7) with a2 from (2.6).
-pub fn zeta0_first_sonine(d: usize, alpha: f64) -> Result<f64> {
-    zeta0_linear(d, alpha, a2_first_sonine(d, alpha)?)
-}
-
-/// Values S_k(x) = L_k^{(d/2-1)}(x), k < out.len(), of the standard Sonine polynomials (seed (2.5)
-/// for k = 2), by the three-term recurrence (k+1) L_(k+1) = (2k+1+a-x) L_k - (k+a) L_(k-1).
-#[inline]
-pub fn sonine_values(d: usize, x: f64, out: &mut [f64]) {
-    let a = d as f64 / 2.0 - 1.0;
-    let n = out.len();
-    if n == 0 {
-        return;
-    }
-    out[0] = 1.0;
-    if n == 1 {
-        return;
-    }
-    out[1] = 1.0 + a - x;
-    for k in 1..n - 1 {
-        let kf = k as f64;
-        out[k + 1] = ((2.0 * kf + 1.0 + a - x) * out[k] - (kf + a) * out[k - 1]) / (kf + 1.0);
-    }
-}
-
-/// Which reference state a calculation linearises around.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub enum ReferenceKind {
-    /// The seed's first-Sonine chi: a2 from (2.6), zeta0 from (2.7) as printed.
-    FirstSonine,
-    /// Self-consistent Galerkin HCS with K Sonine terms.
-    SelfConsistent {
-        /// Number of Sonine terms K (a_2..a_K).
-        terms: usize,
-    },
-    /// User-supplied coefficients and cooling rate.
-    Custom,
-}
-
-/// A reference state (physics.md section 2)
-///
-///   chi(c) = theta^(-d/2) M(c/sqrt(theta)) [1 + a_1 S_1(c^2/theta) + sum_(k=2..K) a_k S_k(c^2/theta)],
-///
-/// with its own cooling rate zeta0. int chi = 1 holds by construction, and int c^2 chi = d/2 fixes
-/// a_1 = 1 - 1/theta (zero for theta = 1, the usual chi = M chihat).
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct ReferenceState {
-    /// Dimension d.
-    pub d: usize,
-    /// Coefficient of restitution alpha.
-    pub alpha: f64,
-    /// Sonine coefficients a_2, a_3, ..., a_K (index 0 holds a_2).
-    pub a: Vec<f64>,
-    /// Dimensionless cooling rate zeta0 = zeta_H l / v0 used in the drift term.
-    pub zeta0: f64,
-    /// Scale theta of the expansion (1 = Maxwellian weight).
-    pub theta: f64,
-    /// How the state was obtained.
-    pub kind: ReferenceKind,
-}
-
-impl ReferenceState {
-    /// The seed's reference state (2.4)-(2.7): chihat = 1 + a2 S2, zeta0 from (2.7) exactly.
-    pub fn first_sonine(d: usize, alpha: f64) -> Result<Self> {
-        let a2 = a2_first_sonine(d, alpha)?;
-        Ok(Self {
-            d,
-            alpha,
-            a: vec![a2],
-            zeta0: zeta0_linear(d, alpha, a2)?,
-            theta: 1.0,
-            kind: ReferenceKind::FirstSonine,
-        })
-    }
-
-    /// A state from given coefficients a_2..a_K and cooling rate (theta = 1).
-    pub fn custom(d: usize, alpha: f64, a: Vec<f64>, zeta0: f64) -> Result<Self> {
-        check_dim(d)?;
-        check_alpha(alpha)?;
-        if a.iter().any(|x| !x.is_finite()) || !zeta0.is_finite() {
-            return Err(crate::SonineError::InvalidParameter(
-                "reference-state coefficients must be finite".into(),
-            ));
-        }
-        Ok(Self {
-            d,
-            alpha,
-            a,
-            zeta0,
-            theta: 1.0,
-            kind: ReferenceKind::Custom,
-        })
-    }
-
-    /// Highest Sonine index K present (0 for a Maxwellian, 2 for first Sonine).
-    pub fn max_index(&self) -> usize {
-        if self.a.is_empty() {
-            usize::from(self.theta != 1.0)
-        } else {
-            self.a.len() + 1
-        }
-    }
-
-    /// a_1 = 1 - 1/theta (temperature normalisation).
-    pub fn a1(&self) -> f64 {
-        1.0 - 1.0 / self.theta
-    }
-
-    /// (k, a_k) pairs of the expansion, starting with (0, 1); includes (1, a_1) when theta != 1.
-    pub fn components(&self) -> Vec<(usize, f64)> {
-        let mut v = vec![(0, 1.0)];
-        if self.theta != 1.0 {
-            v.push((1, self.a1()));
-        }
-        v.extend(self.a.iter().enumerate().map(|(i, &x)| (i + 2, x)));
-        v
-    }
-
-    /// chi(c) / M(c) at speed c.
-    pub fn chihat(&self, c: f64) -> f64 {
-        let df = self.d as f64;
-        let x = c * c / self.theta;
-        let mut s = vec![0.0; self.max_index() + 1];
-        sonine_values(self.d, x, &mut s);
-        let sum: f64 = self.components().iter().map(|&(k, a)| a * s[k]).sum();
-        self.theta.powf(-df / 2.0) * (c * c - x).exp() * sum
-    }
-}
-
-/// Sonine-to-basis factor: M S_k = sigma_k psi_k (l = 0 trial functions of `basis`),
-/// sigma_k = (-1)^k sqrt(Gamma(k+a+1) / (k! Gamma(a+1))), a = d/2 - 1.
-pub fn sonine_to_basis(d: usize, k: usize) -> f64 {
-    let a = d as f64 / 2.0 - 1.0;
-    let kf = k as f64;
-    let s =
-        (0.5 * (libm::lgamma(kf + a + 1.0) - libm::lgamma(kf + 1.0) - libm::lgamma(a + 1.0))).exp();
-    if k.is_multiple_of(2) {
-        s
-    } else {
-        -s
-    }
-}
+use crate::collision::{gauss::GaussEngine, BlockSpec, CollisionEngine};
+use crate::error::Result;
+use crate::model::basis::{check_theta, drift_matrix};
+use crate::model::reference::{a2_first_sonine, sonine_to_basis, ReferenceKind, ReferenceState};
+use crate::model::{check_alpha, check_dim};
 
 /// The projected collision tensor T_j[(i, k)] = <phi_i, J[chi_j, chi_k]> of the Sonine
 /// components chi_k = theta^(-d/2) M(c/sqrt theta) S_k(c^2/theta), i, j, k = 0..=K, and the
@@ -187,23 +29,15 @@ pub struct CollisionTensor {
 impl CollisionTensor {
     /// Assemble exactly (Gauss engine) for terms up to K, scale theta.
     pub fn new(d: usize, alpha: f64, k: usize, theta: f64) -> Result<Self> {
-        use crate::collision::{gauss::GaussEngine, BlockSpec, CollisionEngine};
         check_dim(d)?;
         check_alpha(alpha)?;
-        crate::collision::check_theta(theta)?;
+        check_theta(theta)?;
         if !(2..=MAX_TERMS).contains(&k) {
             return Err(crate::SonineError::InvalidParameter(format!(
                 "number of Sonine terms K must be in 2..={MAX_TERMS}, got {k}"
             )));
         }
-        let spec = BlockSpec {
-            d,
-            l: 0,
-            beta: 0.5 * (1.0 + alpha),
-            theta,
-            n: k + 1,
-            chi_theta: theta,
-        };
+        let spec = BlockSpec::new(d, 0, crate::model::beta(alpha), theta, k + 1, theta)?;
         let chi: Vec<usize> = (0..=k).collect();
         let (mats, _) = GaussEngine::default().components(&spec, &chi)?;
         let sigma: Vec<f64> = (0..=k).map(|j| sonine_to_basis(d, j)).collect();
@@ -215,7 +49,7 @@ impl CollisionTensor {
             k,
             sigma,
             t,
-            drift: crate::collision::drift_matrix(d, 0, k + 1)?,
+            drift: drift_matrix(d, 0, k + 1)?,
         })
     }
 
@@ -550,54 +384,4 @@ pub fn study(d: usize, alpha: f64, k: usize, theta: f64) -> Result<HcsStudy> {
         by_terms: rows,
         verdict,
     })
-}
-
-/// Values S_k(x) and derivatives S_k'(x), k < vals.len(), by differentiating the recurrence.
-pub fn sonine_values_and_derivatives(d: usize, x: f64, vals: &mut [f64], ders: &mut [f64]) {
-    let a = d as f64 / 2.0 - 1.0;
-    let n = vals.len();
-    if n == 0 {
-        return;
-    }
-    vals[0] = 1.0;
-    ders[0] = 0.0;
-    if n == 1 {
-        return;
-    }
-    vals[1] = 1.0 + a - x;
-    ders[1] = -1.0;
-    for k in 1..n - 1 {
-        let kf = k as f64;
-        let c = 2.0 * kf + 1.0 + a - x;
-        vals[k + 1] = (c * vals[k] - (kf + a) * vals[k - 1]) / (kf + 1.0);
-        ders[k + 1] = (c * ders[k] - vals[k] - (kf + a) * ders[k - 1]) / (kf + 1.0);
-    }
-}
-
-impl ReferenceState {
-    /// (chi(c), c chi'(c)) at speed c (physics.md section 2; chi normalised to int chi = 1).
-    pub fn chi_and_radial_derivative(&self, c: f64) -> (f64, f64) {
-        let (a, b) = self.chi_and_radial_derivative_unweighted(c);
-        let e = (-c * c / self.theta).exp();
-        (a * e, b * e)
-    }
-
-    /// (chi(c), c chi'(c)) divided by the Gaussian e^(-c^2/theta) of the expansion (polynomials in
-    /// c^2; used with Gauss rules that carry the Gaussian in their weight).
-    pub fn chi_and_radial_derivative_unweighted(&self, c: f64) -> (f64, f64) {
-        let df = self.d as f64;
-        let th = self.theta;
-        let x = c * c / th;
-        let k = self.max_index() + 1;
-        let (mut s, mut ds) = (vec![0.0; k], vec![0.0; k]);
-        sonine_values_and_derivatives(self.d, x, &mut s, &mut ds);
-        let (mut sum, mut dsum) = (0.0, 0.0);
-        for (kk, a) in self.components() {
-            sum += a * s[kk];
-            dsum += a * ds[kk];
-        }
-        let g = th.powf(-df / 2.0) * std::f64::consts::PI.powf(-df / 2.0);
-        // c d/dc [e^(-x) S(x)] = 2x e^(-x) (S'(x) - S(x))
-        (g * sum, g * 2.0 * x * (dsum - sum))
-    }
 }

@@ -2,21 +2,32 @@
 //! sonine: deterministic spectral (Laguerre/Sonine) Galerkin solver for the linearized inelastic
 //! Boltzmann equation of a dilute granular gas around its homogeneous cooling state.
 //!
-//! Modules, one per concept: [`quadrature`] (Gauss rules), [`basis`] (Laguerre-Burnett functions),
-//! [`hcs`] (reference states, self-consistent HCS), [`collision`] (block assembly: exact Gauss and
-//! Monte Carlo engines, beta tabulation), [`spectrum`] (eigen-decompositions, hydrodynamic modes),
-//! [`transport`] (kappa*, mu*, eta* from the full operator), [`references`] (closed forms),
-//! [`convergence`] (studies in N and theta, verdicts), [`benchmark`] (run time against error),
-//! [`cli`] (the command-line front end). Scaled units and normalisations follow physics.md.
-pub mod error;
-pub mod hcs;
-pub use error::{Result, SonineError};
-pub mod basis;
+//! The theory the code implements is written up in `docs/theory.md` (scaled units, basis,
+//! assembly, Green-Kubo solves, normalisations, verdict rules); equation numbers such as (2.7)
+//! refer to the seed paper, J. J. Brey and M. J. Ruiz-Montero, "Heat flux in a granular gas".
+//!
+//! Layers, each depending only on the ones above it in this list:
+//! - numerics and the model: [`error`] (typed errors), [`quadrature`] (Gauss rules),
+//!   [`model`] (dimension, restitution, the reference state chi, the Laguerre-Burnett basis with
+//!   its constants, zonal harmonics and drift matrix);
+//! - collision engines: [`collision`] (block assembly: exact Gauss, Monte Carlo, beta tabulation);
+//! - physics built on the blocks: [`hcs`] (self-consistent cooling state), [`spectrum`]
+//!   (eigen-decompositions, hydrodynamic modes), [`references`] (closed forms, on the model only),
+//!   [`transport`] (kappa*, mu*, eta* from the full operator), [`convergence`] (studies in N and
+//!   theta, verdicts), [`benchmark`] (run time against error).
+//!
+//! The command line lives outside the library (`src/cli/`, compiled into the binaries only,
+//! behind the default `cli` feature), so `cargo build --lib --no-default-features` builds the
+//! library without clap, indicatif or serde_json.
 pub mod benchmark;
-pub mod cli;
 pub mod collision;
 pub mod convergence;
+pub mod error;
+pub mod hcs;
+pub mod model;
 pub mod quadrature;
 pub mod references;
 pub mod spectrum;
 pub mod transport;
+
+pub use error::{Result, SonineError};

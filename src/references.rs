@@ -23,8 +23,9 @@
 //! (alpha = 1 and alpha = 1/sqrt(2)); the elastic values `kappa* = 1`, `mu* = 0` (and `eta* = 1`
 //! for the Sonine approximations) come out exactly at alpha = 1.
 
-use crate::error::{check_alpha, check_dim, Result};
-use crate::hcs::{a2_first_sonine, zeta0_first_sonine, zeta0_linear};
+use crate::error::Result;
+use crate::model::reference::{a2_first_sonine, zeta0_first_sonine, zeta0_linear};
+use crate::model::{check_alpha, check_dim};
 use serde::Serialize;
 use std::f64::consts::{PI, SQRT_2};
 

@@ -20,7 +20,8 @@
 
 use crate::collision::{assemble, Assembly, AssemblyRequest, CollisionEngine};
 use crate::error::{Result, SonineError};
-use crate::hcs::ReferenceState;
+use crate::model::basis::{radial_norm, sphere_area, RecurrenceTable};
+use crate::model::reference::ReferenceState;
 use crate::references::{eta_tilde_0, kappa_tilde_0};
 use crate::spectrum::{self, Eigen};
 use faer::prelude::Solve;
@@ -186,16 +187,6 @@ pub struct Transport {
     pub curves: Option<Curves>,
 }
 
-/// Normalisation constant K = sqrt(2 pi^(d/2)) of R_nl.
-fn knorm(d: usize) -> f64 {
-    (2.0 * PI.powf(d as f64 / 2.0)).sqrt()
-}
-
-fn sphere(d: usize) -> f64 {
-    let df = d as f64;
-    2.0 * PI.powf(df / 2.0) / libm::tgamma(df / 2.0)
-}
-
 /// v_n = int_0^inf c^(d-1+2l) e^(-c^2/tw) f(c) p_n(c^2/theta) dc, n < nb (p_n the orthonormal
 /// Laguerre polynomials of block l), with an nq-node Gauss-Laguerre rule in x = c^2/tw; exact when
 /// f is a polynomial in c^2 of degree < 2 nq - nb.
@@ -209,7 +200,7 @@ fn radial_projection(
 ) -> Result<Vec<f64>> {
     let a = l as f64 + d as f64 / 2.0 - 1.0;
     let rule = crate::quadrature::gauss_laguerre(nq, a)?;
-    let table = crate::basis::RecurrenceTable::new(d, l, nb);
+    let table = RecurrenceTable::new(d, l, nb);
     let mut v = vec![0.0; nb];
     for (x, w) in rule.nodes.iter().zip(&rule.weights) {
         let c = (tw * x).sqrt();
@@ -232,8 +223,8 @@ struct Vectors {
 fn vectors(refs: &ReferenceState, nb: usize, theta: f64, q: &Quantities) -> Result<Vectors> {
     let d = refs.d;
     let df = d as f64;
-    let kn = knorm(d);
-    let sq = (sphere(d) / df).sqrt();
+    let kn = radial_norm(d);
+    let sq = (sphere_area(d) / df).sqrt();
     let nq = nb + refs.max_index() + 4;
     let thc = refs.theta;
     let basis = (nb, theta);
@@ -443,7 +434,7 @@ pub fn from_assembly(
         let b2 = asm
             .block(2)
             .ok_or_else(|| SonineError::InvalidParameter("eta needs the l = 2 block".into()))?;
-        let pre = sphere(d) / (d as f64 * (d as f64 + 2.0));
+        let pre = sphere_area(d) / (d as f64 * (d as f64 + 2.0));
         let e2 = spectrum::eigen(&b2.lambda)?;
         let lead = leading(&e2.values, None);
         diag.leading_l2 = lead.map(|v| [v.re, v.im]);
@@ -527,7 +518,7 @@ pub fn check_basis(n: usize, q: &Quantities) -> Result<()> {
 ///
 /// ```
 /// use sonine::collision::gauss::GaussEngine;
-/// use sonine::hcs::ReferenceState;
+/// use sonine::model::reference::ReferenceState;
 /// use sonine::transport::{transport, Quantities};
 /// let chi = ReferenceState::first_sonine(3, 0.8).unwrap();
 /// let q = Quantities { kappa: true, mu: true, eta: false };

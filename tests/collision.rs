@@ -112,10 +112,46 @@ fn conservation_rows() {
 }
 
 #[test]
+fn drift_matrix_closed_form_equals_quadrature() {
+    // D_nn' = l delta_nn' + 2 int x^(a+1) e^(-x) p_n'(x) p_n'(x) dx by an (N+1)-node
+    // Gauss-Laguerre rule (exact: the integrand is a polynomial of degree 2N - 1 times the weight)
+    use sonine::model::basis::{laguerre_exponent, Laguerre};
+    for d in [2, 3] {
+        for l in 0..=4 {
+            let n = 9;
+            let a = laguerre_exponent(d, l);
+            let lag = Laguerre::new(n, a).unwrap();
+            let rule = sonine::quadrature::gauss_laguerre(n + 1, a).unwrap();
+            let m = sonine::model::basis::drift_matrix(d, l, n).unwrap();
+            let (mut v, mut dv) = (vec![0.0; n], vec![0.0; n]);
+            let mut q = vec![vec![0.0; n]; n];
+            for (&x, &w) in rule.nodes.iter().zip(&rule.weights) {
+                lag.values_and_derivatives(x, &mut v, &mut dv);
+                for i in 0..n {
+                    for j in 0..n {
+                        q[i][j] += 2.0 * w * x * dv[i] * v[j];
+                    }
+                }
+            }
+            for i in 0..n {
+                for j in 0..n {
+                    let want = q[i][j] + if i == j { l as f64 } else { 0.0 };
+                    assert!(
+                        (m[(i, j)] - want).abs() < 1e-11 * (1.0 + want.abs()),
+                        "d={d} l={l} ({i},{j}): {} vs {want}",
+                        m[(i, j)]
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
 fn drift_matrix_structure() {
     for d in [2, 3] {
         for l in 0..=4 {
-            let m = sonine::collision::drift_matrix(d, l, 7).unwrap();
+            let m = sonine::model::basis::drift_matrix(d, l, 7).unwrap();
             for i in 0..7 {
                 assert_eq!(m[(i, i)], (2 * i + l) as f64);
                 for j in i + 1..7 {
@@ -240,7 +276,7 @@ fn eigenvalues_agree_with_nalgebra() {
 #[test]
 fn beta_tabulation_matches_direct_assembly() {
     use sonine::collision::tabulation::Sweep;
-    use sonine::hcs::ReferenceState;
+    use sonine::model::reference::ReferenceState;
     for &(d, theta, n) in &[(3, 1.0, 6), (2, 2.0, 8)] {
         let t = Sweep::new(
             &ReferenceState::first_sonine(d, 0.5).unwrap(),

@@ -2,7 +2,7 @@
 
 use sonine::collision::gauss::GaussEngine;
 use sonine::convergence::{auto, study, AutoOptions, Quantity, StudyRequest};
-use sonine::hcs::ReferenceState;
+use sonine::model::reference::ReferenceState;
 use sonine::transport::Quantities;
 
 fn run(d: usize, alpha: f64, basis: (usize, usize), thetas: &[f64]) -> sonine::convergence::Study {

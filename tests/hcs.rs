@@ -1,14 +1,15 @@
 //! Self-consistent HCS (issue 4; physics.md section 2).
 
-use sonine::hcs::{self, ReferenceState};
+use sonine::hcs;
+use sonine::model::reference::ReferenceState;
 
 #[test]
 fn k2_linearised_reproduces_first_sonine() {
     for d in [2, 3] {
         for &alpha in &[0.95, 0.8, 0.6, 0.4, 0.2] {
             let (a2, z) = hcs::linearized_first_sonine(d, alpha).unwrap();
-            let a2s = hcs::a2_first_sonine(d, alpha).unwrap();
-            let zs = hcs::zeta0_first_sonine(d, alpha).unwrap();
+            let a2s = sonine::model::reference::a2_first_sonine(d, alpha).unwrap();
+            let zs = sonine::model::reference::zeta0_first_sonine(d, alpha).unwrap();
             assert!(
                 (a2 - a2s).abs() < 1e-10,
                 "d={d} alpha={alpha}: a2 {a2} vs {a2s}"

@@ -7,9 +7,9 @@
 //! whole hemisphere around g, each with a product rule that is exact for the polynomial degree.
 
 use rayon::prelude::*;
-use sonine::basis::{laguerre_exponent, Laguerre};
 use sonine::collision::{gauss::GaussEngine, BlockSpec, CollisionEngine};
-use sonine::hcs::ReferenceState;
+use sonine::model::basis::{laguerre_exponent, Laguerre};
+use sonine::model::reference::ReferenceState;
 use sonine::quadrature::{gauss_hermite, gauss_laguerre, gauss_legendre};
 use std::f64::consts::PI;
 
@@ -195,14 +195,7 @@ fn gauss_engine_matches_brute_force() {
     for &(d, l, n, alpha, q) in cases {
         let chi = ReferenceState::first_sonine(d, alpha).unwrap();
         let b = brute(d, l, n, alpha, &chi, q);
-        let spec = BlockSpec {
-            d,
-            l,
-            beta: 0.5 * (1.0 + alpha),
-            theta: 1.0,
-            n,
-            chi_theta: 1.0,
-        };
+        let spec = BlockSpec::new(d, l, 0.5 * (1.0 + alpha), 1.0, n, 1.0).unwrap();
         let (m, _) = GaussEngine::default().components(&spec, &[0, 2]).unwrap();
         let mut scale: f64 = 0.0;
         let mut diff: f64 = 0.0;

@@ -9,7 +9,7 @@ use sonine::collision::{
     assemble, gauss::GaussEngine, montecarlo::MonteCarloEngine, AssemblyRequest, BlockSpec,
     CollisionEngine, ComponentMatrices,
 };
-use sonine::hcs::ReferenceState;
+use sonine::model::reference::ReferenceState;
 use sonine::SonineError;
 
 /// Sonine indices of the first-Sonine chi (k = 0 and 2).
@@ -19,14 +19,7 @@ fn first_sonine_chi(d: usize, alpha: f64) -> Vec<usize> {
 }
 
 fn spec(d: usize, l: usize, alpha: f64, theta: f64, n: usize) -> BlockSpec {
-    BlockSpec {
-        d,
-        l,
-        beta: 0.5 * (1.0 + alpha),
-        theta,
-        n,
-        chi_theta: 1.0,
-    }
+    BlockSpec::new(d, l, 0.5 * (1.0 + alpha), theta, n, 1.0).unwrap()
 }
 
 /// (value, exact, error) of every element of first and second of every component.
@@ -85,10 +78,7 @@ fn agrees_with_gauss_within_four_standard_errors() {
     for (idx, &(d, l, theta, chi_theta)) in cases.iter().enumerate() {
         let chi = first_sonine_chi(d, ALPHA);
         assert_eq!(chi, vec![0, 2]);
-        let s = BlockSpec {
-            chi_theta,
-            ..spec(d, l, ALPHA, theta, 3)
-        };
+        let s = BlockSpec::new(d, l, 0.5 * (1.0 + ALPHA), theta, 3, chi_theta).unwrap();
         let (exact, _) = GaussEngine::default().components(&s, &chi).unwrap();
         let engine = MonteCarloEngine {
             samples: 200_000,
@@ -273,23 +263,23 @@ fn bad_input_is_an_error() {
             Err(SonineError::InvalidParameter(_))
         ));
     }
+    // (d, l, beta, theta, n, chi_theta) with one bad field each: the spec constructor refuses
+    // them, so no engine ever sees an invalid block
+    let beta = 0.5 * (1.0 + ALPHA);
     let bad = [
-        (BlockSpec { d: 4, ..good }, "d"),
-        (BlockSpec { n: 0, ..good }, "n"),
-        (BlockSpec { n: 1000, ..good }, "n"),
-        (BlockSpec { l: 99, ..good }, "l"),
-        (BlockSpec { theta: 0.0, ..good }, "theta"),
-        (
-            BlockSpec {
-                chi_theta: f64::NAN,
-                ..good
-            },
-            "chi_theta",
-        ),
-        (BlockSpec { beta: 1.5, ..good }, "beta"),
+        ((4, 1, beta, 1.0, 3, 1.0), "d"),
+        ((3, 1, beta, 1.0, 0, 1.0), "n"),
+        ((3, 1, beta, 1.0, 1000, 1.0), "n"),
+        ((3, 99, beta, 1.0, 3, 1.0), "l"),
+        ((3, 1, beta, 0.0, 3, 1.0), "theta"),
+        ((3, 1, beta, 1.0, 3, f64::NAN), "chi_theta"),
+        ((3, 1, 1.5, 1.0, 3, 1.0), "beta"),
     ];
-    for (s, what) in bad {
-        assert!(e(100).components(&s, &chi).is_err(), "bad {what} accepted");
+    for ((d, l, b, t, n, ct), what) in bad {
+        assert!(
+            BlockSpec::new(d, l, b, t, n, ct).is_err(),
+            "bad {what} accepted"
+        );
     }
     assert!(e(100).components(&good, &[0, 99]).is_err());
     for w in [0.5, f64::INFINITY, 100.0] {

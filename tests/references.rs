@@ -1,7 +1,7 @@
 //! Integration tests of the closed-form references (physics.md sections 6 and 7).
 
 use approx::assert_relative_eq;
-use sonine::hcs::{a2_first_sonine, zeta0_first_sonine};
+use sonine::model::reference::{a2_first_sonine, zeta0_first_sonine};
 use sonine::references::*;
 use sonine::SonineError;
 use std::f64::consts::{FRAC_1_SQRT_2, PI};

@@ -2,9 +2,10 @@
 //! Every case must give finite values with finite error bars or a breakdown verdict: no NaN,
 //! no panic, no error (issue 5; physics.md section 8).
 
-use sonine::collision::{gauss::GaussEngine, MAX_BASIS};
+use sonine::collision::gauss::GaussEngine;
 use sonine::convergence::{study, StudyRequest};
-use sonine::hcs::ReferenceState;
+use sonine::model::basis::MAX_BASIS;
+use sonine::model::reference::ReferenceState;
 use sonine::transport::Quantities;
 
 #[test]

@@ -1,7 +1,7 @@
 //! Transport coefficients from the full operator (issue 3; physics.md sections 6-8).
 
 use sonine::collision::gauss::GaussEngine;
-use sonine::hcs::ReferenceState;
+use sonine::model::reference::ReferenceState;
 use sonine::transport::{transport, Coefficient, Quantities, Transport};
 
 fn run(d: usize, alpha: f64, n: usize, theta: f64, q: Quantities) -> Transport {
@@ -46,7 +46,7 @@ fn elastic_ratios_at_small_n() {
 /// Converged elastic values (physics.md section 8) at the largest supported basis.
 #[test]
 fn elastic_converged_values_at_max_basis() {
-    let n = sonine::collision::MAX_BASIS;
+    let n = sonine::model::basis::MAX_BASIS;
     for &(d, k, e) in &[(3, 1.0252182, 1.0160339), (2, 1.029724, 1.021971)] {
         let t = run(d, 1.0, n, 1.0, Quantities::ALL);
         let (kk, ee) = (val(&t.kappa), val(&t.eta));

@@ -1,4 +1,7 @@
-//! `sonine`: main CLI (subcommands spectrum, transport, hcs, converge, bench-accuracy).
+//! `sonine`: the main command line (subcommands spectrum, transport, hcs, converge, bench-accuracy).
+#[path = "../cli/mod.rs"]
+mod cli;
+
 fn main() {
-    std::process::exit(sonine::cli::main_sonine(std::env::args_os()));
+    std::process::exit(cli::main(std::env::args_os()));
 }

@@ -1,4 +1,7 @@
 //! `spectrum`: dump eigenvalues (and on request eigenvectors and matrices) of the Galerkin blocks.
+#[path = "../cli/mod.rs"]
+mod cli;
+
 fn main() {
-    std::process::exit(sonine::cli::main_spectrum(std::env::args_os()));
+    std::process::exit(cli::main(std::env::args_os()));
 }

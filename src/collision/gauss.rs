@@ -19,18 +19,15 @@
 //! gain minus loss of one G' point is accumulated into a test vector Z (N values), so the work per
 //! point is O(N) and the N x N matrix is a dense product Z W V^T per chunk of points.
 
-use super::{BlockSpec, CollisionEngine, ComponentMatrices, QuadratureOrders};
-use crate::basis::RecurrenceTable;
-use crate::error::{check_dim, Result, SonineError};
-use crate::hcs::sonine_values;
+use super::{check_chi, BlockSpec, CollisionEngine, ComponentMatrices, QuadratureOrders};
+use crate::error::Result;
+use crate::model::basis::{zonal, RecurrenceTable};
+use crate::model::reference::sonine_values;
 use crate::quadrature;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
 use rayon::prelude::*;
 use std::f64::consts::PI;
-
-/// Highest Sonine index of chi the engine accepts.
-pub const MAX_CHI_INDEX: usize = 16;
 
 /// Exact Gauss-quadrature engine.
 #[derive(Clone, Copy, Debug, Default)]
@@ -48,30 +45,6 @@ pub fn exact_orders(l: usize, n: usize, kmax: usize, extra: usize) -> Quadrature
         hermite_half: deg / 4 + 1 + extra,
         radial: deg / 4 + 1 + extra,
         angular: deg / 4 + 1 + extra,
-    }
-}
-
-/// |x|^l |y|^l G_l(x.y/(|x||y|)) from s = x.y and r = |x|^2 |y|^2 (physics.md section 4):
-/// Legendre P_l for d = 3, cos(l theta) for d = 2, by the homogeneous recurrences.
-#[inline(always)]
-pub fn zonal(d: usize, l: usize, s: f64, r: f64) -> f64 {
-    match l {
-        0 => 1.0,
-        1 => s,
-        _ => {
-            let (mut qm, mut q) = (1.0, s);
-            for k in 1..l {
-                let qn = if d == 3 {
-                    let kf = k as f64;
-                    ((2.0 * kf + 1.0) * s * q - kf * r * qm) / (kf + 1.0)
-                } else {
-                    2.0 * s * q - r * qm
-                };
-                qm = q;
-                q = qn;
-            }
-            q
-        }
     }
 }
 
@@ -169,8 +142,8 @@ fn term(
     ord: &QuadratureOrders,
     chi_first: bool,
 ) -> Result<Vec<Mat<f64>>> {
-    let (d, l, n, th, beta) = (spec.d, spec.l, spec.n, spec.theta, spec.beta);
-    let thc = spec.chi_theta;
+    let (d, l, n, th, beta) = (spec.d(), spec.l(), spec.n(), spec.theta(), spec.beta());
+    let thc = spec.chi_theta();
     let (a, b) = if chi_first {
         (1.0 / thc, 1.0 / th)
     } else {
@@ -293,22 +266,8 @@ impl CollisionEngine for GaussEngine {
         spec: &BlockSpec,
         chi: &[usize],
     ) -> Result<(Vec<ComponentMatrices>, Option<QuadratureOrders>)> {
-        check_dim(spec.d)?;
-        super::check_theta(spec.theta)?;
-        super::check_theta(spec.chi_theta)?;
-        if spec.n == 0 {
-            return Err(SonineError::InvalidBasis {
-                got: 0,
-                max: super::MAX_BASIS,
-            });
-        }
-        let kmax = chi.iter().copied().max().unwrap_or(0);
-        if kmax > MAX_CHI_INDEX {
-            return Err(SonineError::InvalidParameter(format!(
-                "Sonine index {kmax} of chi exceeds {MAX_CHI_INDEX}"
-            )));
-        }
-        let ord = exact_orders(spec.l, spec.n, kmax, self.extra_nodes);
+        let kmax = check_chi(chi)?;
+        let ord = exact_orders(spec.l(), spec.n(), kmax, self.extra_nodes);
         let first = term(spec, chi, &ord, true)?;
         let second = term(spec, chi, &ord, false)?;
         let out = chi

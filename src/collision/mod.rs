@@ -19,15 +19,26 @@ pub mod gauss;
 pub mod montecarlo;
 pub mod tabulation;
 
-use crate::basis::{laguerre_exponent, Laguerre, MAX_L};
-use crate::error::{check_alpha, check_dim, Result, SonineError};
-use crate::hcs::ReferenceState;
-use crate::quadrature;
+use crate::error::{Result, SonineError};
+use crate::model::basis::{check_basis_size, check_l, check_theta, drift_matrix};
+use crate::model::reference::ReferenceState;
+use crate::model::{beta, check_alpha, check_dim};
 use faer::Mat;
 use rayon::prelude::*;
 
-/// Largest basis size N (radial functions per block) the engines accept.
-pub const MAX_BASIS: usize = 24;
+/// Highest Sonine index of chi the engines accept.
+pub const MAX_CHI_INDEX: usize = 16;
+
+/// Validate the Sonine indices of chi's components; returns the highest.
+pub fn check_chi(chi: &[usize]) -> Result<usize> {
+    let kmax = chi.iter().copied().max().unwrap_or(0);
+    if kmax > MAX_CHI_INDEX {
+        return Err(SonineError::InvalidParameter(format!(
+            "Sonine index {kmax} of chi exceeds {MAX_CHI_INDEX}"
+        )));
+    }
+    Ok(kmax)
+}
 
 /// Quadrature orders actually used for one block (physics.md section 5).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -59,22 +70,80 @@ pub struct ComponentMatrices {
     pub second_err: Option<Mat<f64>>,
 }
 
-/// What an engine must compute: one block l, N test and N trial functions.
+/// What an engine must compute: one block l, N test and N trial functions. Built only through
+/// [`BlockSpec::new`], which validates every field once, so engines can rely on it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BlockSpec {
-    /// Dimension d (2 or 3).
-    pub d: usize,
-    /// Angular momentum l.
-    pub l: usize,
-    /// beta = (1 + alpha)/2.
-    pub beta: f64,
-    /// Basis scale theta.
-    pub theta: f64,
-    /// Number of radial functions N.
-    pub n: usize,
-    /// Scale of chi's Sonine expansion: chi_k(c) = theta_chi^(-d/2) M(c/sqrt(theta_chi))
+    d: usize,
+    l: usize,
+    beta: f64,
+    theta: f64,
+    n: usize,
+    chi_theta: f64,
+}
+
+impl BlockSpec {
+    /// Block l of dimension d with N radial functions of scale theta, restitution parameter
+    /// beta = (1 + alpha)/2 in [1/2, 1] (beta = 1/2 is admitted as a tabulation node), and the
+    /// scale chi_theta of chi's Sonine expansion chi_k(c) = theta_chi^(-d/2) M(c/sqrt(theta_chi))
     /// S_k(c^2/theta_chi) (1 for the first-Sonine reference).
-    pub chi_theta: f64,
+    pub fn new(
+        d: usize,
+        l: usize,
+        beta: f64,
+        theta: f64,
+        n: usize,
+        chi_theta: f64,
+    ) -> Result<Self> {
+        check_dim(d)?;
+        check_l(l)?;
+        check_basis_size(n)?;
+        check_theta(theta)?;
+        check_theta(chi_theta)?;
+        if !(beta.is_finite() && (0.5..=1.0).contains(&beta)) {
+            return Err(SonineError::InvalidParameter(format!(
+                "beta = (1 + alpha)/2 must lie in [1/2, 1], got {beta}"
+            )));
+        }
+        Ok(Self {
+            d,
+            l,
+            beta,
+            theta,
+            n,
+            chi_theta,
+        })
+    }
+
+    /// The same block at another beta (validated).
+    pub fn with_beta(&self, beta: f64) -> Result<Self> {
+        Self::new(self.d, self.l, beta, self.theta, self.n, self.chi_theta)
+    }
+
+    /// Dimension d (2 or 3).
+    pub fn d(&self) -> usize {
+        self.d
+    }
+    /// Angular momentum l.
+    pub fn l(&self) -> usize {
+        self.l
+    }
+    /// beta = (1 + alpha)/2.
+    pub fn beta(&self) -> f64 {
+        self.beta
+    }
+    /// Basis scale theta.
+    pub fn theta(&self) -> f64 {
+        self.theta
+    }
+    /// Number of radial functions N.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+    /// Scale of chi's Sonine expansion.
+    pub fn chi_theta(&self) -> f64 {
+        self.chi_theta
+    }
 }
 
 /// A collision-integral engine (Gauss, Monte Carlo, ...).
@@ -146,43 +215,19 @@ impl AssemblyRequest {
                 "reference state has a different d or alpha than the request".into(),
             ));
         }
-        if self.basis == 0 || self.basis > MAX_BASIS {
-            return Err(SonineError::InvalidBasis {
-                got: self.basis,
-                max: MAX_BASIS,
-            });
-        }
-        if let Some(&l) = self.blocks.iter().find(|&&l| l > MAX_L) {
-            return Err(SonineError::InvalidBlock { got: l, max: MAX_L });
+        check_basis_size(self.basis)?;
+        for &l in &self.blocks {
+            check_l(l)?;
         }
         check_theta(self.theta)?;
-        if self.reference.max_index() > gauss::MAX_CHI_INDEX {
+        if self.reference.max_index() > MAX_CHI_INDEX {
             return Err(SonineError::InvalidParameter(format!(
                 "reference state has {} Sonine terms; at most {} supported",
                 self.reference.max_index(),
-                gauss::MAX_CHI_INDEX
+                MAX_CHI_INDEX
             )));
         }
         Ok(())
-    }
-}
-
-/// Smallest and largest supported basis scale. Below theta = 1/2 the reference chi ~ e^(-c^2) is
-/// not square integrable with the weight 1/M_theta and the Galerkin sequence diverges; the issue's
-/// supported range starts at theta = 1 (wider trial Gaussians), and beyond theta ~ 8 small bases
-/// resolve chi too poorly to be useful.
-pub const THETA_RANGE: (f64, f64) = (1.0, 8.0);
-
-/// Validate the basis scale theta.
-pub fn check_theta(theta: f64) -> Result<f64> {
-    if theta.is_finite() && theta >= THETA_RANGE.0 && theta <= THETA_RANGE.1 {
-        Ok(theta)
-    } else {
-        Err(SonineError::InvalidTheta {
-            got: theta,
-            min: THETA_RANGE.0,
-            max: THETA_RANGE.1,
-        })
     }
 }
 
@@ -240,39 +285,12 @@ impl Assembly {
     }
 }
 
-/// Drift matrix D^(l)_(nn') = int psi_n' (c . grad phi_n) dc
-///   = l delta_nn' + 2 int x^(a+1) e^(-x) p_n'(x) p_n'(x) dx  (a = l + d/2 - 1),
-/// lower triangular with diagonal 2n + l; exact with an N-node Gauss-Laguerre rule.
-pub fn drift_matrix(d: usize, l: usize, n: usize) -> Result<Mat<f64>> {
-    check_dim(d)?;
-    let a = laguerre_exponent(d, l);
-    let lag = Laguerre::new(n, a)?;
-    let rule = quadrature::gauss_laguerre(n + 1, a)?;
-    let mut m = Mat::<f64>::zeros(n, n);
-    let (mut v, mut dv) = (vec![0.0; n], vec![0.0; n]);
-    for (&x, &w) in rule.nodes.iter().zip(&rule.weights) {
-        lag.values_and_derivatives(x, &mut v, &mut dv);
-        for i in 0..n {
-            for j in 0..n {
-                m[(i, j)] += 2.0 * w * x * dv[i] * v[j];
-            }
-        }
-    }
-    for i in 0..n {
-        for j in i + 1..n {
-            m[(i, j)] = 0.0; // exactly zero by degree; remove rounding noise
-        }
-        m[(i, i)] = (2 * i + l) as f64;
-    }
-    Ok(m)
-}
-
 /// Assemble the requested blocks with the given engine, in parallel over blocks.
 pub fn assemble(req: &AssemblyRequest, engine: &dyn CollisionEngine) -> Result<Assembly> {
     req.validate()?;
     let comps = req.reference.components();
     let ks: Vec<usize> = comps.iter().map(|c| c.0).collect();
-    let beta = 0.5 * (1.0 + req.alpha);
+    let beta = beta(req.alpha);
     // each distinct block once, in the order requested
     let mut wanted: Vec<usize> = Vec::new();
     for &l in &req.blocks {
@@ -283,14 +301,7 @@ pub fn assemble(req: &AssemblyRequest, engine: &dyn CollisionEngine) -> Result<A
     let blocks: Result<Vec<Block>> = wanted
         .par_iter()
         .map(|&l| {
-            let spec = BlockSpec {
-                d: req.d,
-                l,
-                beta,
-                theta: req.theta,
-                n: req.basis,
-                chi_theta: req.reference.theta,
-            };
+            let spec = BlockSpec::new(req.d, l, beta, req.theta, req.basis, req.reference.theta)?;
             let (mats, orders) = engine.components(&spec, &ks)?;
             combine_block(&spec, &comps, &mats, req.reference.zeta0, orders)
         })
@@ -327,7 +338,7 @@ fn combine_block(
     zeta0: f64,
     orders: Option<QuadratureOrders>,
 ) -> Result<Block> {
-    let n = spec.n;
+    let n = spec.n();
     let mut a = Mat::<f64>::zeros(n, n);
     let mut var: Option<Mat<f64>> = None;
     for (&(k, coef), m) in comps.iter().zip(mats) {
@@ -346,10 +357,10 @@ fn combine_block(
             }
         }
     }
-    let drift = drift_matrix(spec.d, spec.l, n)?;
-    let lambda = combine(&a, &drift, zeta0, spec.l)?;
+    let drift = drift_matrix(spec.d(), spec.l(), n)?;
+    let lambda = combine(&a, &drift, zeta0, spec.l())?;
     Ok(Block {
-        l: spec.l,
+        l: spec.l(),
         collision: a,
         drift,
         lambda,

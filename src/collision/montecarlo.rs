@@ -7,7 +7,7 @@
 //! time s, the units of the Gauss engine). For one term write c_chi for the velocity carrying
 //! chi_k and t for the one carrying the trial function (first: c_chi = c1, t = c2; second:
 //! t = c1, c_chi = c2), g = c1 - c2, c1' = c1 - beta (s.g) s and
-//! Q_l(x, y) = zonal(d, l, x.y, |x|^2 |y|^2) (see [`super::gauss::zonal`]). Then
+//! Q_l(x, y) = zonal(d, l, x.y, |x|^2 |y|^2) (see [`crate::model::basis::zonal`]). Then
 //!
 //! ```text
 //!   M_nn' = Gamma(d/2) theta^(-l) E[ w  S_k(|c_chi|^2/theta_chi)  p_n'(|t|^2/theta)  z_n ],
@@ -70,10 +70,10 @@
 //! Sonine values) and O(K N^2) accumulation; about 2.7e6 samples/s (N = 4) and 1.8e6 samples/s
 //! (N = 8) on one core for d = 3, l = 1, K = 2 (a sample = one draw for each term).
 
-use super::{BlockSpec, CollisionEngine, ComponentMatrices, QuadratureOrders, MAX_BASIS};
-use crate::basis::{RecurrenceTable, MAX_L};
-use crate::error::{check_dim, Result, SonineError};
-use crate::hcs::sonine_values;
+use super::{check_chi, BlockSpec, CollisionEngine, ComponentMatrices, QuadratureOrders};
+use crate::error::{Result, SonineError};
+use crate::model::basis::{zonal, RecurrenceTable};
+use crate::model::reference::sonine_values;
 use faer::Mat;
 use rand::{RngCore, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -225,12 +225,12 @@ impl Setup {
         }
         // gain: antithetic kernel (|S|/2)|s.g|, test function at c1'
         let c1p2 = dot(&c1p, &c1p);
-        let q = super::gauss::zonal(d, l, dot(&c1p, &t), c1p2 * t2);
+        let q = zonal(d, l, dot(&c1p, &t), c1p2 * t2);
         let kern = self.half_sphere * sg.abs();
         self.rec.write(c1p2 * self.inv_th, kern * q, &mut w.z);
         // loss: exact s-integral b_d |g|, test function at c1
         let c12 = dot(&c1, &c1);
-        let q = super::gauss::zonal(d, l, dot(&c1, &t), c12 * t2);
+        let q = zonal(d, l, dot(&c1, &t), c12 * t2);
         let gn = dot(&g, &g).sqrt();
         self.rec
             .accumulate(c12 * self.inv_th, -self.bd * gn * q, &mut w.z);
@@ -304,7 +304,7 @@ impl MonteCarloEngine {
         chi: &[usize],
         width: f64,
     ) -> Result<Vec<ComponentMatrices>> {
-        self.validate(spec, chi)?;
+        self.validate(chi)?;
         if !(width.is_finite() && (1.0..=MAX_WIDTH).contains(&width)) {
             return Err(SonineError::InvalidParameter(format!(
                 "Monte Carlo sampling width must lie in [1, {MAX_WIDTH}], got {width}"
@@ -313,35 +313,8 @@ impl MonteCarloEngine {
         Ok(self.run(spec, chi, width))
     }
 
-    fn validate(&self, spec: &BlockSpec, chi: &[usize]) -> Result<()> {
-        check_dim(spec.d)?;
-        super::check_theta(spec.theta)?;
-        super::check_theta(spec.chi_theta)?;
-        if spec.n == 0 || spec.n > MAX_BASIS {
-            return Err(SonineError::InvalidBasis {
-                got: spec.n,
-                max: MAX_BASIS,
-            });
-        }
-        if spec.l > MAX_L {
-            return Err(SonineError::InvalidBlock {
-                got: spec.l,
-                max: MAX_L,
-            });
-        }
-        if !(spec.beta.is_finite() && (0.5..=1.0).contains(&spec.beta)) {
-            return Err(SonineError::InvalidParameter(format!(
-                "beta = (1 + alpha)/2 must lie in [1/2, 1], got {}",
-                spec.beta
-            )));
-        }
-        let kmax = chi.iter().copied().max().unwrap_or(0);
-        if kmax > super::gauss::MAX_CHI_INDEX {
-            return Err(SonineError::InvalidParameter(format!(
-                "Sonine index {kmax} of chi exceeds {}",
-                super::gauss::MAX_CHI_INDEX
-            )));
-        }
+    fn validate(&self, chi: &[usize]) -> Result<()> {
+        check_chi(chi)?;
         if self.samples < 2 {
             return Err(SonineError::InvalidParameter(format!(
                 "Monte Carlo needs at least 2 samples, got {}",
@@ -353,7 +326,7 @@ impl MonteCarloEngine {
 
     /// The estimator of the module doc (input already validated).
     fn run(&self, spec: &BlockSpec, chi: &[usize], lambda: f64) -> Vec<ComponentMatrices> {
-        let (d, l, n) = (spec.d, spec.l, spec.n);
+        let (d, l, n) = (spec.d(), spec.l(), spec.n());
         let rec = RecurrenceTable::new(d, l, n);
         let df = d as f64;
         let sphere = 2.0 * PI.powf(df / 2.0) / libm::tgamma(df / 2.0);
@@ -361,12 +334,12 @@ impl MonteCarloEngine {
             d,
             l,
             n,
-            beta: spec.beta,
-            fchi: (lambda * spec.chi_theta).sqrt(),
-            ftr: (lambda * spec.theta).sqrt(),
+            beta: spec.beta(),
+            fchi: (lambda * spec.chi_theta()).sqrt(),
+            ftr: (lambda * spec.theta()).sqrt(),
             lambda,
             wnorm: lambda.powi(d as i32),
-            inv_th: 1.0 / spec.theta,
+            inv_th: 1.0 / spec.theta(),
             rec,
             chi: chi.to_vec(),
             kmax: chi.iter().copied().max().unwrap_or(0),
@@ -404,7 +377,7 @@ impl MonteCarloEngine {
             count += c.count;
         }
         let s = count as f64;
-        let pref = libm::tgamma(df / 2.0) * spec.theta.powi(-(l as i32));
+        let pref = libm::tgamma(df / 2.0) * spec.theta().powi(-(l as i32));
         let nn = n * n;
         let per = chi.len() * nn;
         let value = |off: usize| Mat::<f64>::from_fn(n, n, |i, j| pref * mean[off + i * n + j]);
@@ -439,7 +412,7 @@ impl CollisionEngine for MonteCarloEngine {
         chi: &[usize],
     ) -> Result<(Vec<ComponentMatrices>, Option<QuadratureOrders>)> {
         let kmax = chi.iter().copied().max().unwrap_or(0);
-        let width = Self::sampling_width(spec.l, spec.n, kmax);
+        let width = Self::sampling_width(spec.l(), spec.n(), kmax);
         Ok((self.components_with_width(spec, chi, width)?, None))
     }
 }

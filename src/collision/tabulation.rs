@@ -9,9 +9,11 @@
 //! exact for polynomials of degree <= M up to rounding (Lebesgue constant ~ (2/pi) ln M).
 //! A sweep over more than M + 1 values of alpha then costs M + 1 assemblies instead of one per alpha.
 
-use super::{combine, drift_matrix, Assembly, Block, BlockSpec, CollisionEngine, QuadratureOrders};
-use crate::error::{check_alpha, Result, SonineError};
-use crate::hcs::ReferenceState;
+use super::{combine, Assembly, Block, BlockSpec, CollisionEngine, QuadratureOrders};
+use crate::error::{Result, SonineError};
+use crate::model::basis::drift_matrix;
+use crate::model::check_alpha;
+use crate::model::reference::ReferenceState;
 use faer::Mat;
 use rayon::prelude::*;
 
@@ -38,7 +40,7 @@ pub fn node_count(l: usize, n: usize) -> usize {
 impl BetaTable {
     /// Tabulate block `spec` (its beta is ignored) for the Sonine components `ks`.
     pub fn new(spec: &BlockSpec, ks: &[usize], engine: &dyn CollisionEngine) -> Result<Self> {
-        let m = node_count(spec.l, spec.n);
+        let m = node_count(spec.l(), spec.n());
         // Chebyshev points of the second kind on [1/2, 1] and barycentric weights
         let (nodes, weights): (Vec<f64>, Vec<f64>) = (0..m)
             .map(|j| {
@@ -55,7 +57,7 @@ impl BetaTable {
         let res: Result<Vec<NodeResult>> = nodes
             .par_iter()
             .map(|&beta| {
-                let s = BlockSpec { beta, ..*spec };
+                let s = spec.with_beta(beta)?;
                 let (mats, ord) = engine.components(&s, ks)?;
                 Ok((
                     mats.into_iter().map(|c| &c.first + &c.second).collect(),
@@ -77,7 +79,7 @@ impl BetaTable {
 
     /// The per-component matrices C_k(beta), in the order of `ks`.
     pub fn eval(&self, beta: f64) -> Vec<Mat<f64>> {
-        let n = self.spec.n;
+        let n = self.spec.n();
         if let Some(j) = self.nodes.iter().position(|&x| x == beta) {
             return self.data[j].clone();
         }
@@ -134,14 +136,7 @@ impl Sweep {
         let tables = blocks
             .iter()
             .map(|&l| {
-                let spec = BlockSpec {
-                    d: template.d,
-                    l,
-                    beta: 1.0,
-                    theta,
-                    n: basis,
-                    chi_theta: template.theta,
-                };
+                let spec = BlockSpec::new(template.d, l, 1.0, theta, basis, template.theta)?;
                 BetaTable::new(&spec, &ks, engine)
             })
             .collect::<Result<Vec<_>>>()?;
@@ -180,10 +175,10 @@ impl Sweep {
                 for (m, &(_, coef)) in mats.iter().zip(&comps) {
                     a += faer::Scale(coef) * m;
                 }
-                let drift = drift_matrix(self.d, t.spec.l, self.basis)?;
-                let lambda = combine(&a, &drift, reference.zeta0, t.spec.l)?;
+                let drift = drift_matrix(self.d, t.spec.l(), self.basis)?;
+                let lambda = combine(&a, &drift, reference.zeta0, t.spec.l())?;
                 Ok(Block {
-                    l: t.spec.l,
+                    l: t.spec.l(),
                     collision: a,
                     drift,
                     lambda,

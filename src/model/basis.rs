@@ -1,4 +1,5 @@
-//! Laguerre-Burnett radial functions (physics.md section 4).
+//! Laguerre-Burnett basis (docs/theory.md, section 4): radial functions, their normalisation
+//! constants, zonal harmonics and the closed-form drift matrix.
 //!
 //! Trial functions psi_nlm = M R_nl Y_lm and test functions phi_nlm = R_nl Y_lm with
 //!
@@ -16,10 +17,124 @@
 //! for trial functions, which leaves the pairing int phi psi = delta unchanged.
 //! Velocities are in units of v0 = sqrt(2T/m).
 
-use crate::error::{check_dim, Result, SonineError};
+use super::check_dim;
+use crate::error::{Result, SonineError};
+use faer::Mat;
+use std::f64::consts::PI;
 
-/// Largest angular momentum supported by the basis and the collision engine.
+/// Largest angular momentum supported by the basis and the collision engines.
 pub const MAX_L: usize = 4;
+
+/// Largest basis size N (radial functions per block) the engines accept.
+pub const MAX_BASIS: usize = 24;
+
+/// Smallest and largest supported basis scale theta. Below theta = 1/2 the reference
+/// chi ~ e^(-c^2) is not square integrable with the weight 1/M_theta and the Galerkin sequence
+/// diverges; the supported range starts at theta = 1 (wider trial Gaussians), and beyond
+/// theta ~ 8 small bases resolve chi too poorly to be useful.
+pub const THETA_RANGE: (f64, f64) = (1.0, 8.0);
+
+/// Validate the basis scale theta (dimensionless, in [`THETA_RANGE`]).
+pub fn check_theta(theta: f64) -> Result<f64> {
+    if theta.is_finite() && theta >= THETA_RANGE.0 && theta <= THETA_RANGE.1 {
+        Ok(theta)
+    } else {
+        Err(SonineError::InvalidTheta {
+            got: theta,
+            min: THETA_RANGE.0,
+            max: THETA_RANGE.1,
+        })
+    }
+}
+
+/// Validate a block's angular momentum l <= [`MAX_L`].
+pub fn check_l(l: usize) -> Result<usize> {
+    if l <= MAX_L {
+        Ok(l)
+    } else {
+        Err(SonineError::InvalidBlock { got: l, max: MAX_L })
+    }
+}
+
+/// Validate a basis size 1 <= N <= [`MAX_BASIS`].
+pub fn check_basis_size(n: usize) -> Result<usize> {
+    if (1..=MAX_BASIS).contains(&n) {
+        Ok(n)
+    } else {
+        Err(SonineError::InvalidBasis {
+            got: n,
+            max: MAX_BASIS,
+        })
+    }
+}
+
+/// Normalisation constant K_d = sqrt(2 pi^(d/2)) of R_nl = K_d c^l p_n(c^2) (dimensionless).
+pub fn radial_norm(d: usize) -> f64 {
+    (2.0 * PI.powf(d as f64 / 2.0)).sqrt()
+}
+
+/// Area of the unit sphere |S| = 2 pi^(d/2) / Gamma(d/2): 4 pi (d = 3), 2 pi (d = 2).
+pub fn sphere_area(d: usize) -> f64 {
+    let df = d as f64;
+    2.0 * PI.powf(df / 2.0) / libm::tgamma(df / 2.0)
+}
+
+/// Hemisphere integral of the hard-sphere kernel, int ds Theta(s.g)(s.g) = b_d |g|:
+/// b_3 = pi, b_2 = 2.
+pub fn kernel_hemisphere(d: usize) -> f64 {
+    if d == 3 {
+        PI
+    } else {
+        2.0
+    }
+}
+
+/// |x|^l |y|^l G_l(x.y/(|x||y|)) from s = x.y and r = |x|^2 |y|^2: the zonal function of the
+/// addition theorem sum_m Y_lm(x) Y_lm(y) = dim_l G_l / |S|, Legendre P_l (d = 3) or
+/// cos(l theta) (d = 2), by the homogeneous recurrences
+/// d = 3: (k+1) Q_(k+1) = (2k+1) s Q_k - k r Q_(k-1); d = 2: Q_(k+1) = 2 s Q_k - r Q_(k-1).
+#[inline(always)]
+pub fn zonal(d: usize, l: usize, s: f64, r: f64) -> f64 {
+    match l {
+        0 => 1.0,
+        1 => s,
+        _ => {
+            let (mut qm, mut q) = (1.0, s);
+            for k in 1..l {
+                let qn = if d == 3 {
+                    let kf = k as f64;
+                    ((2.0 * kf + 1.0) * s * q - kf * r * qm) / (kf + 1.0)
+                } else {
+                    2.0 * s * q - r * qm
+                };
+                qm = q;
+                q = qn;
+            }
+            q
+        }
+    }
+}
+
+/// Drift matrix D^(l)_(nn') = int psi_n'l (c . grad phi_nl) dc, in closed form.
+///
+/// With x = c^2, c . grad (c^l p_n(x)) Y = c^l (l p_n + 2 x p_n') Y and, for the orthonormal
+/// Laguerre polynomials, x p_n'(x) = n p_n(x) + sqrt(n (n + a)) p_(n-1)(x) (a = l + d/2 - 1), so
+/// D is lower bidiagonal: D_nn = 2n + l, D_(n,n-1) = 2 sqrt(n (n + a)). Dimensionless and
+/// independent of the basis scale theta.
+pub fn drift_matrix(d: usize, l: usize, n: usize) -> Result<Mat<f64>> {
+    check_dim(d)?;
+    let a = laguerre_exponent(d, l);
+    Ok(Mat::from_fn(n, n, |i, j| {
+        if i == j {
+            (2 * i + l) as f64
+        } else if j + 1 == i {
+            let nf = i as f64;
+            2.0 * (nf * (nf + a)).sqrt()
+        } else {
+            0.0
+        }
+    }))
+}
 
 /// Laguerre exponent a = l + d/2 - 1 of the radial weight x^a e^(-x) for block l.
 pub fn laguerre_exponent(d: usize, l: usize) -> f64 {
@@ -90,106 +205,6 @@ impl Laguerre {
             dp = dn;
             vals[k] = p;
             ders[k] = dp;
-        }
-    }
-}
-
-/// The radial functions R_nl, n = 0..N-1, of one block l, with scale theta.
-#[derive(Clone, Debug)]
-pub struct RadialBasis {
-    d: usize,
-    l: usize,
-    theta: f64,
-    lag: Laguerre,
-    norm: f64,
-}
-
-impl RadialBasis {
-    /// Block l (<= MAX_L) of dimension d in {2, 3} with N >= 1 functions and scale theta > 0.
-    pub fn new(d: usize, l: usize, n: usize, theta: f64) -> Result<Self> {
-        check_dim(d)?;
-        if l > MAX_L {
-            return Err(SonineError::InvalidBlock { got: l, max: MAX_L });
-        }
-        if n == 0 {
-            return Err(SonineError::InvalidBasis {
-                got: 0,
-                max: usize::MAX,
-            });
-        }
-        if !(theta.is_finite() && theta > 0.0) {
-            return Err(SonineError::InvalidTheta {
-                got: theta,
-                min: 0.0,
-                max: f64::INFINITY,
-            });
-        }
-        let norm = (2.0 * std::f64::consts::PI.powf(d as f64 / 2.0)).sqrt();
-        Ok(Self {
-            d,
-            l,
-            theta,
-            lag: Laguerre::new(n, laguerre_exponent(d, l))?,
-            norm,
-        })
-    }
-
-    /// Number of radial functions N.
-    pub fn len(&self) -> usize {
-        self.lag.len()
-    }
-
-    /// Always false (N >= 1).
-    pub fn is_empty(&self) -> bool {
-        false
-    }
-
-    /// Dimension d.
-    pub fn dim(&self) -> usize {
-        self.d
-    }
-
-    /// Angular momentum l.
-    pub fn l(&self) -> usize {
-        self.l
-    }
-
-    /// Scale theta.
-    pub fn theta(&self) -> f64 {
-        self.theta
-    }
-
-    /// The underlying orthonormal Laguerre family (argument x = c^2/theta).
-    pub fn laguerre(&self) -> &Laguerre {
-        &self.lag
-    }
-
-    /// R_nl(c/sqrt(theta)) for n < out.len(), c >= 0 (dimensionless speed).
-    pub fn values(&self, c: f64, out: &mut [f64]) {
-        let u = c / self.theta.sqrt();
-        self.lag.values(u * u, out);
-        let f = self.norm * u.powi(self.l as i32);
-        out.iter_mut().for_each(|v| *v *= f);
-    }
-
-    /// Values R_nl(c/sqrt theta) and derivatives d/dc of the same, for n < vals.len().
-    pub fn values_and_derivatives(&self, c: f64, vals: &mut [f64], ders: &mut [f64]) {
-        let s = self.theta.sqrt();
-        let u = c / s;
-        let mut dp = vec![0.0; ders.len()];
-        self.lag.values_and_derivatives(u * u, vals, &mut dp);
-        let l = self.l as i32;
-        let ul = u.powi(l);
-        let dul = if l == 0 {
-            0.0
-        } else {
-            l as f64 * u.powi(l - 1)
-        };
-        for k in 0..vals.len() {
-            let p = vals[k];
-            vals[k] = self.norm * ul * p;
-            // d/du [u^l p(u^2)] = l u^(l-1) p + 2 u^(l+1) p'
-            ders[k] = self.norm * (dul * p + 2.0 * u * ul * dp[k]) / s;
         }
     }
 }

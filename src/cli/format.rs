@@ -1,0 +1,1 @@
+//! Number and table formatting shared by every subcommand.

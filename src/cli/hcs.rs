@@ -1,0 +1,124 @@
+//! `sonine hcs`: the self-consistent homogeneous cooling state and its convergence in K.
+
+#[allow(unused_imports)]
+use super::common::*;
+use clap::Args;
+use serde::Serialize;
+use sonine::error::{Result, SonineError};
+
+/// Arguments of `hcs`.
+#[derive(Args, Debug, Clone)]
+pub struct HcsArgs {
+    /// Spatial dimension (2 or 3).
+    #[arg(long, default_value_t = 3)]
+    dim: usize,
+    /// Coefficient of normal restitution, in (0, 1].
+    #[arg(long, default_value_t = 0.9, allow_negative_numbers = true)]
+    alpha: f64,
+    /// Number of Sonine terms K (a_2..a_K).
+    #[arg(long, default_value_t = 6)]
+    terms: usize,
+    /// Scale theta of the expansion.
+    #[arg(long, default_value_t = 1.0)]
+    theta: f64,
+    /// JSON output.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct HcsOut {
+    dim: usize,
+    alpha: f64,
+    theta: f64,
+    terms: usize,
+    a: Option<Vec<f64>>,
+    zeta0: Option<f64>,
+    residual: Option<f64>,
+    first_sonine: FirstSonineOut,
+    by_terms: Vec<sonine::hcs::HcsRow>,
+    verdict: sonine::hcs::HcsVerdict,
+}
+
+#[derive(Serialize)]
+struct FirstSonineOut {
+    a2: f64,
+    zeta0: f64,
+}
+
+pub fn run_hcs(a: &HcsArgs) -> Result<String> {
+    let st = sonine::hcs::study(a.dim, a.alpha, a.terms, a.theta)?;
+    let fs = FirstSonineOut {
+        a2: sonine::model::reference::a2_first_sonine(a.dim, a.alpha)?,
+        zeta0: sonine::model::reference::zeta0_first_sonine(a.dim, a.alpha)?,
+    };
+    let out = HcsOut {
+        dim: a.dim,
+        alpha: a.alpha,
+        theta: a.theta,
+        terms: a.terms,
+        a: st.solution.as_ref().map(|s| s.a.clone()),
+        zeta0: st.solution.as_ref().map(|s| s.zeta0),
+        residual: st.solution.as_ref().map(|s| s.residual),
+        first_sonine: fs,
+        by_terms: st.by_terms,
+        verdict: st.verdict,
+    };
+    if a.json {
+        return serde_json::to_string_pretty(&out)
+            .map_err(|e| SonineError::InvalidParameter(e.to_string()));
+    }
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# HCS: d = {}, alpha = {}, K = {}, theta = {}",
+        out.dim, out.alpha, out.terms, out.theta
+    );
+    let _ = writeln!(
+        s,
+        "# first Sonine (2.6)-(2.7): a2 = {:.8}, zeta0 = {:.8}",
+        out.first_sonine.a2, out.first_sonine.zeta0
+    );
+    match (&out.a, out.zeta0, out.residual) {
+        (Some(av), Some(z), Some(r)) => {
+            for (i, x) in av.iter().enumerate() {
+                let _ = writeln!(s, "a_{:<2} = {:>14.8e}", i + 2, x);
+            }
+            let _ = writeln!(s, "zeta0 = {z:.10}\nresidual = {r:.3e}");
+        }
+        _ => {
+            let _ = writeln!(s, "no solution at K = {}", out.terms);
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\n{:>3}  {:>14}  {:>14}  {:>14}  {:>10}",
+        "K", "a2", "a3", "zeta0", "residual"
+    );
+    for r in &out.by_terms {
+        let f = |x: Option<f64>| {
+            x.map(|v| format!("{v:>14.8}"))
+                .unwrap_or_else(|| format!("{:>14}", "-"))
+        };
+        let res = r
+            .residual
+            .map(|v| format!("{v:>10.2e}"))
+            .unwrap_or_else(|| r.error.clone().unwrap_or_default());
+        let _ = writeln!(
+            s,
+            "{:>3}  {}  {}  {}  {}",
+            r.terms,
+            f(r.a2),
+            f(r.a3),
+            f(r.zeta0),
+            res
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nverdict: {} ({})",
+        out.verdict.status, out.verdict.reason
+    );
+    Ok(s)
+}

@@ -1,0 +1,146 @@
+//! Command-line front end of the `sonine` and `spectrum` binaries. It lives outside the library
+//! (each binary includes this directory with `#[path]`): parsing with clap, one file per
+//! subcommand calling the library, shared formatting in [`format`]. Every failure is one line on
+//! stderr and exit status 2.
+
+mod bench_accuracy;
+mod common;
+mod converge;
+mod format;
+mod hcs;
+mod spectrum;
+mod transport;
+
+use bench_accuracy::{run_bench_accuracy, BenchAccuracyArgs};
+use clap::{Parser, Subcommand};
+use converge::{run_converge, ConvergeArgs};
+use hcs::{run_hcs, HcsArgs};
+use sonine::error::Result;
+use spectrum::{run_spectrum, SpectrumArgs};
+use transport::{run_transport, TransportArgs};
+
+/// Top-level CLI of `sonine`.
+#[derive(Parser, Debug)]
+#[command(
+    name = "sonine",
+    version,
+    about = "Linearized inelastic Boltzmann equation around the HCS: spectrum and transport coefficients"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Eigenvalues (and optionally eigenvectors, matrices) of the Galerkin blocks.
+    Spectrum(SpectrumArgs),
+    /// Transport coefficients kappa*, mu*, eta* from the full operator, next to every closed-form approximation.
+    Transport(TransportArgs),
+    /// Convergence study in the basis size N (and scale theta) with verdicts per quantity.
+    Converge(ConvergeArgs),
+    /// Run time against error: Gauss and Monte Carlo engines against a high-accuracy Gauss reference.
+    BenchAccuracy(BenchAccuracyArgs),
+    /// Self-consistent homogeneous cooling state in K Sonine terms, with the convergence-in-K table.
+    Hcs(HcsArgs),
+}
+
+/// Print the error as one line and return exit status 2.
+fn fail(e: impl std::fmt::Display) -> i32 {
+    let msg = e.to_string();
+    eprintln!("error: {}", msg.lines().next().unwrap_or("unknown error"));
+    2
+}
+
+fn parse_or_exit<T: Parser>(
+    args: impl IntoIterator<Item = std::ffi::OsString>,
+) -> std::result::Result<T, i32> {
+    match T::try_parse_from(args) {
+        Ok(c) => Ok(c),
+        Err(e) => match e.kind() {
+            clap::error::ErrorKind::DisplayHelp
+            | clap::error::ErrorKind::DisplayVersion
+            | clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+                let _ = e.print();
+                Err(0)
+            }
+            _ => Err(fail(e.to_string().trim_start_matches("error: "))),
+        },
+    }
+}
+
+fn emit(r: Result<String>) -> i32 {
+    use std::io::Write;
+    match r {
+        Ok(s) => {
+            // a closed pipe (`sonine ... | head`) is not an error worth a panic
+            let mut out = std::io::stdout().lock();
+            let _ = writeln!(out, "{s}").and_then(|_| out.flush());
+            0
+        }
+        Err(e) => fail(e),
+    }
+}
+
+/// Entry point of the `sonine` binary; returns the process exit status.
+fn main_sonine(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
+    let cli: Cli = match parse_or_exit(args) {
+        Ok(c) => c,
+        Err(code) => return code,
+    };
+    faer::set_global_parallelism(faer::Par::Seq);
+    match cli.command {
+        Command::Spectrum(a) => emit(
+            a.common
+                .engine
+                .make(0, true)
+                .and_then(|e| run_spectrum(&a, e.as_ref())),
+        ),
+        Command::Hcs(a) => emit(run_hcs(&a)),
+        Command::Transport(a) => emit(run_transport(&a)),
+        Command::Converge(a) => emit(
+            a.engine
+                .make(0, true)
+                .and_then(|e| run_converge(&a, e.as_ref())),
+        ),
+        Command::BenchAccuracy(a) => emit(run_bench_accuracy(&a)),
+    }
+}
+
+/// Standalone `spectrum` binary: same arguments as `sonine spectrum`.
+#[derive(Parser, Debug)]
+#[command(
+    name = "spectrum",
+    version,
+    about = "Eigenvalues of the Galerkin blocks of the linearized HCS operator"
+)]
+struct SpectrumCli {
+    #[command(flatten)]
+    args: SpectrumArgs,
+}
+
+/// Entry point of the `spectrum` binary; returns the process exit status.
+fn main_spectrum(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
+    let cli: SpectrumCli = match parse_or_exit(args) {
+        Ok(c) => c,
+        Err(code) => return code,
+    };
+    faer::set_global_parallelism(faer::Par::Seq);
+    emit(
+        cli.args
+            .common
+            .engine
+            .make(0, true)
+            .and_then(|e| run_spectrum(&cli.args, e.as_ref())),
+    )
+}
+
+/// Entry point of both binaries (`CARGO_BIN_NAME` tells which is running); returns the process
+/// exit status.
+pub fn main(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
+    if env!("CARGO_BIN_NAME") == "spectrum" {
+        main_spectrum(args)
+    } else {
+        main_sonine(args)
+    }
+}
