@@ -1,1 +1,64 @@
-//! Number and table formatting shared by every subcommand.
+//! Number and table formatting shared by every subcommand: human tables get fixed-point or short
+//! scientific numbers, CSV gets the shortest round-trip representation, and the two markers below
+//! keep "not requested" and "no value" apart.
+
+/// Marker for a quantity that was not requested.
+pub const NOT_REQUESTED: &str = "-";
+/// Marker for a requested quantity that has no value (no plateau, broken down, ...).
+pub const NO_VALUE: &str = "none";
+
+/// A number for people: `digits` significant digits, fixed-point for 1e-3 <= |x| < 1e6,
+/// otherwise short scientific (`3.20e-5`); zero prints as `0`.
+pub fn num(x: f64, digits: usize) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let digits = digits.max(1);
+    let ax = x.abs();
+    if (1e-3..1e6).contains(&ax) {
+        let mag = ax.log10().floor() as i32;
+        let decimals = (digits as i32 - 1 - mag).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.prec$e}", prec = digits - 1)
+    }
+}
+
+/// A value with its error bar, the value rounded to the error's second significant digit:
+/// `1.61890 +- 5.7e-4`.
+pub fn with_err(x: f64, err: f64) -> String {
+    if !(err.is_finite() && err > 0.0 && x.is_finite()) {
+        return num(x, 8);
+    }
+    let decimals = (1 - err.log10().floor() as i32).clamp(0, 15) as usize;
+    format!("{x:.decimals$} +- {}", num(err, 2))
+}
+
+/// A number for CSV and machines: the shortest representation that reads back to the same f64
+/// (never `1.2e0`-style exponents for ordinary magnitudes).
+pub fn csv_num(x: f64) -> String {
+    format!("{x}")
+}
+
+/// An optional number for CSV: empty when absent.
+pub fn csv_opt(x: Option<f64>) -> String {
+    x.map(csv_num).unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn human_numbers() {
+        assert_eq!(num(-0.2995156620361203, 7), "-0.2995157");
+        assert_eq!(num(1.2656418174, 6), "1.26564");
+        assert_eq!(num(3.2e-5, 2), "3.2e-5");
+        assert_eq!(num(0.0, 4), "0");
+        assert_eq!(with_err(1.6189123, 5.7e-4), "1.61891 +- 5.7e-4");
+        assert_eq!(csv_num(1.2656418174), "1.2656418174");
+    }
+}

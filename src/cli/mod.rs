@@ -6,6 +6,7 @@
 mod bench_accuracy;
 mod common;
 mod converge;
+#[allow(dead_code)] // until every subcommand uses the shared formatters
 mod format;
 mod hcs;
 mod spectrum;

@@ -261,6 +261,10 @@ impl CollisionEngine for GaussEngine {
         "gauss"
     }
 
+    fn kind(&self) -> super::EngineKind {
+        super::EngineKind::Exact
+    }
+
     fn components(
         &self,
         spec: &BlockSpec,

@@ -146,10 +146,22 @@ impl BlockSpec {
     }
 }
 
+/// Whether an engine's matrices are exact (to rounding) or statistical estimates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EngineKind {
+    /// Exact to rounding (Gauss quadrature of polynomial integrands).
+    Exact,
+    /// Estimates with standard errors (Monte Carlo sampling).
+    Statistical,
+}
+
 /// A collision-integral engine (Gauss, Monte Carlo, ...).
 pub trait CollisionEngine: Sync {
     /// Short name for reports ("gauss", "montecarlo").
     fn name(&self) -> &'static str;
+    /// Exact or statistical. Statistical engines return standard errors with every matrix.
+    fn kind(&self) -> EngineKind;
     /// For each Sonine index in `chi`, the first/second collision matrices of block `spec`,
     /// and the quadrature orders used (None if the engine has none).
     fn components(
@@ -157,6 +169,19 @@ pub trait CollisionEngine: Sync {
         spec: &BlockSpec,
         chi: &[usize],
     ) -> Result<(Vec<ComponentMatrices>, Option<QuadratureOrders>)>;
+}
+
+/// Refuse a statistical engine where its errors would be lost (`what` names the operation, e.g.
+/// "the beta tabulation of a sweep"): interpolating noisy matrices, or comparing basis sizes that
+/// share the same samples, would hide the sampling error.
+pub fn require_exact(engine: &dyn CollisionEngine, what: &str) -> Result<()> {
+    match engine.kind() {
+        EngineKind::Exact => Ok(()),
+        EngineKind::Statistical => Err(SonineError::InvalidParameter(format!(
+            "{what} needs an exact engine: the {} engine is statistical and its errors would be lost",
+            engine.name()
+        ))),
+    }
 }
 
 /// One assembled block.

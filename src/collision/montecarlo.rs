@@ -404,6 +404,10 @@ impl CollisionEngine for MonteCarloEngine {
         "montecarlo"
     }
 
+    fn kind(&self) -> super::EngineKind {
+        super::EngineKind::Statistical
+    }
+
     /// Estimates of `first` and `second` for every k in `chi`, with their standard errors in
     /// `first_err` / `second_err`, at the default sampling width; no quadrature orders (None).
     fn components(
