@@ -3,7 +3,7 @@
 //!
 //! For each (d, alpha) the reference is the `--basis auto` estimate of [`crate::convergence::auto`]
 //! (value and error bar). Each Gauss row is a calculation at basis size N with the exact node
-//! counts of physics.md section 5; its error against the reference is the truncation error in N.
+//! counts of docs/theory.md section 5; its error against the reference is the truncation error in N.
 //! Each Monte Carlo row uses the same N with S samples split into batches; its error is reported
 //! both against the exact Gauss value at the same N (the pure sampling error) and against the
 //! reference, together with the engine's own error estimate (batch standard error).

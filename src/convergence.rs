@@ -1,4 +1,4 @@
-//! Convergence studies in the basis size N (physics.md section 8).
+//! Convergence studies in the basis size N (docs/theory.md section 8).
 //!
 //! The Maxwellian-weighted expansion is asymptotic, not convergent, for alpha < 1: spurious
 //! eigenvalues, pushed by the drift term (zeta0/2)(2n + l), approach and cross the plateau bounds

@@ -15,7 +15,7 @@ use crate::model::{check_alpha, check_dim};
 
 /// The projected collision tensor T_j[(i, k)] = <phi_i, J[chi_j, chi_k]> of the Sonine
 /// components chi_k = theta^(-d/2) M(c/sqrt theta) S_k(c^2/theta), i, j, k = 0..=K, and the
-/// projected drift G_i(a) = <phi_i, div(c chi)> = -sum_k a_k sigma_k D_ik (physics.md section 2).
+/// projected drift G_i(a) = <phi_i, div(c chi)> = -sum_k a_k sigma_k D_ik (docs/theory.md section 2).
 #[derive(Clone, Debug)]
 pub struct CollisionTensor {
     d: usize,
@@ -94,7 +94,7 @@ impl CollisionTensor {
 /// Largest number of Sonine terms K of the self-consistent HCS.
 pub const MAX_TERMS: usize = 16;
 
-/// Self-consistent HCS in K Sonine terms (physics.md section 2).
+/// Self-consistent HCS in K Sonine terms (docs/theory.md section 2).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct HcsSolution {
     /// Dimension.
@@ -267,7 +267,7 @@ pub struct HcsRow {
     pub error: Option<String>,
 }
 
-/// Whether the K-sequence has settled (physics.md section 2).
+/// Whether the K-sequence has settled (docs/theory.md section 2).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct HcsVerdict {
     /// "settled" or "not_settled".

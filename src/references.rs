@@ -1,4 +1,4 @@
-//! Closed-form reference values of the reduced transport coefficients (physics.md section 7).
+//! Closed-form reference values of the reduced transport coefficients (docs/theory.md section 7).
 //!
 //! Every quantity here is dimensionless. The reduced coefficients are
 //! `kappa* = kappa~/kappa~0`, `mu* = n mu/(T kappa0) = mu~/kappa~0` and `eta* = eta~/eta~0`,
@@ -115,13 +115,13 @@ pub struct SingleEigenvalue {
 /// Normalisation slip in the seed: its (4.2) writes `mu = m l v0^3 mu~`, and the sentence under
 /// its Fig. 4 `mu* = 2 mu~ l n v0/kappa0`. Read literally these make `mu*` twice the value
 /// returned here (and twice the first-Sonine `mu*`, contradicting the seed's own Fig. 1). The
-/// correct factor is `mu = (m/2) l v0^3 mu~`, hence `mu* = mu~/kappa~0` (physics.md section 6).
+/// correct factor is `mu = (m/2) l v0^3 mu~`, hence `mu* = mu~/kappa~0` (docs/theory.md section 6).
 ///
 /// To first order in `1-alpha` this gives `kappa* = 1 + (9d-20)(1-alpha)/(8(d-1))` and
 /// `mu* = (1-alpha)/2`; the seed's printed (3.25) does not agree with that (see
 /// [`MeanFreePath::kappa_star_small_inelasticity`]).
 ///
-/// Check value (physics.md section 7): d = 3, alpha = 0.7 gives `kappa* = 1.35803`,
+/// Check value (docs/theory.md section 7): d = 3, alpha = 0.7 gives `kappa* = 1.35803`,
 /// `mu* = 0.48669`.
 ///
 /// Errors: [`crate::SonineError::InvalidDimension`] unless d is 2 or 3,
@@ -235,7 +235,7 @@ fn sonine(d: usize, alpha: f64, variant: Variant) -> Result<SonineApprox> {
 }
 
 /// Standard first Sonine approximation (Brey, Dufty, Kim, Santos 1998, d-dimensional form;
-/// physics.md section 7), compared with the seed's (4.12)-(4.13) in its Fig. 1. With `a2` from
+/// docs/theory.md section 7), compared with the seed's (4.12)-(4.13) in its Fig. 1. With `a2` from
 /// seed (2.6) and `zeta* = zeta0/nu0` from seed (2.7):
 ///
 /// - `nu_eta* = (3/(4d))(1 - alpha + 2d/3)(1+alpha)(1 - a2/32)`, `eta* = 1/(nu_eta* - zeta*/2)`;

@@ -1,4 +1,4 @@
-//! Spectrum of the Galerkin blocks Lambda^(l) (physics.md section 3).
+//! Spectrum of the Galerkin blocks Lambda^(l) (docs/theory.md section 3).
 //!
 //! Eigenvalues lambda (rates per unit of the scaled time s of (2.8)), optionally with left and
 //! right eigenvectors y, x (y^H Lambda = lambda y^H, Lambda x = lambda x, |x| = |y| = 1) and the
@@ -128,7 +128,7 @@ pub struct HydroMode {
     pub index: usize,
     /// True when the closest eigenvalue is farther from the exact value than a quarter of
     /// zeta0/2 (or 1e-6 at zeta0 = 0): the identification is then doubtful, typically because the
-    /// expansion is breaking down (physics.md section 8).
+    /// expansion is breaking down (docs/theory.md section 8).
     pub suspect: bool,
 }
 

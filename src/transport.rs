@@ -1,4 +1,4 @@
-//! Navier-Stokes transport coefficients from the full linearised operator (physics.md section 6).
+//! Navier-Stokes transport coefficients from the full linearised operator (docs/theory.md section 6).
 //!
 //! Green-Kubo forms (4.3)-(4.7) with Sigma(c) = (c^2 - (d+2)/2) c, in the Galerkin blocks:
 //!
@@ -16,7 +16,7 @@
 //! Reduced coefficients: kappa* = kappa~/kappa~0, mu* = n mu/(T kappa0) = mu~/kappa~0,
 //! eta* = eta~/eta~0 with the elastic first-Sonine values kappa~0, eta~0 of
 //! [`crate::references`]. The seed's (4.2) writes mu = m l v0^3 mu~; the correct kinetic-energy-flux
-//! normalisation is mu = (m/2) l v0^3 mu~ (physics.md section 6), i.e. the seed drops a factor 1/2.
+//! normalisation is mu = (m/2) l v0^3 mu~ (docs/theory.md section 6), i.e. the seed drops a factor 1/2.
 
 use crate::collision::{assemble, Assembly, AssemblyRequest, CollisionEngine};
 use crate::error::{Result, SonineError};

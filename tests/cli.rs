@@ -172,7 +172,7 @@ fn transport_json_fields() {
             "missing approximations.{k}"
         );
     }
-    // alpha = 0.3, d = 2, N = 8: no plateau for kappa (physics.md section 8)
+    // alpha = 0.3, d = 2, N = 8: no plateau for kappa (docs/theory.md section 8)
     assert!(rows[0]["kappa_star"].is_null());
     assert_eq!(rows[0]["kappa_status"], "no_plateau");
     assert!(rows[0]["reason"].as_str().unwrap().contains("plateau"));

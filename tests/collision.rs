@@ -1,4 +1,4 @@
-//! Tests of the exact Gauss assembly (issue 2; physics.md sections 3-5).
+//! Tests of the exact Gauss assembly (issue 2; docs/theory.md sections 3-5).
 
 use faer::Mat;
 use sonine::collision::{assemble, gauss::GaussEngine, Assembly, AssemblyRequest};
@@ -272,7 +272,7 @@ fn eigenvalues_agree_with_nalgebra() {
     }
 }
 
-/// The beta tabulation (physics.md section 9) reproduces direct assembly at arbitrary alpha.
+/// The beta tabulation (docs/theory.md section 9) reproduces direct assembly at arbitrary alpha.
 #[test]
 fn beta_tabulation_matches_direct_assembly() {
     use sonine::collision::tabulation::Sweep;

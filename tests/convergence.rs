@@ -1,4 +1,4 @@
-//! Convergence studies and `--basis auto` (issue 5; physics.md section 8).
+//! Convergence studies and `--basis auto` (issue 5; docs/theory.md section 8).
 
 use sonine::collision::gauss::GaussEngine;
 use sonine::convergence::{auto, study, AutoOptions, Quantity, StudyRequest};
@@ -42,7 +42,7 @@ fn d2_alpha03_theta1_not_converged() {
     assert!(k.breakdown_at.is_some(), "{k:?}");
 }
 
-/// The elastic converged values of physics.md section 8 are recovered by the automatic study
+/// The elastic converged values of docs/theory.md section 8 are recovered by the automatic study
 /// within its own error bars (plus half a unit in the last printed digit of the reference),
 /// and those error bars are below 1e-6.
 #[test]

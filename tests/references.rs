@@ -1,4 +1,4 @@
-//! Integration tests of the closed-form references (physics.md sections 6 and 7).
+//! Integration tests of the closed-form references (docs/theory.md sections 6 and 7).
 
 use approx::assert_relative_eq;
 use sonine::model::reference::{a2_first_sonine, zeta0_first_sonine};
@@ -86,7 +86,7 @@ fn single_eigenvalue_check_value_d3_alpha07() {
     assert_eq!(r.eta_star, None);
 }
 
-/// Literal (4.9)-(4.13) of the seed (with the mu normalisation of physics.md section 6), valid
+/// Literal (4.9)-(4.13) of the seed (with the mu normalisation of docs/theory.md section 6), valid
 /// away from a2 = 0.
 fn literal_single(d: usize, a: f64) -> (f64, f64, f64, f64) {
     let df = d as f64;
@@ -245,7 +245,7 @@ fn first_sonine_check_values() {
     assert_printed(s2.eta_star, "1.1931", "standard eta*, d=2");
 }
 
-/// physics.md section 7 formulas, typed in literally.
+/// docs/theory.md section 7 formulas, typed in literally.
 fn literal_sonine(d: usize, a: f64, modified: bool) -> (f64, f64, f64) {
     let df = d as f64;
     let a2 = a2_first_sonine(d, a).unwrap();

@@ -1,4 +1,4 @@
-//! Transport coefficients from the full operator (issue 3; physics.md sections 6-8).
+//! Transport coefficients from the full operator (issue 3; docs/theory.md sections 6-8).
 
 use sonine::collision::gauss::GaussEngine;
 use sonine::model::reference::ReferenceState;
@@ -24,7 +24,7 @@ fn val(c: &Option<Coefficient>) -> f64 {
     c.as_ref().unwrap().value().unwrap()
 }
 
-/// Exact Galerkin elastic values at small N (physics.md section 8): rational numbers.
+/// Exact Galerkin elastic values at small N (docs/theory.md section 8): rational numbers.
 #[test]
 fn elastic_ratios_at_small_n() {
     let cases: &[(usize, Quantities, usize, f64)] = &[
@@ -43,7 +43,7 @@ fn elastic_ratios_at_small_n() {
     }
 }
 
-/// Converged elastic values (physics.md section 8) at the largest supported basis.
+/// Converged elastic values (docs/theory.md section 8) at the largest supported basis.
 #[test]
 fn elastic_converged_values_at_max_basis() {
     let n = sonine::model::basis::MAX_BASIS;
@@ -83,7 +83,7 @@ fn mu_linear_near_elastic_limit() {
 }
 
 /// d = 2, alpha = 0.3, theta = 1, N = 8: a spurious l = 1 eigenvalue crosses the bound
-/// (physics.md section 8), so kappa and mu must come back as NoPlateau.
+/// (docs/theory.md section 8), so kappa and mu must come back as NoPlateau.
 #[test]
 fn no_plateau_is_reported() {
     let t = run(2, 0.3, 8, 1.0, Quantities::ALL);

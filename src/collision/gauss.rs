@@ -1,4 +1,4 @@
-//! Exact Gauss assembly of the collision matrices (physics.md section 5).
+//! Exact Gauss assembly of the collision matrices (docs/theory.md section 5).
 //!
 //! Every integrand is a polynomial times a Gaussian, so Gauss rules of sufficient order are exact.
 //! For a pair with Gaussian e^(-a c1^2 - b c2^2) (a, b = 1 or 1/theta) we use

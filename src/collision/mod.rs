@@ -1,4 +1,4 @@
-//! Galerkin blocks of the linearised HCS operator (physics.md sections 3-5).
+//! Galerkin blocks of the linearised HCS operator (docs/theory.md sections 3-5).
 //!
 //! For angular momentum l the block is
 //!
@@ -10,7 +10,7 @@
 //! operator `int phi J[f,h] = int dc1 dc2 f(c1) h(c2) int ds Theta(s.g)(s.g)[phi(c1') - phi(c1)]`.
 //! chi = M sum_k a_k S_k is linear in its Sonine coefficients, so an engine returns, for each Sonine
 //! index k, the two matrices <phi, J[M S_k, psi]> ("first") and <phi, J[psi, M S_k]> ("second");
-//! the block is their a_k-weighted sum. Units: the scaled units of physics.md section 1 (lengths
+//! the block is their a_k-weighted sum. Units: the scaled units of docs/theory.md section 1 (lengths
 //! l = 1/(n sigma^(d-1)), velocities v0, time s), so eigenvalues are rates per unit s.
 //!
 //! Engines: [`gauss::GaussEngine`] (exact tensor Gauss quadrature, section 5).
@@ -40,7 +40,7 @@ pub fn check_chi(chi: &[usize]) -> Result<usize> {
     Ok(kmax)
 }
 
-/// Quadrature orders actually used for one block (physics.md section 5).
+/// Quadrature orders actually used for one block (docs/theory.md section 5).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 pub struct QuadratureOrders {
     /// Gauss-Hermite nodes per full centre-of-mass component.

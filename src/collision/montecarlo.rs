@@ -1,9 +1,9 @@
 //! Monte Carlo evaluation of the collision matrices, with a standard error for every element.
 //!
 //! The engine estimates the same m-averaged matrices as [`super::gauss`] (see its module doc and
-//! physics.md sections 4-5): for each Sonine index k of chi,
+//! docs/theory.md sections 4-5): for each Sonine index k of chi,
 //! `first[(n, n')] = <phi_n, J[chi_k, psi_n']>` and `second[(n, n')] = <phi_n, J[psi_n', chi_k]>`,
-//! gain minus loss, in the scaled units of physics.md section 1 (rates per unit of the scaled
+//! gain minus loss, in the scaled units of docs/theory.md section 1 (rates per unit of the scaled
 //! time s, the units of the Gauss engine). For one term write c_chi for the velocity carrying
 //! chi_k and t for the one carrying the trial function (first: c_chi = c1, t = c2; second:
 //! t = c1, c_chi = c2), g = c1 - c2, c1' = c1 - beta (s.g) s and

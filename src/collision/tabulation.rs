@@ -1,5 +1,5 @@
 //! Tabulation of the collision matrices in beta = (1 + alpha)/2 for alpha sweeps
-//! (physics.md section 9).
+//! (docs/theory.md section 9).
 //!
 //! With the test function at c1' = c1 - beta (s.g) s, every element of a block is a polynomial in
 //! beta of degree at most 2(N-1) + l (p_n(|c1'|^2) has degree 2n, the zonal factor degree l), and

@@ -195,7 +195,7 @@ pub fn sonine_values_and_derivatives(d: usize, x: f64, vals: &mut [f64], ders: &
 }
 
 impl ReferenceState {
-    /// (chi(c), c chi'(c)) at speed c (physics.md section 2; chi normalised to int chi = 1).
+    /// (chi(c), c chi'(c)) at speed c (docs/theory.md section 2; chi normalised to int chi = 1).
     pub fn chi_and_radial_derivative(&self, c: f64) -> (f64, f64) {
         let (a, b) = self.chi_and_radial_derivative_unweighted(c);
         let e = (-c * c / self.theta).exp();
