@@ -1,4 +1,4 @@
-//! Tests of the exact Gauss assembly (issue 2; docs/theory.md sections 3-5).
+//! Tests of the exact Gauss assembly (docs/theory.md sections 3-5).
 
 use faer::Mat;
 use sonine::collision::{assemble, gauss::GaussEngine, Assembly, AssemblyRequest};
@@ -192,7 +192,7 @@ fn inelastic_hydrodynamic_modes_d2() {
 }
 
 /// d = 3: the density mode is zero and the momentum mode is exactly zeta0/2 (the row of the
-/// collision invariant c); see the closing note of issue 2 on the d = 3 anchor values.
+/// collision invariant c); the temperature value is pinned in tests/anchors.rs.
 #[test]
 fn inelastic_hydrodynamic_modes_d3() {
     let (dens, temp, mom, z) = hydro(3, 0.8, 6);

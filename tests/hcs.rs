@@ -1,4 +1,4 @@
-//! Self-consistent HCS (issue 4; docs/theory.md section 2).
+//! Self-consistent HCS (docs/theory.md section 2).
 
 use sonine::hcs;
 use sonine::model::reference::ReferenceState;
