@@ -54,6 +54,12 @@ pub enum SonineError {
     /// An iterative method (Newton, Stieltjes) did not converge.
     #[error("no convergence: {0}")]
     NoConvergence(String),
+    /// A full-operator coefficient has no certified value (its convergence study broke down).
+    #[error("no certified value: {0}")]
+    NoCertifiedValue(String),
+    /// The steady profile equations have no solution with the given coefficients.
+    #[error("no steady profile: {0}")]
+    NoSteadyProfile(String),
 }
 
 /// Shorthand result type.

@@ -14,7 +14,10 @@
 //! - physics built on the blocks: [`hcs`] (self-consistent cooling state), [`spectrum`]
 //!   (eigen-decompositions, hydrodynamic modes), [`references`] (closed forms, on the model only),
 //!   [`transport`] (kappa*, mu*, eta* from the full operator), [`convergence`] (studies in N and
-//!   theta, verdicts), [`benchmark`] (run time against error).
+//!   theta, verdicts), [`benchmark`] (run time against error);
+//! - applications: [`ode`] (adaptive Runge-Kutta integration, no physics) and [`profile`]
+//!   (steady Navier-Stokes profile of the open vibrated gas, on transport, convergence,
+//!   references and hcs).
 //!
 //! The command line lives outside the library (`src/cli/`, compiled into the binaries only,
 //! behind the default `cli` feature), so `cargo build --lib --no-default-features` builds the
@@ -25,6 +28,8 @@ pub mod convergence;
 pub mod error;
 pub mod hcs;
 pub mod model;
+pub mod ode;
+pub mod profile;
 pub mod quadrature;
 pub mod references;
 pub mod spectrum;
