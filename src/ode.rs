@@ -415,12 +415,9 @@ impl<const N: usize> Trajectory<N> {
         let (mut fa, mut fb) = (ga, gb);
         let mut side = 0i32;
         for _ in 0..200 {
+            let (lo, hi) = (a.min(b), a.max(b));
             let t = (a * fb - b * fa) / (fb - fa);
-            let t = if t.is_finite() && t.min(a.min(b)) == a.min(b) && t.max(a.max(b)) == a.max(b) {
-                t
-            } else {
-                0.5 * (a + b)
-            };
+            let t = if t > lo && t < hi { t } else { 0.5 * (a + b) };
             if t == a || t == b {
                 break;
             }

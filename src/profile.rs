@@ -33,8 +33,9 @@
 //! The result is checked against a second, independent integration of the equations in z
 //! (T, q, n and the quadratures int n dz, int n^2 T^(3/2) dz), see [`Checks`].
 
-use crate::error::{check_alpha, check_dim, Result, SonineError};
-use crate::hcs::ReferenceState;
+use crate::error::{Result, SonineError};
+use crate::model::reference::ReferenceState;
+use crate::model::{check_alpha, check_dim};
 use crate::ode::{self, Options, Termination, Trajectory};
 use crate::references::kappa_tilde_0;
 use serde::Serialize;
@@ -562,7 +563,7 @@ impl Solution {
     pub fn checks(&self, top: f64, points: usize) -> Result<Checks> {
         let eq = self.eq;
         let b = self.bottom;
-        if !(top > b.z) {
+        if top.is_nan() || top <= b.z {
             return Err(SonineError::InvalidParameter(format!(
                 "check height {top} must lie above the lowest point z = {}",
                 b.z

@@ -1,4 +1,4 @@
-//! `sonine`: the main command line (subcommands spectrum, transport, hcs, converge, bench-accuracy).
+//! `sonine`: the main command line (subcommands spectrum, transport, hcs, converge, bench-accuracy, profile).
 #[path = "../cli/mod.rs"]
 mod cli;
 

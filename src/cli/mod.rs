@@ -9,6 +9,7 @@ mod converge;
 #[allow(dead_code)] // until every subcommand uses the shared formatters
 mod format;
 mod hcs;
+mod profile;
 mod spectrum;
 mod transport;
 
@@ -16,6 +17,7 @@ use bench_accuracy::{run_bench_accuracy, BenchAccuracyArgs};
 use clap::{Parser, Subcommand};
 use converge::{run_converge, ConvergeArgs};
 use hcs::{run_hcs, HcsArgs};
+use profile::{run_profile, ProfileArgs};
 use sonine::error::Result;
 use spectrum::{run_spectrum, SpectrumArgs};
 use transport::{run_transport, TransportArgs};
@@ -44,6 +46,8 @@ enum Command {
     BenchAccuracy(BenchAccuracyArgs),
     /// Self-consistent homogeneous cooling state in K Sonine terms, with the convergence-in-K table.
     Hcs(HcsArgs),
+    /// Steady Navier-Stokes profile of the open vibrated gas (temperature minimum, density maximum) with full-operator or closed-form coefficients.
+    Profile(ProfileArgs),
 }
 
 /// Print the error as one line and return exit status 2.
@@ -105,6 +109,7 @@ fn main_sonine(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
                 .and_then(|e| run_converge(&a, e.as_ref())),
         ),
         Command::BenchAccuracy(a) => emit(run_bench_accuracy(&a)),
+        Command::Profile(a) => emit(run_profile(&a)),
     }
 }
 

@@ -1,0 +1,661 @@
+//! The open vibrated gas (Brey & Ruiz-Montero, "Heat flux in a granular gas", section 5):
+//! the integrator's order conditions and accuracy on known solutions; the elastic barometric
+//! profile; energy and mass balance, q = mu* sqrt(T) at the minimum and the asymptotic laws;
+//! the worked example of docs/profile.md (d = 2, alpha = 0.9, Nz = 7) with the printed and with
+//! the library's own full-operator coefficients, next to first Sonine; interior boundary data;
+//! error propagation; typed errors and one-line CLI errors.
+
+use sonine::model::reference::zeta0_first_sonine;
+use sonine::ode::{self, Options, Termination, A, B, BHAT, C};
+use sonine::profile::{
+    self, compute, solve, solve_with_tolerance, Boundary, CoefficientSource, Parameters, Reference,
+    Request,
+};
+use sonine::SonineError;
+use std::process::Command;
+
+// ---------------------------------------------------------------- integrator
+
+/// A rooted tree as its list of subtrees.
+#[derive(Clone, Debug)]
+struct Tree(Vec<Tree>);
+
+impl Tree {
+    fn order(&self) -> usize {
+        1 + self.0.iter().map(Tree::order).sum::<usize>()
+    }
+    fn gamma(&self) -> f64 {
+        self.order() as f64 * self.0.iter().map(Tree::gamma).product::<f64>()
+    }
+    /// Stage vector g_i(t) = prod over subtrees u of sum_j a_ij g_j(u).
+    fn weights(&self) -> [f64; 7] {
+        let mut v = [1.0; 7];
+        for u in &self.0 {
+            let gu = u.weights();
+            for (i, vi) in v.iter_mut().enumerate() {
+                *vi *= (0..6).map(|j| A[i][j] * gu[j]).sum::<f64>();
+            }
+        }
+        v
+    }
+}
+
+/// All rooted trees with n nodes (each once), as multisets of smaller trees.
+fn trees(n: usize) -> Vec<Tree> {
+    let mut by_order: Vec<Vec<Tree>> = vec![vec![], vec![Tree(vec![])]];
+    for k in 2..=n {
+        let mut out = Vec::new();
+        fn rec(
+            rem: usize,
+            max: (usize, usize),
+            cur: &mut Vec<Tree>,
+            by: &[Vec<Tree>],
+            out: &mut Vec<Tree>,
+        ) {
+            if rem == 0 {
+                out.push(Tree(cur.clone()));
+                return;
+            }
+            for size in (1..=rem.min(max.0)).rev() {
+                for idx in 0..by[size].len() {
+                    if (size, idx) > max {
+                        continue;
+                    }
+                    cur.push(by[size][idx].clone());
+                    rec(rem - size, (size, idx), cur, by, out);
+                    cur.pop();
+                }
+            }
+        }
+        rec(
+            k - 1,
+            (k - 1, usize::MAX),
+            &mut Vec::new(),
+            &by_order,
+            &mut out,
+        );
+        by_order.push(out);
+    }
+    by_order.swap_remove(n)
+}
+
+#[test]
+fn dormand_prince_tableau_satisfies_its_order_conditions() {
+    let counts: Vec<usize> = (1..=5).map(|n| trees(n).len()).collect();
+    assert_eq!(counts, vec![1, 1, 2, 4, 9]);
+    for (i, row) in A.iter().enumerate() {
+        assert!((row.iter().sum::<f64>() - C[i]).abs() < 1e-15, "row {i}");
+    }
+    let phi = |b: &[f64; 7], t: &Tree| -> f64 {
+        let g = t.weights();
+        (0..7).map(|i| b[i] * g[i]).sum()
+    };
+    for n in 1..=5 {
+        for t in trees(n) {
+            let r = phi(&B, &t) - 1.0 / t.gamma();
+            assert!(r.abs() < 1e-14, "b, order {n}, {t:?}: {r:e}");
+            if n <= 4 {
+                let r = phi(&BHAT, &t) - 1.0 / t.gamma();
+                assert!(r.abs() < 1e-14, "bhat, order {n}, {t:?}: {r:e}");
+            }
+        }
+    }
+    // the embedded solution is of order 4 only, so the error estimate is not identically zero
+    let worst = trees(5)
+        .iter()
+        .map(|t| (phi(&BHAT, t) - 1.0 / t.gamma()).abs())
+        .fold(0.0, f64::max);
+    assert!(worst > 1e-4, "{worst}");
+}
+
+#[test]
+fn integrator_is_accurate_on_known_solutions() {
+    let o = Options::default(); // rtol 1e-12
+    let never = |_: f64, _: &[f64; 2]| false;
+    // harmonic oscillator over ten periods, forward
+    let osc = |_t: f64, y: &[f64; 2]| [y[1], -y[0]];
+    let t1 = 20.0 * std::f64::consts::PI;
+    let tr = ode::integrate(&osc, 0.0, [1.0, 0.0], t1, &o, &never);
+    assert_eq!(tr.termination, Termination::Reached);
+    assert!((tr.last()[0] - 1.0).abs() < 1e-10 && tr.last()[1].abs() < 1e-10);
+    // dense output between the steps, from partial steps
+    for k in 0..200 {
+        let t = t1 * (k as f64 + 0.37) / 200.0;
+        let y = tr.eval(&osc, t).unwrap();
+        assert!((y[0] - t.cos()).abs() < 1e-10, "t = {t}");
+        assert!((y[1] + t.sin()).abs() < 1e-10, "t = {t}");
+    }
+    assert!(tr.eval(&osc, t1 + 1.0).is_none());
+    // a crossing located to rounding: first zero of cos
+    let (tz, _) = tr.crossing(&osc, &|_, y| y[0]).unwrap();
+    assert!((tz - std::f64::consts::FRAC_PI_2).abs() < 1e-12, "{tz}");
+    // backward integration of a nonlinear problem: y' = -2 t y^2, y = 1/(1 + t^2)
+    let nl = |t: f64, y: &[f64; 1]| [-2.0 * t * y[0] * y[0]];
+    let tr = ode::integrate(&nl, 3.0, [0.1], -4.0, &o, &|_, _| false);
+    for t in [2.5, 0.0, -1.3, -4.0] {
+        let y = tr.eval(&nl, t).unwrap()[0];
+        assert!((y - 1.0 / (1.0 + t * t)).abs() < 1e-11, "t = {t}: {y}");
+    }
+    // a blow-up (y' = y^2, y = 1/(1 - t)) ends the integration before t = 1, not a panic
+    let tr = ode::integrate(
+        &|_t, y: &[f64; 1]| [y[0] * y[0]],
+        0.0,
+        [1.0],
+        2.0,
+        &o,
+        &|_, _| false,
+    );
+    assert!(matches!(
+        tr.termination,
+        Termination::StepUnderflow | Termination::NonFinite | Termination::MaxSteps
+    ));
+    assert!(tr.end() < 1.0 && tr.end() > 0.999, "{}", tr.end());
+    // a stop condition ends at the first accepted point where it holds
+    let tr = ode::integrate(&osc, 0.0, [1.0, 0.0], t1, &o, &|_, y| y[0] < 0.0);
+    assert_eq!(tr.termination, Termination::Stopped);
+    assert!(tr.last()[0] < 0.0 && tr.end() < std::f64::consts::PI);
+}
+
+// ---------------------------------------------------------------- profiles
+
+const NZ: f64 = 7.0;
+
+fn example() -> Parameters {
+    Parameters::new(2, 1.0701633, 0.1795397, zeta0_first_sonine(2, 0.9).unwrap()).unwrap()
+}
+
+fn wall() -> Boundary {
+    Boundary::Wall { nz: NZ }
+}
+
+/// |x - printed| within half a unit of the printed value's last digit.
+fn to_printed(x: f64, printed: f64, decimals: i32) -> bool {
+    (x - printed).abs() <= 0.5 * 10f64.powi(-decimals)
+}
+
+#[test]
+fn elastic_limit_is_the_isothermal_barometric_profile() {
+    for source in [CoefficientSource::Full, CoefficientSource::FirstSonine] {
+        let r = compute(&Request {
+            d: 2,
+            alpha: 1.0,
+            boundary: wall(),
+            source,
+            reference: Reference::Sonine1,
+            height: Some(12.0),
+            points: 61,
+        })
+        .unwrap();
+        assert_eq!(r.coefficients.zeta0, 0.0);
+        assert!(r.solution.minimum.is_none() && r.solution.density_maximum.is_none());
+        assert_eq!(r.summary.q_bottom, 0.0);
+        for p in &r.profile {
+            let exact = NZ * (-p.z).exp();
+            assert!((p.temperature - 1.0).abs() < 1e-10, "{p:?}");
+            assert!(p.heat_flux.abs() < 1e-10, "{p:?}");
+            assert!((p.density - exact).abs() < 1e-10 * exact, "{p:?}");
+        }
+    }
+}
+
+#[test]
+fn balances_and_the_flux_at_the_minimum() {
+    let s = solve(&example(), &wall(), None).unwrap();
+    let top = s.default_top;
+    let c = s.checks(top, 101).unwrap();
+    assert!(c.energy_balance < 1e-8, "{c:?}");
+    assert!(c.mass_balance < 1e-10, "{c:?}");
+    assert!(c.flux_at_minimum.unwrap() < 1e-10, "{c:?}");
+    assert!(
+        c.bottom_mismatch < 1e-10 && c.profile_agreement < 1e-10,
+        "{c:?}"
+    );
+    // a third, independent evaluation of the energy balance: composite Gauss-Legendre of
+    // c n^2 T^(3/2) over [0, Z] on the solution, plus the flux through Z
+    let p = example();
+    let rule = sonine::quadrature::gauss_legendre(8).unwrap();
+    let (z_hi, panels) = (3.0, 300);
+    let mut dissipated = 0.0;
+    for k in 0..panels {
+        let (a, b) = (
+            z_hi * k as f64 / panels as f64,
+            z_hi * (k + 1) as f64 / panels as f64,
+        );
+        dissipated += 0.5
+            * (b - a)
+            * rule.integrate(|u| {
+                let pt = s.at(0.5 * (a + b) + 0.5 * (b - a) * u).unwrap();
+                pt.density * pt.density * pt.temperature.powf(1.5)
+            });
+    }
+    let through = s.at(z_hi).unwrap().heat_flux;
+    let balance =
+        (p.dissipation() * dissipated + through - s.bottom.heat_flux).abs() / s.bottom.heat_flux;
+    assert!(balance < 1e-10, "{balance:e}");
+    // the same quadrature for the mass: int_0^Z n dz + n T at Z = Nz
+    let mut mass = 0.0;
+    for k in 0..panels {
+        let (a, b) = (
+            z_hi * k as f64 / panels as f64,
+            z_hi * (k + 1) as f64 / panels as f64,
+        );
+        mass += 0.5
+            * (b - a)
+            * rule.integrate(|u| s.at(0.5 * (a + b) + 0.5 * (b - a) * u).unwrap().density);
+    }
+    let pt = s.at(z_hi).unwrap();
+    assert!((mass + pt.density * pt.temperature - NZ).abs() < 1e-10 * NZ);
+    // at the minimum q = mu* sqrt(T) and T' = 0; at the density maximum q = kappa* sqrt(T)
+    let m = s.minimum.unwrap();
+    assert!((m.heat_flux - p.mu_star * m.temperature.sqrt()).abs() < 1e-12);
+    let (below, above) = (s.at(m.z - 1e-4).unwrap(), s.at(m.z + 1e-4).unwrap());
+    assert!(below.temperature > m.temperature && above.temperature > m.temperature);
+    let x = s.density_maximum.unwrap();
+    let (below, above) = (s.at(x.z - 1e-4).unwrap(), s.at(x.z + 1e-4).unwrap());
+    assert!(below.density < x.density && above.density < x.density);
+}
+
+#[test]
+fn integration_tolerance_converges() {
+    let p = example();
+    let a = solve_with_tolerance(&p, &wall(), None, 1e-10).unwrap();
+    let b = solve_with_tolerance(&p, &wall(), None, 1e-13).unwrap();
+    let (ma, mb) = (a.minimum.unwrap(), b.minimum.unwrap());
+    assert!((a.bottom.heat_flux - b.bottom.heat_flux).abs() < 1e-10);
+    assert!((ma.z - mb.z).abs() < 1e-10 && (ma.temperature - mb.temperature).abs() < 1e-10);
+    let (xa, xb) = (a.density_maximum.unwrap(), b.density_maximum.unwrap());
+    assert!((xa.density - xb.density).abs() < 1e-10 * xb.density);
+    assert!(solve_with_tolerance(&p, &wall(), None, 1e-20).is_err());
+}
+
+#[test]
+fn far_above_the_minimum_t_is_linear_and_n_a_power_law() {
+    let p = example();
+    let s = solve(&p, &wall(), None).unwrap();
+    let slope = p.asymptotic_slope();
+    let k = p.density_exponent().unwrap();
+    assert!((slope - 0.1795397 / (1.0701633 - 0.1795397)).abs() < 1e-15);
+    let local = |z: f64| {
+        let (a, b) = (s.at(z).unwrap(), s.at(z * 1.001).unwrap());
+        (
+            (b.temperature - a.temperature) / (b.z - a.z),
+            -(b.density.ln() - a.density.ln()) / (b.z.ln() - a.z.ln()),
+            a.density * a.temperature.powf(k),
+        )
+    };
+    let (s1, e1, c1) = local(1.0);
+    let (s2, e2, c2) = local(1e2);
+    let (s3, e3, c3) = local(1e6);
+    // the slope tends to mu*/(kappa* - mu*) (q/sqrt(T) -> 0 quickly)
+    assert!((s1 - slope).abs() > 1e-7, "not yet asymptotic at z = 1");
+    assert!((s2 - slope).abs() < 1e-10 && (s3 - slope).abs() < 1e-10);
+    // n ~ T^(-kappa*/mu*) exactly once q is negligible, so n ~ z^(-kappa*/mu*) with a 1/z
+    // correction from the offset of T
+    assert!(((c2 - c3) / c3).abs() < 1e-10, "{c2} {c3}");
+    assert!(((c1 - c3) / c3).abs() > 1e-6);
+    assert!((e1 - k).abs() > (e2 - k).abs() && (e2 - k).abs() > (e3 - k).abs());
+    assert!((e3 - k).abs() < 1e-6, "{e3} vs {k}");
+    let c = s.checks(s.default_top, 11).unwrap();
+    assert!(c.asymptotic_slope.unwrap() < 1e-10 && c.density_exponent.unwrap() < 1e-8);
+}
+
+#[test]
+fn worked_example_with_printed_and_with_own_full_operator_coefficients() {
+    // printed full-operator coefficients, zeta0 from (2.7)
+    let s = solve(&example(), &wall(), None).unwrap();
+    let m = s.minimum.unwrap();
+    let x = s.density_maximum.unwrap();
+    assert!(to_printed(m.z, 0.3686, 4), "z_m = {}", m.z);
+    assert!(
+        to_printed(m.temperature, 0.0771, 4),
+        "T_m = {}",
+        m.temperature
+    );
+    assert!(to_printed(x.density, 25.79, 2), "n_max = {}", x.density);
+    assert!(to_printed(x.z, 0.287, 3), "z(n_max) = {}", x.z);
+    assert!(
+        to_printed(s.bottom.heat_flux, 4.1537, 4),
+        "q(0) = {}",
+        s.bottom.heat_flux
+    );
+
+    // the library's own full-operator coefficients reproduce the printed ones within their error
+    // bars plus the rounding of the printed digits, and give the same profile
+    let req = Request {
+        d: 2,
+        alpha: 0.9,
+        boundary: wall(),
+        source: CoefficientSource::Full,
+        reference: Reference::Sonine1,
+        height: None,
+        points: 101,
+    };
+    let full = compute(&req).unwrap();
+    let (k, mu) = (&full.coefficients.kappa_star, &full.coefficients.mu_star);
+    assert!(
+        (k.value - 1.0701633).abs() <= k.error.unwrap() + 0.5e-7,
+        "{k:?}"
+    );
+    assert!(
+        (mu.value - 0.1795397).abs() <= mu.error.unwrap() + 0.5e-7,
+        "{mu:?}"
+    );
+    let (fs, fe) = (&full.summary, &full.errors);
+    assert!(to_printed(fs.z_min.unwrap(), 0.3686, 4));
+    assert!(to_printed(fs.temperature_min.unwrap(), 0.0771, 4));
+    assert!(to_printed(fs.density_max.unwrap(), 25.79, 2));
+    assert!(to_printed(fs.z_density_max.unwrap(), 0.287, 3));
+    assert!(to_printed(fs.q_bottom, 4.1537, 4));
+    // the printed-coefficient solution lies within the propagated error bars (plus the effect of
+    // the printed rounding, 5e-8 in kappa* and mu*, which is of the same size)
+    assert!((fs.z_min.unwrap() - m.z).abs() < 5.0 * fe.z_min.unwrap());
+    assert!(
+        (fs.temperature_min.unwrap() - m.temperature).abs() < 5.0 * fe.temperature_min.unwrap()
+    );
+
+    // first Sonine: a different minimum, far outside the full operator's error bars
+    let fsn = compute(&Request {
+        source: CoefficientSource::FirstSonine,
+        ..req
+    })
+    .unwrap();
+    let (zf, tf) = (
+        fsn.summary.z_min.unwrap(),
+        fsn.summary.temperature_min.unwrap(),
+    );
+    println!(
+        "full operator: z_m = {:.6} +- {:.1e}, T_m = {:.6} +- {:.1e}; first Sonine: z_m = {zf:.6}, T_m = {tf:.6}",
+        fs.z_min.unwrap(),
+        fe.z_min.unwrap(),
+        fs.temperature_min.unwrap(),
+        fe.temperature_min.unwrap()
+    );
+    assert!(
+        (zf - fs.z_min.unwrap()).abs() > 1e-3
+            && (zf - fs.z_min.unwrap()).abs() > 1e3 * fe.z_min.unwrap()
+    );
+    assert!((tf - fs.temperature_min.unwrap()).abs() > 1e-3);
+    assert!(fsn.errors.z_min.is_none());
+}
+
+#[test]
+fn error_bars_follow_the_derivatives_of_closed_forms() {
+    // s = mu/(kappa - mu) and kappa/mu have closed-form derivatives; the propagation re-solves
+    let p = example();
+    let (ek, em) = (2e-6, 3e-6);
+    let e = profile::propagate(&p, &wall(), Some(ek), Some(em));
+    let (k, m) = (p.kappa_star, p.mu_star);
+    let ds = m / (k - m).powi(2) * ek + k / (k - m).powi(2) * em;
+    let dx = ek / m + k * em / (m * m);
+    assert!((e.asymptotic_slope.unwrap() - ds).abs() < 1e-6 * ds);
+    assert!((e.density_exponent.unwrap() - dx).abs() < 1e-6 * dx);
+    // the profile quantities: linear in the error bars for small bars
+    let e2 = profile::propagate(&p, &wall(), Some(2.0 * ek), Some(2.0 * em));
+    for (a, b) in [
+        (e.z_min, e2.z_min),
+        (e.temperature_min, e2.temperature_min),
+        (e.q_bottom, e2.q_bottom),
+        (e.density_max, e2.density_max),
+    ] {
+        let (a, b) = (a.unwrap(), b.unwrap());
+        assert!(a > 0.0 && ((b / a) - 2.0).abs() < 1e-3, "{a} {b}");
+    }
+    assert_eq!(
+        profile::propagate(&p, &wall(), None, None),
+        profile::ErrorBars::default()
+    );
+}
+
+#[test]
+fn interior_boundary_data_reproduce_the_wall_profile_above() {
+    let p = example();
+    let s = solve(&p, &wall(), None).unwrap();
+    for z1 in [0.2, 0.5] {
+        let a = s.at(z1).unwrap();
+        let b = Boundary::Interior {
+            z: z1,
+            temperature: a.temperature,
+            density: a.density,
+        };
+        let si = solve(&p, &b, None).unwrap();
+        assert!(((si.bottom.heat_flux - a.heat_flux) / a.heat_flux).abs() < 1e-9);
+        assert!((si.column_mass - a.density * a.temperature).abs() < 1e-15);
+        for z in [z1 + 0.05, 0.8, 2.0] {
+            let (x, y) = (s.at(z).unwrap(), si.at(z).unwrap());
+            assert!(((x.temperature - y.temperature) / x.temperature).abs() < 1e-10);
+            assert!(((x.density - y.density) / x.density).abs() < 1e-10);
+        }
+        // the minimum at 0.3686 lies above 0.2 and below 0.5
+        assert_eq!(si.minimum.is_some(), z1 < 0.3686);
+        if let Some(mi) = si.minimum {
+            assert!((mi.z - s.minimum.unwrap().z).abs() < 1e-10);
+        }
+        let c = si.checks(si.default_top, 21).unwrap();
+        assert!(c.mass_balance < 1e-10 && c.energy_balance < 1e-8, "{c:?}");
+    }
+}
+
+#[test]
+fn a_light_column_has_no_interior_minimum() {
+    // little dissipation: q(0) < mu*, so T grows from the wall on and n decays from the wall
+    let s = solve(&example(), &Boundary::Wall { nz: 0.1 }, None).unwrap();
+    assert!(s.bottom.heat_flux < example().mu_star);
+    assert!(s.minimum.is_none() && s.density_maximum.is_none());
+    let pr = s.profile(s.default_top, 30).unwrap();
+    assert!(pr
+        .windows(2)
+        .all(|w| w[1].temperature > w[0].temperature && w[1].density < w[0].density));
+}
+
+#[test]
+fn self_consistent_reference_changes_zeta0_and_the_profile() {
+    let req = Request {
+        d: 2,
+        alpha: 0.9,
+        boundary: wall(),
+        source: CoefficientSource::Full,
+        reference: Reference::Hcs { terms: 6 },
+        height: None,
+        points: 11,
+    };
+    let r = compute(&req).unwrap();
+    let h = sonine::hcs::solve(2, 0.9, 6, 1.0).unwrap();
+    assert_eq!(r.coefficients.zeta0, h.zeta0);
+    let z = r.summary.z_min.unwrap();
+    assert!((z - 0.3686).abs() > 1e-5 && (z - 0.3686).abs() < 1e-2);
+    assert_eq!(Reference::parse("hcs:6").unwrap(), req.reference);
+    assert!(Reference::parse("hcs:x").is_err() && Reference::parse("bogus").is_err());
+}
+
+#[test]
+fn bad_input_gives_typed_errors() {
+    let p = example();
+    for nz in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            solve(&p, &Boundary::Wall { nz }, None),
+            Err(SonineError::InvalidParameter(_))
+        ));
+    }
+    for (z, t, n) in [
+        (0.2, 0.0, 3.0),
+        (0.2, -1.0, 3.0),
+        (0.2, 1.0, 0.0),
+        (-1.0, 1.0, 1.0),
+    ] {
+        let b = Boundary::Interior {
+            z,
+            temperature: t,
+            density: n,
+        };
+        assert!(matches!(
+            solve(&p, &b, None),
+            Err(SonineError::InvalidParameter(_))
+        ));
+    }
+    assert!(matches!(
+        Parameters::new(2, 1.0, 1.2, 0.1),
+        Err(SonineError::NoSteadyProfile(_))
+    ));
+    // s = mu/(kappa - mu) >= 4: the dissipation above any height diverges
+    assert!(matches!(
+        Parameters::new(2, 1.0, 0.81, 0.1),
+        Err(SonineError::NoSteadyProfile(_))
+    ));
+    assert!(Parameters::new(4, 1.0, 0.1, 0.1).is_err());
+    assert!(solve(&p, &wall(), Some(-1.0)).is_err());
+    let req = |alpha: f64, source| Request {
+        d: 2,
+        alpha,
+        boundary: wall(),
+        source,
+        reference: Reference::Sonine1,
+        height: None,
+        points: 11,
+    };
+    for alpha in [0.0, 1.2, -0.5, f64::NAN] {
+        assert!(matches!(
+            compute(&req(alpha, CoefficientSource::FirstSonine)),
+            Err(SonineError::InvalidAlpha(_))
+        ));
+    }
+    // the full operator has no certified value here: a typed error, not a number
+    assert!(matches!(
+        compute(&req(0.3, CoefficientSource::Full)),
+        Err(SonineError::NoCertifiedValue(_))
+    ));
+    // first Sonine at small alpha gives kappa* < mu*: no steady profile
+    assert!(matches!(
+        compute(&req(0.2, CoefficientSource::FirstSonine)),
+        Err(SonineError::NoSteadyProfile(_))
+    ));
+    assert!(compute(&Request {
+        points: 1,
+        ..req(0.9, CoefficientSource::FirstSonine)
+    })
+    .is_err());
+}
+
+// ---------------------------------------------------------------- command line
+
+const SONINE: &str = env!("CARGO_BIN_EXE_sonine");
+
+fn run(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(SONINE)
+        .args(args)
+        .output()
+        .expect("binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn cli_json_table_and_csv() {
+    let (code, out, err) = run(&["profile", "--json", "--points", "21"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for key in [
+        "dim",
+        "alpha",
+        "nz",
+        "coefficients",
+        "kappa_star",
+        "kappa_star_err",
+        "mu_star",
+        "mu_star_err",
+        "zeta0",
+        "q_bottom",
+        "q_bottom_err",
+        "z_min",
+        "z_min_err",
+        "temperature_min",
+        "temperature_min_err",
+        "z_density_max",
+        "density_max",
+        "q_at_z_min",
+        "asymptotic_slope",
+        "checks",
+        "profile",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(v["coefficients"], "full");
+    assert_eq!(v["profile"].as_array().unwrap().len(), 21);
+    let first = &v["profile"][0];
+    assert_eq!(first["temperature"], 1.0);
+    assert_eq!(first["density"], 7.0);
+    assert!(to_printed(v["z_min"].as_f64().unwrap(), 0.3686, 4));
+    assert!(v["checks"]["mass_balance"].as_f64().unwrap() < 1e-10);
+    // same inputs, same bytes
+    assert_eq!(run(&["profile", "--json", "--points", "21"]).1, out);
+    // a light column: no density maximum above the wall -> null
+    let (_, out, _) = run(&[
+        "profile",
+        "--json",
+        "--nz",
+        "0.1",
+        "--coefficients",
+        "first_sonine",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v["z_density_max"].is_null() && v["z_min"].is_null());
+    assert!(v["z_min_err"].is_null());
+    // interior data
+    let (code, out, err) = run(&["profile", "--json", "--from", "0.5:0.1:1.6"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v["nz"].is_null());
+    assert_eq!(v["boundary"]["kind"], "interior");
+    assert_eq!(v["profile"][0]["z"], 0.5);
+    // table fits 100 columns, CSV has the profile
+    let (code, out, _) = run(&["profile", "--coefficients", "first_sonine"]);
+    assert_eq!(code, 0);
+    assert!(out.lines().all(|l| l.chars().count() <= 100), "{out}");
+    assert!(out.contains("T~ at the minimum") && !out.contains("e0"));
+    let (code, out, _) = run(&["profile", "--csv", "--points", "5"]);
+    assert_eq!(code, 0);
+    let lines: Vec<&str> = out.trim_end().lines().collect();
+    assert_eq!(lines[0], "z,temperature,density,heat_flux");
+    assert_eq!(lines.len(), 6);
+}
+
+#[test]
+fn cli_bad_input_is_one_line() {
+    for args in [
+        &["profile", "--nz", "0"][..],
+        &["profile", "--nz", "-2"],
+        &["profile", "--alpha", "1.5"],
+        &["profile", "--alpha", "0"],
+        &["profile", "--dim", "4"],
+        &["profile", "--from", "0.1:0:3"],
+        &["profile", "--from", "0.1:-1:3"],
+        &["profile", "--from", "0.1:1"],
+        &["profile", "--from", "x:1:1"],
+        &["profile", "--from", "0.1:1:1", "--nz", "3"],
+        &["profile", "--json", "--csv"],
+        &["profile", "--coefficients", "bogus"],
+        &["profile", "--reference", "bogus"],
+        &["profile", "--reference", "hcs:1"],
+        &["profile", "--points", "1"],
+        &["profile", "--height", "-1"],
+        &["profile", "--alpha", "0.3"],
+        &[
+            "profile",
+            "--alpha",
+            "0.2",
+            "--coefficients",
+            "first_sonine",
+        ],
+    ] {
+        let (code, out, err) = run(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(out.is_empty(), "{args:?}: {out}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(
+            err.starts_with("error: ") && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
+    }
+}
