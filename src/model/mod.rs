@@ -3,9 +3,9 @@
 //! A dilute gas of smooth inelastic hard spheres (d = 3) or disks (d = 2) with constant
 //! coefficient of normal restitution alpha in (0, 1], in the scaled units of docs/theory.md
 //! (section 1): velocities in v0 = sqrt(2T/m), lengths in the mean free path l = 1/(n sigma^(d-1)),
-//! time s of the seed's (2.8). [`reference`] holds the homogeneous cooling state chi (Sonine
+//! time s of the seed's (2.8). [`self::reference`] holds the homogeneous cooling state chi (Sonine
 //! polynomials, first-Sonine a2 and zeta0, the reference state a calculation linearises around);
-//! [`basis`] holds the Laguerre-Burnett functions with every normalisation constant, the zonal
+//! [`self::basis`] holds the Laguerre-Burnett functions with every normalisation constant, the zonal
 //! harmonics and the closed-form drift matrix. Nothing here depends on any other sonine module
 //! except [`crate::error`] and [`crate::quadrature`].
 
