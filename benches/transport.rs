@@ -19,7 +19,7 @@ fn one(alpha: f64, n: usize) -> f64 {
         &GaussEngine::default(),
     )
     .unwrap();
-    t.kappa.unwrap().value().unwrap_or(0.0)
+    t.raw.kappa.unwrap().value().unwrap_or(0.0)
 }
 
 fn bench_transport(c: &mut Criterion) {

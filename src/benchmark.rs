@@ -14,7 +14,7 @@ use crate::collision::CollisionEngine;
 use crate::convergence::{auto, AutoOptions, Quantity};
 use crate::error::Result;
 use crate::model::reference::ReferenceState;
-use crate::transport::{transport, transport_batches, Quantities};
+use crate::transport::{raw, transport_batches, Quantities};
 use std::time::Instant;
 
 /// One row of the run-time-against-error table.
@@ -96,9 +96,9 @@ impl Default for AccuracyOptions {
             batches: 8,
             seed: 1,
             reference: AutoOptions {
+                first_basis: 20,
                 max_basis: 20,
                 thetas: vec![1.0, 1.5, 2.0],
-                time_budget_s: 120.0,
             },
         }
     }
@@ -130,7 +130,11 @@ pub fn run(
             let qs = [Quantity::Kappa, Quantity::Mu, Quantity::Eta];
             let rv = qs.map(|x| st.verdict(x).and_then(|v| v.value));
             let re = qs.map(|x| st.verdict(x).and_then(|v| v.error));
-            let rs = qs.map(|x| st.verdict(x).map(|v| v.status).unwrap_or("broken_down"));
+            let rs = qs.map(|x| {
+                st.verdict(x)
+                    .map(|v| v.status.as_str())
+                    .unwrap_or("broken_down")
+            });
             refs_out.push(AccuracyReference {
                 d,
                 alpha,
@@ -153,14 +157,7 @@ pub fn run(
                 let mut t = None;
                 for _ in 0..2 {
                     let t0 = Instant::now();
-                    t = Some(transport(
-                        &chi,
-                        n,
-                        theta,
-                        &q,
-                        None,
-                        &GaussEngine::default(),
-                    )?);
+                    t = Some(raw(&chi, n, theta, &q, None, &GaussEngine::default())?);
                     wall = wall.min(t0.elapsed().as_secs_f64());
                     if wall > 0.5 {
                         break;

@@ -267,11 +267,37 @@ pub struct HcsRow {
     pub error: Option<String>,
 }
 
+/// Whether the K-sequence has settled; serialised as `settled` / `not_settled`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HcsStatus {
+    /// a_2, a_3 and zeta0 vary by at most [`SETTLED_TOL`] over the last three K.
+    Settled,
+    /// They vary more, or Newton failed for some K, or fewer than three K were studied.
+    NotSettled,
+}
+
+impl HcsStatus {
+    /// The string used in JSON and tables.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            HcsStatus::Settled => "settled",
+            HcsStatus::NotSettled => "not_settled",
+        }
+    }
+}
+
+impl std::fmt::Display for HcsStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// Whether the K-sequence has settled (docs/theory.md section 2).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct HcsVerdict {
-    /// "settled" or "not_settled".
-    pub status: &'static str,
+    /// Settled or not.
+    pub status: HcsStatus,
     /// Spread (max - min) of a_2 over the last three K.
     pub spread_a2: Option<f64>,
     /// Spread of a_3 over the last three K.
@@ -341,7 +367,7 @@ pub fn study(d: usize, alpha: f64, k: usize, theta: f64) -> Result<HcsStudy> {
     let sz = spread(&|r| r.zeta0).and_then(|s| last[0].zeta0.map(|z| s / z.abs().max(1e-300)));
     let verdict = if last.len() < 3 {
         HcsVerdict {
-            status: "not_settled",
+            status: HcsStatus::NotSettled,
             spread_a2: s2,
             spread_a3: s3,
             spread_zeta0: sz,
@@ -349,7 +375,7 @@ pub fn study(d: usize, alpha: f64, k: usize, theta: f64) -> Result<HcsStudy> {
         }
     } else if rows.iter().any(|r| r.error.is_some()) {
         HcsVerdict {
-            status: "not_settled",
+            status: HcsStatus::NotSettled,
             spread_a2: s2,
             spread_a3: s3,
             spread_zeta0: sz,
@@ -360,7 +386,11 @@ pub fn study(d: usize, alpha: f64, k: usize, theta: f64) -> Result<HcsStudy> {
             .iter()
             .all(|s| s.is_some_and(|x| x <= SETTLED_TOL));
         HcsVerdict {
-            status: if ok { "settled" } else { "not_settled" },
+            status: if ok {
+                HcsStatus::Settled
+            } else {
+                HcsStatus::NotSettled
+            },
             spread_a2: s2,
             spread_a3: s3,
             spread_zeta0: sz,

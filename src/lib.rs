@@ -13,8 +13,10 @@
 //! - collision engines: [`collision`] (block assembly: exact Gauss, Monte Carlo, beta tabulation);
 //! - physics built on the blocks: [`hcs`] (self-consistent cooling state), [`spectrum`]
 //!   (eigen-decompositions, hydrodynamic modes), [`references`] (closed forms, on the model only),
-//!   [`transport`] (kappa*, mu*, eta* from the full operator), [`convergence`] (studies in N and
-//!   theta, verdicts), [`benchmark`] (run time against error).
+//!   [`verdict`] (the rules that judge a sequence in N: statuses, error bars, breakdowns; on plain
+//!   numbers only), [`transport`] (kappa*, mu*, eta* from the full operator, each with its
+//!   verdict), [`convergence`] (studies in N and theta, the deterministic `--basis auto`),
+//!   [`benchmark`] (run time against error).
 //!
 //! The command line lives outside the library (`src/cli/`, compiled into the binaries only,
 //! behind the default `cli` feature), so `cargo build --lib --no-default-features` builds the
@@ -29,5 +31,6 @@ pub mod quadrature;
 pub mod references;
 pub mod spectrum;
 pub mod transport;
+pub mod verdict;
 
 pub use error::{Result, SonineError};

@@ -13,17 +13,26 @@
 //! l = 1 eigenvalue has Re < -zeta0/2 (kappa; mu needs that and Re < 0) and every l = 2 eigenvalue
 //! has Re < zeta0/2 (eta); otherwise a [`Coefficient::NoPlateau`] names the offending eigenvalue.
 //!
+//! Every coefficient leaves this module with a verdict (docs/verdicts.md): [`transport`] and
+//! [`sweep`] evaluate the leading n x n sub-blocks n = 1..N of the same exact assembly (the basis
+//! is hierarchical) and judge the sequence with [`crate::verdict::fixed`]; [`transport_batches`]
+//! gives statistical engines' batch means with their standard errors. The raw values at one N
+//! ([`evaluate`], [`raw`]) are the low-level layer studies and benchmarks build on.
+//!
 //! Reduced coefficients: kappa* = kappa~/kappa~0, mu* = n mu/(T kappa0) = mu~/kappa~0,
 //! eta* = eta~/eta~0 with the elastic first-Sonine values kappa~0, eta~0 of
 //! [`crate::references`]. The seed's (4.2) writes mu = m l v0^3 mu~; the correct kinetic-energy-flux
 //! normalisation is mu = (m/2) l v0^3 mu~ (docs/theory.md section 6), i.e. the seed drops a factor 1/2.
 
-use crate::collision::{assemble, Assembly, AssemblyRequest, CollisionEngine};
+use crate::collision::EngineKind;
+use crate::collision::{assemble, require_exact, Assembly, AssemblyRequest, CollisionEngine};
 use crate::error::{Result, SonineError};
 use crate::model::basis::{radial_norm, sphere_area, RecurrenceTable};
 use crate::model::reference::ReferenceState;
 use crate::references::{eta_tilde_0, kappa_tilde_0};
 use crate::spectrum::{self, Eigen};
+use crate::verdict::{Point, Sequence};
+pub use crate::verdict::{Quantity, Status, Verdict};
 use faer::prelude::Solve;
 use faer::{c64, Mat};
 use std::f64::consts::PI;
@@ -46,6 +55,53 @@ impl Quantities {
         mu: true,
         eta: true,
     };
+
+    /// No quantity (a starting point for [`Quantities::with`]).
+    pub const NONE: Quantities = Quantities {
+        kappa: false,
+        mu: false,
+        eta: false,
+    };
+
+    /// These quantities plus `q`.
+    pub fn with(mut self, q: Quantity) -> Self {
+        match q {
+            Quantity::Kappa => self.kappa = true,
+            Quantity::Mu => self.mu = true,
+            Quantity::Eta => self.eta = true,
+        }
+        self
+    }
+
+    /// Whether `q` is requested.
+    pub fn contains(&self, q: Quantity) -> bool {
+        match q {
+            Quantity::Kappa => self.kappa,
+            Quantity::Mu => self.mu,
+            Quantity::Eta => self.eta,
+        }
+    }
+
+    /// The requested quantities in output order (kappa, mu, eta).
+    pub fn list(&self) -> Vec<Quantity> {
+        Quantity::ALL
+            .into_iter()
+            .filter(|&q| self.contains(q))
+            .collect()
+    }
+
+    /// The requested quantities that have a value at basis size n (kappa and mu need n >= 2).
+    pub fn at_basis(&self, n: usize) -> Quantities {
+        self.list()
+            .into_iter()
+            .filter(|q| n >= q.min_basis())
+            .fold(Quantities::NONE, Quantities::with)
+    }
+
+    /// Whether nothing is requested.
+    pub fn is_empty(&self) -> bool {
+        !(self.kappa || self.mu || self.eta)
+    }
 
     /// Parse a comma list of `kappa`, `mu`, `eta`.
     pub fn parse(s: &str) -> Result<Self> {
@@ -158,9 +214,10 @@ pub struct Curves {
     pub eta: Option<Vec<f64>>,
 }
 
-/// Everything one transport calculation returns.
+/// The raw Galerkin values at one basis size N, before any verdict (the low-level result of
+/// [`evaluate`] and [`raw`]; [`Transport`] adds the verdicts).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct Transport {
+pub struct Evaluation {
     /// Dimension.
     pub d: usize,
     /// alpha.
@@ -185,6 +242,71 @@ pub struct Transport {
     pub diagnostics: Diagnostics,
     /// Green-Kubo curves if requested.
     pub curves: Option<Curves>,
+}
+
+impl Evaluation {
+    /// The coefficient of `q` (None if not requested).
+    pub fn coefficient(&self, q: Quantity) -> Option<&Coefficient> {
+        match q {
+            Quantity::Kappa => self.kappa.as_ref(),
+            Quantity::Mu => self.mu.as_ref(),
+            Quantity::Eta => self.eta.as_ref(),
+        }
+    }
+
+    /// The plateau margin that governs `q`.
+    pub fn margin(&self, q: Quantity) -> Option<f64> {
+        match q {
+            Quantity::Kappa => self.margins.kappa,
+            Quantity::Mu => self.margins.mu,
+            Quantity::Eta => self.margins.eta,
+        }
+    }
+
+    /// The worst eigenvalue condition number of the block `q` is computed from.
+    pub fn condition(&self, q: Quantity) -> Option<f64> {
+        match q {
+            Quantity::Kappa | Quantity::Mu => self.diagnostics.worst_condition_l1,
+            Quantity::Eta => self.diagnostics.worst_condition_l2,
+        }
+    }
+
+    /// What this basis size says about `q`, for the verdict rules.
+    pub fn point(&self, q: Quantity) -> Point {
+        Point {
+            n: self.basis,
+            value: self.coefficient(q).and_then(Coefficient::value),
+            margin: self.margin(q),
+            condition: self.condition(q),
+        }
+    }
+}
+
+/// Coefficients at a fixed basis size N, each with its verdict from the sub-blocks n <= N
+/// (docs/verdicts.md): value, error bar and status per requested quantity.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Transport {
+    /// Dimension.
+    pub d: usize,
+    /// alpha.
+    pub alpha: f64,
+    /// Basis size N.
+    pub basis: usize,
+    /// Basis scale theta.
+    pub theta: f64,
+    /// zeta0 of the reference state.
+    pub zeta0: f64,
+    /// One verdict per requested quantity, in the order kappa, mu, eta.
+    pub verdicts: Vec<Verdict>,
+    /// The raw Galerkin values at N (plateau details, margins, diagnostics, curves).
+    pub raw: Evaluation,
+}
+
+impl Transport {
+    /// The verdict on `q` (None if not requested).
+    pub fn verdict(&self, q: Quantity) -> Option<&Verdict> {
+        self.verdicts.iter().find(|v| v.quantity == q)
+    }
 }
 
 /// v_n = int_0^inf c^(d-1+2l) e^(-c^2/tw) f(c) p_n(c^2/theta) dc, n < nb (p_n the orthonormal
@@ -345,13 +467,14 @@ fn curve(e: &Eigen, skip: Option<usize>, shift: f64, b: &[f64], y: &[f64], s: &[
         .collect()
 }
 
-/// Transport coefficients from already assembled blocks (l = 1 for kappa/mu, l = 2 for eta).
-pub fn from_assembly(
+/// Raw transport coefficients at the assembly's basis size from already assembled blocks
+/// (l = 1 for kappa/mu, l = 2 for eta); no verdict (see [`certify`]).
+pub fn evaluate(
     asm: &Assembly,
     refs: &ReferenceState,
     q: &Quantities,
     curve_s: Option<&[f64]>,
-) -> Result<Transport> {
+) -> Result<Evaluation> {
     let d = asm.d;
     let z = asm.zeta0;
     let nb = asm.basis;
@@ -463,7 +586,7 @@ pub fn from_assembly(
             c.eta = Some(ec.iter().map(|x| pre * x / e0).collect());
         }
     }
-    Ok(Transport {
+    Ok(Evaluation {
         d,
         alpha: asm.alpha,
         basis: nb,
@@ -514,18 +637,84 @@ pub fn check_basis(n: usize, q: &Quantities) -> Result<()> {
     Ok(())
 }
 
-/// Compute the requested coefficients at one alpha: assembles only the blocks they need.
+/// Coefficients with verdicts from an assembly at basis size N: the raw values at N plus, per
+/// quantity, the verdict of [`crate::verdict::fixed`] on the sequence over the leading sub-blocks
+/// n = 1..N (exact truncations of the same blocks, so nothing is assembled again). Green-Kubo
+/// curves, if requested, are computed at N only.
+pub fn certify(
+    asm: &Assembly,
+    refs: &ReferenceState,
+    q: &Quantities,
+    curve_s: Option<&[f64]>,
+) -> Result<Transport> {
+    let n = asm.basis;
+    check_basis(n, q)?;
+    let raw = evaluate(asm, refs, q, curve_s)?;
+    let qs = q.list();
+    let mut points: Vec<Vec<Point>> = vec![Vec::new(); qs.len()];
+    for m in 1..n {
+        let qm = q.at_basis(m);
+        if qm.is_empty() {
+            continue;
+        }
+        let e = evaluate(&asm.truncate(m)?, refs, &qm, None)?;
+        for (i, &x) in qs.iter().enumerate() {
+            if qm.contains(x) {
+                points[i].push(e.point(x));
+            }
+        }
+    }
+    let verdicts = qs
+        .iter()
+        .zip(points)
+        .map(|(&x, mut pts)| {
+            pts.push(raw.point(x));
+            let mut v = crate::verdict::fixed(x, &Sequence::new(asm.theta, pts));
+            if let (Status::NoPlateau, Some(Coefficient::NoPlateau { reason, .. })) =
+                (v.status, raw.coefficient(x))
+            {
+                v.reason = reason.clone();
+            }
+            v
+        })
+        .collect();
+    Ok(Transport {
+        d: asm.d,
+        alpha: asm.alpha,
+        basis: n,
+        theta: asm.theta,
+        zeta0: asm.zeta0,
+        verdicts,
+        raw,
+    })
+}
+
+fn request(refs: &ReferenceState, basis: usize, theta: f64, q: &Quantities) -> AssemblyRequest {
+    AssemblyRequest {
+        d: refs.d,
+        alpha: refs.alpha,
+        reference: refs.clone(),
+        blocks: q.blocks(),
+        basis,
+        theta,
+    }
+}
+
+/// The requested coefficients at one alpha and a fixed basis size N, each with its value, error
+/// bar and verdict (see [`certify`]); assembles only the blocks they need. Needs an exact engine:
+/// the verdict compares sub-blocks of the same assembly, which for a statistical engine share its
+/// samples (use [`transport_batches`] there).
 ///
 /// ```
 /// use sonine::collision::gauss::GaussEngine;
 /// use sonine::model::reference::ReferenceState;
-/// use sonine::transport::{transport, Quantities};
+/// use sonine::transport::{transport, Quantities, Quantity, Status};
 /// let chi = ReferenceState::first_sonine(3, 0.8).unwrap();
 /// let q = Quantities { kappa: true, mu: true, eta: false };
-/// let t = transport(&chi, 8, 1.0, &q, None, &GaussEngine::default()).unwrap();
-/// let kappa = t.kappa.unwrap().value().unwrap();
-/// let mu = t.mu.unwrap().value().unwrap();
-/// assert!(kappa > 1.0 && mu > 0.0);
+/// let t = transport(&chi, 12, 1.0, &q, None, &GaussEngine::default()).unwrap();
+/// let kappa = t.verdict(Quantity::Kappa).unwrap();
+/// assert_eq!(kappa.status, Status::Converged);
+/// assert!(kappa.contains(1.196865849)); // the converged value of a larger study
 /// ```
 pub fn transport(
     refs: &ReferenceState,
@@ -535,21 +724,32 @@ pub fn transport(
     curve_s: Option<&[f64]>,
     engine: &dyn CollisionEngine,
 ) -> Result<Transport> {
+    require_exact(
+        engine,
+        "a fixed-N verdict (it compares the sub-blocks N-1, N-2 of one assembly)",
+    )?;
     check_basis(basis, q)?;
-    let req = AssemblyRequest {
-        d: refs.d,
-        alpha: refs.alpha,
-        reference: refs.clone(),
-        blocks: q.blocks(),
-        basis,
-        theta,
-    };
-    let asm = assemble(&req, engine)?;
-    from_assembly(&asm, refs, q, curve_s)
+    let asm = assemble(&request(refs, basis, theta, q), engine)?;
+    certify(&asm, refs, q, curve_s)
+}
+
+/// The raw coefficients at one basis size, without a verdict (any engine; the low-level route of
+/// studies, batch estimates and benchmarks).
+pub fn raw(
+    refs: &ReferenceState,
+    basis: usize,
+    theta: f64,
+    q: &Quantities,
+    curve_s: Option<&[f64]>,
+    engine: &dyn CollisionEngine,
+) -> Result<Evaluation> {
+    check_basis(basis, q)?;
+    let asm = assemble(&request(refs, basis, theta, q), engine)?;
+    evaluate(&asm, refs, q, curve_s)
 }
 
 /// A coefficient estimate with a statistical error from independent batches (Monte Carlo).
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct BatchEstimate {
     /// (mean, standard error of the mean) of kappa* over the batches; None when any batch had
     /// no plateau for it.
@@ -562,13 +762,23 @@ pub struct BatchEstimate {
     pub batches: usize,
     /// Batches in which some requested coefficient had no plateau.
     pub no_plateau: usize,
+    /// One verdict per requested quantity: `statistical` (mean +- standard error) or
+    /// `no_plateau` (some batch had none).
+    pub verdicts: Vec<Verdict>,
+}
+
+impl BatchEstimate {
+    /// The verdict on `q` (None if not requested).
+    pub fn verdict(&self, q: Quantity) -> Option<&Verdict> {
+        self.verdicts.iter().find(|v| v.quantity == q)
+    }
 }
 
 /// Uncertainty propagation by repeated batches: the coefficients are computed from `batches`
-/// independent assemblies (engines from `make(b)`, e.g. Monte Carlo with different seeds) and
-/// reported as mean +- standard error of the mean. The spread includes every correlation between
-/// matrix elements; the bias of the nonlinear map (of the order of the variance of one batch) is
-/// not corrected.
+/// independent assemblies (engines from `make(b)`, which must be statistical, e.g. Monte Carlo
+/// with different seeds) and reported as mean +- standard error of the mean. The spread includes
+/// every correlation between matrix elements; the bias of the nonlinear map (of the order of the
+/// variance of one batch) is not corrected, nor is the truncation in N assessed.
 pub fn transport_batches(
     refs: &ReferenceState,
     basis: usize,
@@ -587,7 +797,13 @@ pub fn transport_batches(
     let mut bad = 0;
     for b in 0..batches {
         let e = make(b);
-        let t = transport(refs, basis, theta, q, None, e.as_ref())?;
+        if e.kind() == EngineKind::Exact {
+            return Err(SonineError::InvalidParameter(format!(
+                "batch estimates need a statistical engine: the {} engine is exact, so every batch would be the same (use transport)",
+                e.name()
+            )));
+        }
+        let t = raw(refs, basis, theta, q, None, e.as_ref())?;
         let mut ok = true;
         for (i, c) in [&t.kappa, &t.mu, &t.eta].iter().enumerate() {
             if let Some(c) = c {
@@ -615,20 +831,60 @@ pub fn transport_batches(
         let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
         Some((m, (var / n).sqrt()))
     };
+    let est = [
+        stat(&vals[0], failed[0]),
+        stat(&vals[1], failed[1]),
+        stat(&vals[2], failed[2]),
+    ];
+    let verdicts = q
+        .list()
+        .into_iter()
+        .map(|x| {
+            let i = x as usize;
+            let (status, reason) = match est[i] {
+                Some(_) => (
+                    Status::Statistical,
+                    format!(
+                        "mean +- standard error of {batches} independent batches at N = {basis} (theta = {theta}); the truncation in N is not assessed"
+                    ),
+                ),
+                None => (
+                    Status::NoPlateau,
+                    format!(
+                        "{} of {batches} batches had no hydrodynamic plateau for {x} at N = {basis}",
+                        failed[i]
+                    ),
+                ),
+            };
+            Verdict {
+                quantity: x,
+                status,
+                value: est[i].map(|e| e.0),
+                error: est[i].map(|e| e.1),
+                theta: Some(theta),
+                window: Some([basis, basis]),
+                breakdown_at: None,
+                reason,
+            }
+        })
+        .collect();
     Ok(BatchEstimate {
-        kappa: stat(&vals[0], failed[0]),
-        mu: stat(&vals[1], failed[1]),
-        eta: stat(&vals[2], failed[2]),
+        kappa: est[0],
+        mu: est[1],
+        eta: est[2],
         batches,
         no_plateau: bad,
+        verdicts,
     })
 }
 
-/// Transport coefficients for many reference states (an alpha sweep at fixed N and theta).
-/// When the sweep has more points than the Chebyshev nodes an exact tabulation in beta needs
-/// (2(N-1) + l + 1, see [`crate::collision::tabulation`]), the blocks are tabulated once and
-/// evaluated per alpha; otherwise every alpha is assembled directly. The two routes agree to
-/// rounding. All states must share d, the Sonine indices and the expansion scale.
+/// Transport coefficients with verdicts for many reference states (an alpha sweep at fixed N and
+/// theta; see [`certify`]). When the sweep has more points than the Chebyshev nodes an exact
+/// tabulation in beta needs (2(N-1) + l + 1, see [`crate::collision::tabulation`]), the blocks
+/// are tabulated once and evaluated per alpha; otherwise every alpha is assembled directly. The
+/// two routes agree to rounding, and the truncation to the sub-blocks is exact on either. All
+/// states must share d, the Sonine indices and the expansion scale. Needs an exact engine
+/// (interpolating noisy matrices would hide their errors).
 pub fn sweep(
     refs: &[ReferenceState],
     basis: usize,
@@ -639,9 +895,14 @@ pub fn sweep(
 ) -> Result<Vec<Transport>> {
     use crate::collision::tabulation::{node_count, Sweep};
     use rayon::prelude::*;
+    require_exact(
+        engine,
+        "an alpha sweep (beta tabulation and fixed-N verdicts)",
+    )?;
     let Some(first) = refs.first() else {
         return Ok(Vec::new());
     };
+    check_basis(basis, q)?;
     let blocks = q.blocks();
     let nodes = blocks
         .iter()
@@ -658,7 +919,69 @@ pub fn sweep(
     refs.par_iter()
         .map(|r| {
             let asm = table.assemble(r)?;
-            from_assembly(&asm, r, q, curve_s)
+            certify(&asm, r, q, curve_s)
         })
         .collect()
+}
+
+/// Which reference state chi to linearise around: the seed's first-Sonine chi, or the
+/// self-consistent homogeneous cooling state with K Sonine terms ([`crate::hcs`]).
+/// Written `sonine1` or `hcs:K`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReferenceSpec {
+    /// chi = M (1 + a2 S_2) with the seed's first-Sonine a2 (2.6).
+    FirstSonine,
+    /// The self-consistent HCS with Sonine coefficients a_2..a_K (scale theta = 1).
+    Hcs {
+        /// Number of Sonine terms K.
+        terms: usize,
+    },
+}
+
+impl ReferenceSpec {
+    /// The reference state at (d, alpha).
+    pub fn state(&self, d: usize, alpha: f64) -> Result<ReferenceState> {
+        match *self {
+            ReferenceSpec::FirstSonine => ReferenceState::first_sonine(d, alpha),
+            ReferenceSpec::Hcs { terms } => {
+                crate::hcs::self_consistent_reference(d, alpha, terms, 1.0)
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for ReferenceSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ReferenceSpec::FirstSonine => f.write_str("sonine1"),
+            ReferenceSpec::Hcs { terms } => write!(f, "hcs:{terms}"),
+        }
+    }
+}
+
+impl std::str::FromStr for ReferenceSpec {
+    type Err = SonineError;
+    fn from_str(spec: &str) -> Result<Self> {
+        let s = spec.trim();
+        if s == "sonine1" {
+            return Ok(ReferenceSpec::FirstSonine);
+        }
+        if let Some(k) = s.strip_prefix("hcs:") {
+            let terms: usize = k.parse().map_err(|_| {
+                SonineError::InvalidParameter(format!("reference `{s}`: K must be an integer"))
+            })?;
+            return Ok(ReferenceSpec::Hcs { terms });
+        }
+        Err(SonineError::InvalidParameter(format!(
+            "unknown reference `{s}` (use sonine1 or hcs:K)"
+        )))
+    }
+}
+
+impl std::str::FromStr for Quantities {
+    type Err = SonineError;
+    fn from_str(s: &str) -> Result<Self> {
+        Quantities::parse(s)
+    }
 }

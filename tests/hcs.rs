@@ -45,12 +45,14 @@ fn elastic_limit_is_maxwellian() {
 fn verdicts() {
     assert_eq!(
         hcs::study(3, 0.9, 8, 1.0).unwrap().verdict.status,
-        "settled"
+        hcs::HcsStatus::Settled
     );
     assert_eq!(
         hcs::study(3, 0.3, 8, 1.0).unwrap().verdict.status,
-        "not_settled"
+        hcs::HcsStatus::NotSettled
     );
+    let json = serde_json::to_string(&hcs::HcsStatus::NotSettled).unwrap();
+    assert_eq!(json, r#""not_settled""#);
 }
 
 /// With theta != 1 the same state is represented in a wider Gaussian: zeta0 agrees with theta = 1.

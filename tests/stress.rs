@@ -3,7 +3,7 @@
 //! no panic, no error (issue 5; docs/theory.md section 8).
 
 use sonine::collision::gauss::GaussEngine;
-use sonine::convergence::{study, StudyRequest};
+use sonine::convergence::{study, Status, StudyRequest};
 use sonine::model::basis::MAX_BASIS;
 use sonine::model::reference::ReferenceState;
 use sonine::transport::Quantities;
@@ -19,7 +19,6 @@ fn extreme_parameters_give_values_or_breakdown() {
                 quantities: Quantities::ALL,
                 basis: (2, MAX_BASIS),
                 thetas: vec![1.0, 2.0, 4.0],
-                time_budget_s: None,
             };
             let st = study(&req, &GaussEngine::default(), &|| {})
                 .unwrap_or_else(|e| panic!("d={d} alpha={alpha}: {e}"));
@@ -35,15 +34,17 @@ fn extreme_parameters_give_values_or_breakdown() {
             }
             for v in &st.verdicts {
                 match v.status {
-                    "converged" | "asymptotic" => {
+                    Status::Converged | Status::Asymptotic => {
                         let (x, e) = (v.value.unwrap(), v.error.unwrap());
                         assert!(
                             x.is_finite() && e.is_finite() && e >= 0.0,
                             "d={d} alpha={alpha}: {v:?}"
                         );
                     }
-                    "broken_down" => assert!(v.value.is_none() && !v.reason.is_empty()),
-                    s => panic!("unknown status {s}"),
+                    Status::BrokenDown => {
+                        assert!(v.value.is_none() && !v.reason.is_empty())
+                    }
+                    s => panic!("a study gives no status {s}"),
                 }
                 summary.push(format!(
                     "d={d} alpha={alpha:e} {}: {} {:?} +- {:?}",

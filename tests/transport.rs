@@ -1,12 +1,17 @@
 //! Transport coefficients from the full operator (issue 3; docs/theory.md sections 6-8).
 
 use sonine::collision::gauss::GaussEngine;
+use sonine::collision::montecarlo::MonteCarloEngine;
+use sonine::collision::CollisionEngine;
 use sonine::model::reference::ReferenceState;
-use sonine::transport::{transport, Coefficient, Quantities, Transport};
+use sonine::transport::{
+    raw, transport, transport_batches, Coefficient, Evaluation, Quantities, Quantity, Status,
+};
 
-fn run(d: usize, alpha: f64, n: usize, theta: f64, q: Quantities) -> Transport {
+/// The raw Galerkin values at N (no verdict).
+fn run(d: usize, alpha: f64, n: usize, theta: f64, q: Quantities) -> Evaluation {
     let chi = ReferenceState::first_sonine(d, alpha).unwrap();
-    transport(&chi, n, theta, &q, None, &GaussEngine::default()).unwrap()
+    raw(&chi, n, theta, &q, None, &GaussEngine::default()).unwrap()
 }
 
 const KAPPA: Quantities = Quantities {
@@ -110,7 +115,7 @@ fn no_plateau_is_reported() {
 fn curves_approach_plateau() {
     let chi = ReferenceState::first_sonine(3, 0.8).unwrap();
     let s: Vec<f64> = (0..200).map(|i| i as f64 * 0.5).collect();
-    let t = transport(
+    let t = raw(
         &chi,
         8,
         1.0,
@@ -167,6 +172,19 @@ fn tabulated_sweep_matches_direct() {
     .unwrap();
     for (r, s) in refs.iter().zip(&swept).step_by(7) {
         let d = transport(r, 6, 1.0, &Quantities::ALL, None, &GaussEngine::default()).unwrap();
+        // the verdicts come from exact truncations on both routes: same statuses and windows
+        for (v, w) in s.verdicts.iter().zip(&d.verdicts) {
+            assert_eq!(
+                (v.status, v.window),
+                (w.status, w.window),
+                "alpha={}",
+                r.alpha
+            );
+            if let (Some(x), Some(y)) = (v.value, w.value) {
+                assert!((x - y).abs() < 1e-10 * y.abs().max(1.0));
+            }
+        }
+        let (s, d) = (&s.raw, &d.raw);
         for (x, y) in [(&s.kappa, &d.kappa), (&s.mu, &d.mu), (&s.eta, &d.eta)] {
             let (x, y) = (
                 x.as_ref().unwrap().value().unwrap(),
@@ -179,4 +197,128 @@ fn tabulated_sweep_matches_direct() {
             );
         }
     }
+}
+
+/// At a fixed N every requested quantity gets a verdict from the sub-blocks N-1, N-2: d = 3,
+/// alpha = 0.8, N = 12 converges (the value is the raw N = 12 value, the error bar contains the
+/// converged 1.196865849 of a study up to N = 24 and is below 1e-5 relative).
+#[test]
+fn fixed_n_carries_verdicts() {
+    let chi = ReferenceState::first_sonine(3, 0.8).unwrap();
+    let t = transport(
+        &chi,
+        12,
+        1.0,
+        &Quantities::ALL,
+        None,
+        &GaussEngine::default(),
+    )
+    .unwrap();
+    assert_eq!(t.verdicts.len(), 3);
+    let k = t.verdict(Quantity::Kappa).unwrap();
+    assert_eq!(k.status, Status::Converged, "{k:?}");
+    assert_eq!(k.value, t.raw.kappa.as_ref().unwrap().value());
+    assert_eq!(k.window, Some([10, 12]));
+    assert!(k.error.unwrap() < 1e-5 * k.value.unwrap());
+    assert!(k.contains(1.196865849), "{k:?}");
+}
+
+/// d = 3, alpha = 0.5, theta = 1: the raw N = 13 values (kappa* = 0.827, mu* = -0.514) are off
+/// by a factor; the oscillation over N = 11..13 leaves no value.
+#[test]
+fn fixed_n_rejects_oscillating_values() {
+    let chi = ReferenceState::first_sonine(3, 0.5).unwrap();
+    let t = transport(
+        &chi,
+        13,
+        1.0,
+        &Quantities::ALL,
+        None,
+        &GaussEngine::default(),
+    )
+    .unwrap();
+    let raw_k = t.raw.kappa.as_ref().unwrap().value().unwrap();
+    assert!((raw_k - 0.827).abs() < 1e-3, "{raw_k}");
+    for q in [Quantity::Kappa, Quantity::Mu] {
+        let v = t.verdict(q).unwrap();
+        assert_eq!(v.status, Status::BrokenDown, "{v:?}");
+        assert!(v.value.is_none() && v.error.is_none());
+    }
+}
+
+/// d = 2, alpha = 0.3, N = 8: kappa and mu have no plateau (the eigenvalue is named), and eta*
+/// (raw 0.971 against about 1.24) is not given a value.
+#[test]
+fn fixed_n_no_plateau_and_broken_eta() {
+    let chi = ReferenceState::first_sonine(2, 0.3).unwrap();
+    let t = transport(
+        &chi,
+        8,
+        1.0,
+        &Quantities::ALL,
+        None,
+        &GaussEngine::default(),
+    )
+    .unwrap();
+    let k = t.verdict(Quantity::Kappa).unwrap();
+    assert_eq!(k.status, Status::NoPlateau);
+    assert!(k.reason.contains("no hydrodynamic plateau"), "{}", k.reason);
+    let e = t.verdict(Quantity::Eta).unwrap();
+    assert!((t.raw.eta.as_ref().unwrap().value().unwrap() - 0.971).abs() < 1e-3);
+    assert_eq!(e.status, Status::BrokenDown, "{e:?}");
+}
+
+/// The smallest basis size has nothing to compare with: no value, status `unconverged`.
+#[test]
+fn smallest_basis_has_no_error_estimate() {
+    let chi = ReferenceState::first_sonine(3, 0.9).unwrap();
+    let t = transport(
+        &chi,
+        2,
+        1.0,
+        &Quantities::ALL,
+        None,
+        &GaussEngine::default(),
+    )
+    .unwrap();
+    let k = t.verdict(Quantity::Kappa).unwrap();
+    assert_eq!((k.status, k.value), (Status::Unconverged, None));
+    // eta has N = 1 below it: a two-point estimate, never `converged`
+    let e = t.verdict(Quantity::Eta).unwrap();
+    assert_eq!(e.status, Status::Unconverged);
+    assert!(e.value.is_some() && e.error.unwrap() > 0.0);
+}
+
+/// Statistical engines are refused where their errors would be lost (fixed-N verdicts over
+/// shared samples, beta tabulation); the batch route accepts only them and returns
+/// `statistical` verdicts carrying the batch standard errors.
+#[test]
+fn statistical_engines_only_through_batches() {
+    let chi = ReferenceState::first_sonine(3, 0.8).unwrap();
+    let mc = MonteCarloEngine {
+        samples: 1000,
+        seed: 1,
+    };
+    let q = Quantities::parse("eta").unwrap();
+    let e = transport(&chi, 4, 1.0, &q, None, &mc).unwrap_err();
+    assert!(e.to_string().contains("statistical"), "{e}");
+    let refs = vec![chi.clone(); 40];
+    let e = sonine::transport::sweep(&refs, 4, 1.0, &q, None, &mc).unwrap_err();
+    assert!(e.to_string().contains("statistical"), "{e}");
+    let gauss = |_: usize| -> Box<dyn CollisionEngine> { Box::new(GaussEngine::default()) };
+    assert!(transport_batches(&chi, 4, 1.0, &q, 4, &gauss).is_err());
+    let make = |b: usize| -> Box<dyn CollisionEngine> {
+        Box::new(MonteCarloEngine {
+            samples: 20_000,
+            seed: 7 + b as u64,
+        })
+    };
+    let est = transport_batches(&chi, 4, 1.0, &q, 4, &make).unwrap();
+    let v = est.verdict(Quantity::Eta).unwrap();
+    assert_eq!(v.status, Status::Statistical);
+    assert_eq!(
+        (v.value, v.error),
+        (est.eta.map(|x| x.0), est.eta.map(|x| x.1))
+    );
+    assert!(v.error.unwrap() > 0.0);
 }

@@ -84,19 +84,8 @@ impl EngineArgs {
 
 /// Parse `sonine1` / `hcs:K` into a reference state.
 pub fn parse_reference(spec: &str, d: usize, alpha: f64) -> Result<ReferenceState> {
-    let s = spec.trim();
-    if s == "sonine1" {
-        return ReferenceState::first_sonine(d, alpha);
-    }
-    if let Some(k) = s.strip_prefix("hcs:") {
-        let k: usize = k.parse().map_err(|_| {
-            SonineError::InvalidParameter(format!("reference `{s}`: K must be an integer"))
-        })?;
-        return sonine::hcs::self_consistent_reference(d, alpha, k, 1.0);
-    }
-    Err(SonineError::InvalidParameter(format!(
-        "unknown reference `{s}` (use sonine1 or hcs:K)"
-    )))
+    spec.parse::<sonine::transport::ReferenceSpec>()?
+        .state(d, alpha)
 }
 
 /// Parse an alpha specification: `0.8`, `0.5,0.7,0.9` or `0.1:1.0:0.05` (stop included).
@@ -180,4 +169,86 @@ pub fn parse_basis_range(s: &str) -> Result<(usize, usize)> {
         });
     }
     Ok((lo, hi))
+}
+
+/// A list of alpha values (`--alpha`); an alias so clap takes it as one value, parsed by
+/// [`alpha_list`].
+pub type AlphaList = Vec<f64>;
+
+/// clap value parser of `--alpha`: `0.8`, `0.5,0.7,0.9` or `0.1:1.0:0.05` (stop included).
+pub fn alpha_list(s: &str) -> Result<AlphaList> {
+    parse_alphas(s)
+}
+
+/// clap value parser of `--quantities`: the library's [`sonine::transport::Quantities`].
+pub fn quantities(s: &str) -> Result<sonine::transport::Quantities> {
+    s.parse()
+}
+
+/// clap value parser of `--reference`: the library's [`sonine::transport::ReferenceSpec`].
+pub fn reference_spec(s: &str) -> Result<sonine::transport::ReferenceSpec> {
+    s.parse()
+}
+
+/// A basis choice: a convergence study (`auto`) or a fixed number of radial functions N.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BasisChoice {
+    /// Convergence study under the deterministic budget of the `--auto-*` options.
+    Auto,
+    /// N radial functions per block.
+    Fixed(usize),
+}
+
+/// clap value parser of `--basis` for `transport`: `auto` or an integer in 1..=MAX_BASIS.
+pub fn basis_choice(s: &str) -> Result<BasisChoice> {
+    let t = s.trim();
+    if t == "auto" {
+        return Ok(BasisChoice::Auto);
+    }
+    let n: usize = t.parse().map_err(|_| {
+        SonineError::InvalidParameter(format!("--basis expects an integer or `auto`, got `{s}`"))
+    })?;
+    sonine::model::basis::check_basis_size(n)?;
+    Ok(BasisChoice::Fixed(n))
+}
+
+/// clap value parser of a basis range `min:max` (inclusive).
+pub fn basis_range(s: &str) -> Result<(usize, usize)> {
+    parse_basis_range(s)
+}
+
+/// clap value parser of a basis scale theta (validated by the library's rule).
+pub fn theta(s: &str) -> Result<f64> {
+    let t: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| SonineError::InvalidParameter(format!("cannot parse theta `{s}`")))?;
+    sonine::model::basis::check_theta(t)
+}
+
+/// clap value parser of the dimension d (2 or 3).
+pub fn dim(s: &str) -> Result<usize> {
+    let d: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| SonineError::InvalidParameter(format!("cannot parse dimension `{s}`")))?;
+    sonine::model::check_dim(d)?;
+    Ok(d)
+}
+
+/// Serialise to pretty JSON (the `--json` output of every subcommand).
+pub fn to_json<T: serde::Serialize>(x: &T) -> Result<String> {
+    serde_json::to_string_pretty(x).map_err(|e| SonineError::InvalidParameter(e.to_string()))
+}
+
+/// Write records with the csv crate (quoting fields that need it); `header` first.
+pub fn to_csv(header: &[&str], records: &[Vec<String>]) -> Result<String> {
+    let err = |e: &dyn std::fmt::Display| SonineError::InvalidParameter(format!("csv: {e}"));
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(header).map_err(|e| err(&e))?;
+    for r in records {
+        w.write_record(r).map_err(|e| err(&e))?;
+    }
+    let bytes = w.into_inner().map_err(|e| err(&e))?;
+    String::from_utf8(bytes).map_err(|e| err(&e))
 }

@@ -1,44 +1,45 @@
-//! `sonine converge`: convergence studies in the basis size N and scale theta.
+//! `sonine converge`: convergence studies in the basis size N and scale theta (docs/verdicts.md).
 
-#[allow(unused_imports)]
 use super::common::*;
+use super::format::{self, NOT_REQUESTED, NO_VALUE};
 use clap::Args;
 use serde::Serialize;
-use sonine::collision::CollisionEngine;
-use sonine::error::{Result, SonineError};
+use sonine::collision::gauss::GaussEngine;
+use sonine::convergence::{Quantity, Row};
+use sonine::error::Result;
+use sonine::transport::{Quantities, ReferenceSpec};
 
-/// Arguments of `converge`.
+/// Arguments of `converge` (exact Gauss blocks only: a study compares basis sizes of one
+/// assembly, which a statistical engine would share its samples across).
 #[derive(Args, Debug, Clone)]
 pub struct ConvergeArgs {
     /// Spatial dimension (2 or 3).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value = "3", value_parser = dim)]
     dim: usize,
     /// Coefficient of normal restitution, in (0, 1].
     #[arg(long, default_value_t = 0.7, allow_negative_numbers = true)]
     alpha: f64,
     /// Quantities: comma list of kappa, mu, eta.
-    #[arg(long, default_value = "kappa,mu,eta")]
-    quantities: String,
+    #[arg(long, default_value = "kappa,mu,eta", value_parser = quantities)]
+    quantities: Quantities,
     /// Basis range `min:max`.
-    #[arg(long, default_value = "2:16")]
-    basis: String,
+    #[arg(long, default_value = "2:16", value_parser = basis_range)]
+    basis: (usize, usize),
     /// Basis scales, comma separated.
-    #[arg(long, default_value = "1", value_delimiter = ',')]
+    #[arg(long, default_value = "1", value_delimiter = ',', value_parser = theta)]
     theta: Vec<f64>,
     /// Reference state: sonine1 or hcs:K.
-    #[arg(long, default_value = "sonine1")]
-    reference: String,
+    #[arg(long, default_value = "sonine1", value_parser = reference_spec)]
+    reference: ReferenceSpec,
     /// JSON output.
     #[arg(long)]
     json: bool,
     /// CSV output (one row per theta and N).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "json")]
     csv: bool,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
-    #[command(flatten)]
-    pub engine: EngineArgs,
 }
 
 #[derive(Serialize)]
@@ -50,61 +51,137 @@ struct ConvergeOut {
     study: sonine::convergence::Study,
 }
 
-pub fn run_converge(a: &ConvergeArgs, engine: &dyn CollisionEngine) -> Result<String> {
-    if a.engine.is_mc()? {
-        return Err(SonineError::InvalidParameter(
-            "converge needs exact blocks: Monte Carlo samples are shared by every N, so its error bars would miss the sampling error".into(),
-        ));
-    }
-    let refs = parse_reference(&a.reference, a.dim, a.alpha)?;
-    let q = sonine::transport::Quantities::parse(&a.quantities)?;
-    let basis = parse_basis_range(&a.basis)?;
-    for &t in &a.theta {
-        sonine::model::basis::check_theta(t)?;
-    }
+pub fn run_converge(a: &ConvergeArgs) -> Result<String> {
+    let refs = a.reference.state(a.dim, a.alpha)?;
+    let q = a.quantities;
     let req = sonine::convergence::StudyRequest {
         reference: refs,
         quantities: q,
-        basis,
+        basis: a.basis,
         thetas: a.theta.clone(),
-        time_budget_s: None,
     };
-    let pb = progress(a.theta.len() * (basis.1 - basis.0 + 1), a.quiet, "converge");
-    let st = sonine::convergence::study(&req, engine, &|| pb.inc(1))?;
+    let pb = progress(
+        a.theta.len() * (a.basis.1 - a.basis.0 + 1),
+        a.quiet,
+        "converge",
+    );
+    let st = sonine::convergence::study(&req, &GaussEngine::default(), &|| pb.inc(1))?;
     pb.finish_and_clear();
     if a.json {
-        let out = ConvergeOut {
+        return to_json(&ConvergeOut {
             dim: a.dim,
             alpha: a.alpha,
-            reference: a.reference.clone(),
+            reference: a.reference.to_string(),
             study: st,
-        };
-        return serde_json::to_string_pretty(&out)
-            .map_err(|e| SonineError::InvalidParameter(e.to_string()));
+        });
+    }
+    if a.csv {
+        return converge_csv(&st.rows);
     }
     use std::fmt::Write;
     let mut s = String::new();
-    let f = |x: Option<f64>| {
-        x.map(|v| format!("{v:>13.9}"))
-            .unwrap_or_else(|| format!("{:>13}", "-"))
+    let _ = writeln!(
+        s,
+        "# converge: d = {}, alpha = {}, reference = {}, zeta0 = {}, engine = {}",
+        a.dim,
+        a.alpha,
+        a.reference,
+        format::num(st.zeta0, 8),
+        st.engine
+    );
+    let _ = writeln!(
+        s,
+        "# change = |x_N - x_(N-1)|; * = breakdown at this N; {NO_VALUE} = no plateau; m_ = plateau margins;\n\
+         # cond = worst eigenvalue condition number"
+    );
+    let qs = q.list();
+    let mut head = format!("{:>5} {:>3} ", "theta", "N");
+    for x in &qs {
+        head += &format!("|{:>12} {:>7} ", format!("{x}*"), "change");
+    }
+    head += &format!("|{:>7} {:>7} {:>7}", "m_kappa", "m_eta", "cond");
+    let _ = writeln!(s, "{head}");
+    let opt = |x: Option<f64>, d: usize, w: usize| {
+        let t = x
+            .map(|v| format::num(v, d))
+            .unwrap_or_else(|| NOT_REQUESTED.into());
+        format!("{t:>w$}")
     };
-    let e = |x: Option<f64>| {
-        x.map(|v| format!("{v:>10.2e}"))
-            .unwrap_or_else(|| format!("{:>10}", "-"))
-    };
-    let c = |x: Option<[f64; 2]>| {
-        x.map(|v| format!("{:>10.5}", v[0]))
-            .unwrap_or_else(|| format!("{:>10}", "-"))
-    };
-    if a.csv {
-        let _ = writeln!(s, "theta,n,kappa,mu,eta,dkappa,dmu,deta,lead_l1,lead_l2,margin_kappa,margin_mu,margin_eta,cond_l1,cond_l2,wall_time_s,breakdown");
-        let o = |x: Option<f64>| x.map(|v| format!("{v:.12e}")).unwrap_or_default();
-        for r in &st.rows {
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.6e},{}",
-                r.theta,
-                r.n,
+    for r in &st.rows {
+        let mut line = format!("{:>5} {:>3} ", format::num(r.theta, 4), r.n);
+        for &x in &qs {
+            let mark = if r.breakdown.contains(&x) { "*" } else { " " };
+            let v = r
+                .value(x)
+                .map(|v| format::num(v, 10))
+                .unwrap_or_else(|| NO_VALUE.into());
+            line += &format!("|{v:>11}{mark} {} ", opt(change(r, x), 2, 7));
+        }
+        let cond = match (
+            r.diagnostics.worst_condition_l1,
+            r.diagnostics.worst_condition_l2,
+        ) {
+            (Some(x), Some(y)) => Some(x.max(y)),
+            (x, y) => x.or(y),
+        };
+        line += &format!(
+            "|{} {} {}",
+            opt(r.margins.kappa, 3, 7),
+            opt(r.margins.eta, 3, 7),
+            opt(cond, 2, 7)
+        );
+        let _ = writeln!(s, "{line}");
+    }
+    let _ = writeln!(s);
+    for v in &st.verdicts {
+        let val = match (v.value, v.error) {
+            (Some(x), Some(e)) => format::with_err(x, e),
+            _ => NO_VALUE.into(),
+        };
+        let _ = writeln!(
+            s,
+            "{:>5}*: {:<11} {val}\n        {}",
+            v.quantity, v.status, v.reason
+        );
+    }
+    Ok(s.trim_end().to_string())
+}
+
+fn change(r: &Row, q: Quantity) -> Option<f64> {
+    match q {
+        Quantity::Kappa => r.dkappa,
+        Quantity::Mu => r.dmu,
+        Quantity::Eta => r.deta,
+    }
+    .map(f64::abs)
+}
+
+fn converge_csv(rows: &[Row]) -> Result<String> {
+    let header = [
+        "theta",
+        "n",
+        "kappa",
+        "mu",
+        "eta",
+        "dkappa",
+        "dmu",
+        "deta",
+        "lead_l1",
+        "lead_l2",
+        "margin_kappa",
+        "margin_mu",
+        "margin_eta",
+        "cond_l1",
+        "cond_l2",
+        "breakdown",
+    ];
+    let o = format::csv_opt;
+    let records: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            vec![
+                format::csv_num(r.theta),
+                r.n.to_string(),
                 o(r.kappa),
                 o(r.mu),
                 o(r.eta),
@@ -118,68 +195,13 @@ pub fn run_converge(a: &ConvergeArgs, engine: &dyn CollisionEngine) -> Result<St
                 o(r.margins.eta),
                 o(r.diagnostics.worst_condition_l1),
                 o(r.diagnostics.worst_condition_l2),
-                r.wall_time_s,
-                r.breakdown.join(" ")
-            );
-        }
-        return Ok(s);
-    }
-    let _ = writeln!(
-        s,
-        "# converge: d = {}, alpha = {}, reference = {}, zeta0 = {:.8}, engine = {}",
-        a.dim, a.alpha, a.reference, st.zeta0, st.engine
-    );
-    for (th, t) in st.thetas.iter().zip(&st.assembly_time_s) {
-        let _ = writeln!(
-            s,
-            "# theta = {th}: assembly at N = {} took {t:.3} s",
-            basis.1
-        );
-    }
-    let _ = writeln!(
-        s,
-        "{:>5} {:>3} | {:>13} {:>10} | {:>13} {:>10} | {:>13} {:>10} | {:>10} {:>10} {:>10} {:>10} {:>10} {:>9} | breakdown",
-        "theta", "N", "kappa*", "change", "mu*", "change", "eta*", "change", "lead l=1", "lead l=2", "m_kappa", "m_eta", "cond", "time_s"
-    );
-    for r in &st.rows {
-        let cond = match (
-            r.diagnostics.worst_condition_l1,
-            r.diagnostics.worst_condition_l2,
-        ) {
-            (Some(x), Some(y)) => Some(x.max(y)),
-            (x, y) => x.or(y),
-        };
-        let _ = writeln!(
-            s,
-            "{:>5} {:>3} | {} {} | {} {} | {} {} | {} {} {} {} {} {:>9.2e} | {}",
-            r.theta,
-            r.n,
-            f(r.kappa),
-            e(r.dkappa.map(f64::abs)),
-            f(r.mu),
-            e(r.dmu.map(f64::abs)),
-            f(r.eta),
-            e(r.deta.map(f64::abs)),
-            c(r.diagnostics.leading_l1),
-            c(r.diagnostics.leading_l2),
-            e(r.margins.kappa),
-            e(r.margins.eta),
-            e(cond),
-            r.wall_time_s,
-            r.breakdown.join(",")
-        );
-    }
-    let _ = writeln!(s);
-    for v in &st.verdicts {
-        let _ = writeln!(
-            s,
-            "{:>5}: {:<12} value {} +- {}  ({})",
-            v.quantity,
-            v.status,
-            f(v.value),
-            e(v.error),
-            v.reason
-        );
-    }
-    Ok(s)
+                r.breakdown
+                    .iter()
+                    .map(|q| q.name())
+                    .collect::<Vec<_>>()
+                    .join(" "),
+            ]
+        })
+        .collect();
+    to_csv(&header, &records)
 }

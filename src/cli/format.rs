@@ -37,6 +37,16 @@ pub fn with_err(x: f64, err: f64) -> String {
     format!("{x:.decimals$} +- {}", num(err, 2))
 }
 
+/// [`with_err`] with at most `max_decimals` decimals in the value (for table columns: an error
+/// bar far below the last printed digit then only means the digits shown are all correct).
+pub fn value_err(x: f64, err: f64, max_decimals: usize) -> String {
+    if !(err.is_finite() && err > 0.0 && x.is_finite()) {
+        return num(x, 8);
+    }
+    let decimals = (1 - err.log10().floor() as i32).clamp(0, max_decimals as i32) as usize;
+    format!("{x:.decimals$} +- {}", num(err, 2))
+}
+
 /// A number for CSV and machines: the shortest representation that reads back to the same f64
 /// (never `1.2e0`-style exponents for ordinary magnitudes).
 pub fn csv_num(x: f64) -> String {
@@ -60,5 +70,10 @@ mod tests {
         assert_eq!(num(0.0, 4), "0");
         assert_eq!(with_err(1.6189123, 5.7e-4), "1.61891 +- 5.7e-4");
         assert_eq!(csv_num(1.2656418174), "1.2656418174");
+        assert_eq!(
+            value_err(1.0252181680, 1.7e-11, 9),
+            "1.025218168 +- 1.7e-11"
+        );
+        assert_eq!(value_err(0.827, 1.2, 9), "0.8 +- 1.2");
     }
 }

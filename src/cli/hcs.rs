@@ -1,16 +1,16 @@
 //! `sonine hcs`: the self-consistent homogeneous cooling state and its convergence in K.
 
-#[allow(unused_imports)]
 use super::common::*;
+use super::format::{self, NO_VALUE};
 use clap::Args;
 use serde::Serialize;
-use sonine::error::{Result, SonineError};
+use sonine::error::Result;
 
 /// Arguments of `hcs`.
 #[derive(Args, Debug, Clone)]
 pub struct HcsArgs {
     /// Spatial dimension (2 or 3).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value = "3", value_parser = dim)]
     dim: usize,
     /// Coefficient of normal restitution, in (0, 1].
     #[arg(long, default_value_t = 0.9, allow_negative_numbers = true)]
@@ -19,7 +19,7 @@ pub struct HcsArgs {
     #[arg(long, default_value_t = 6)]
     terms: usize,
     /// Scale theta of the expansion.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value = "1", value_parser = theta)]
     theta: f64,
     /// JSON output.
     #[arg(long)]
@@ -65,8 +65,7 @@ pub fn run_hcs(a: &HcsArgs) -> Result<String> {
         verdict: st.verdict,
     };
     if a.json {
-        return serde_json::to_string_pretty(&out)
-            .map_err(|e| SonineError::InvalidParameter(e.to_string()));
+        return to_json(&out);
     }
     use std::fmt::Write;
     let mut s = String::new();
@@ -77,15 +76,21 @@ pub fn run_hcs(a: &HcsArgs) -> Result<String> {
     );
     let _ = writeln!(
         s,
-        "# first Sonine (2.6)-(2.7): a2 = {:.8}, zeta0 = {:.8}",
-        out.first_sonine.a2, out.first_sonine.zeta0
+        "# first Sonine (2.6)-(2.7): a2 = {}, zeta0 = {}",
+        format::num(out.first_sonine.a2, 8),
+        format::num(out.first_sonine.zeta0, 8)
     );
     match (&out.a, out.zeta0, out.residual) {
         (Some(av), Some(z), Some(r)) => {
             for (i, x) in av.iter().enumerate() {
-                let _ = writeln!(s, "a_{:<2} = {:>14.8e}", i + 2, x);
+                let _ = writeln!(s, "a_{:<2} = {:>14}", i + 2, format::num(*x, 8));
             }
-            let _ = writeln!(s, "zeta0 = {z:.10}\nresidual = {r:.3e}");
+            let _ = writeln!(
+                s,
+                "zeta0 = {}\nresidual = {}",
+                format::num(z, 10),
+                format::num(r, 2)
+            );
         }
         _ => {
             let _ = writeln!(s, "no solution at K = {}", out.terms);
@@ -98,12 +103,15 @@ pub fn run_hcs(a: &HcsArgs) -> Result<String> {
     );
     for r in &out.by_terms {
         let f = |x: Option<f64>| {
-            x.map(|v| format!("{v:>14.8}"))
-                .unwrap_or_else(|| format!("{:>14}", "-"))
+            let t = x
+                .map(|v| format::num(v, 8))
+                .unwrap_or_else(|| NO_VALUE.into());
+            format!("{t:>14}")
         };
+        // a Newton failure has no residual: its error message ends the line instead
         let res = r
             .residual
-            .map(|v| format!("{v:>10.2e}"))
+            .map(|v| format!("{:>10}", format::num(v, 2)))
             .unwrap_or_else(|| r.error.clone().unwrap_or_default());
         let _ = writeln!(
             s,
@@ -120,5 +128,5 @@ pub fn run_hcs(a: &HcsArgs) -> Result<String> {
         "\nverdict: {} ({})",
         out.verdict.status, out.verdict.reason
     );
-    Ok(s)
+    Ok(s.trim_end().to_string())
 }

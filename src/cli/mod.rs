@@ -6,7 +6,6 @@
 mod bench_accuracy;
 mod common;
 mod converge;
-#[allow(dead_code)] // until every subcommand uses the shared formatters
 mod format;
 mod hcs;
 mod spectrum;
@@ -99,11 +98,7 @@ fn main_sonine(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
         ),
         Command::Hcs(a) => emit(run_hcs(&a)),
         Command::Transport(a) => emit(run_transport(&a)),
-        Command::Converge(a) => emit(
-            a.engine
-                .make(0, true)
-                .and_then(|e| run_converge(&a, e.as_ref())),
-        ),
+        Command::Converge(a) => emit(run_converge(&a)),
         Command::BenchAccuracy(a) => emit(run_bench_accuracy(&a)),
     }
 }
