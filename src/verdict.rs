@@ -31,8 +31,11 @@
 
 use serde::Serialize;
 
-/// Number of consecutive basis sizes in an estimation window.
+/// Number of consecutive basis sizes in an estimation window inside a sequence.
 pub const WINDOW: usize = 3;
+/// Number of consecutive basis sizes in a window that ends at the largest N of a sequence (one
+/// more: a turning point just before N would otherwise pass for convergence).
+pub const END_WINDOW: usize = 4;
 /// Plateau margin below which the expansion is declared broken down.
 pub const MARGIN_FLOOR: f64 = 0.02;
 /// Eigenvalue condition number above which the expansion is declared broken down.
@@ -297,8 +300,11 @@ struct Estimate {
     value: f64,
     error: f64,
     window: [usize; 2],
-    /// Last change smaller than the one before (D1 < D0).
+    /// The changes are still shrinking regularly (see [`regular`]); only for end windows.
     shrinking: bool,
+    /// May be called converged: an end window, or an inner window that every later value of
+    /// its clean sequence stays within.
+    eligible: bool,
 }
 
 impl Estimate {
@@ -307,31 +313,70 @@ impl Estimate {
     }
 }
 
-/// Estimate from the values `win` (consecutive n); `at_end`: the window ends at the largest n of
-/// the sequence, so the geometric tail is added.
-fn estimate(win: &[(usize, f64)], at_end: bool) -> Estimate {
-    let k = win.len();
-    let hi = win.iter().map(|x| x.1).fold(f64::MIN, f64::max);
-    let lo = win.iter().map(|x| x.1).fold(f64::MAX, f64::min);
-    let last = win[k - 1].1;
+/// The last three changes of `x` shrink in magnitude and are either of one sign (monotone) or
+/// strictly alternating: the regular approach a geometric tail describes.
+fn regular(x: &[f64]) -> bool {
+    let k = x.len();
+    if k < 4 {
+        return false;
+    }
+    let c = [
+        x[k - 3] - x[k - 4],
+        x[k - 2] - x[k - 3],
+        x[k - 1] - x[k - 2],
+    ];
+    let shrink = c[2].abs() < c[1].abs() && c[1].abs() < c[0].abs();
+    let s = c.map(|v| v > 0.0);
+    shrink && ((s[0] == s[1] && s[1] == s[2]) || (s[0] != s[1] && s[1] != s[2]))
+}
+
+/// Estimate at the end of a clean prefix `vals` (at least 2 values): the spread of the last
+/// [`END_WINDOW`] values plus the geometric tail D1 r/(1 - r), r = min(D1/D0, cap).
+fn estimate_end(vals: &[(usize, f64)]) -> Estimate {
+    let k = vals.len();
+    let x: Vec<f64> = vals.iter().map(|v| v.1).collect();
+    let m = k.min(END_WINDOW);
+    let win = &x[k - m..];
+    let hi = win.iter().copied().fold(f64::MIN, f64::max);
+    let lo = win.iter().copied().fold(f64::MAX, f64::min);
+    let last = x[k - 1];
     let mut error = hi - lo;
-    let mut shrinking = false;
     if k >= 3 {
-        let d1 = (win[k - 1].1 - win[k - 2].1).abs();
-        let d0 = (win[k - 2].1 - win[k - 3].1).abs();
-        shrinking = d1 < d0;
-        if at_end && d0 > 0.0 {
+        let d1 = (x[k - 1] - x[k - 2]).abs();
+        let d0 = (x[k - 2] - x[k - 3]).abs();
+        if d0 > 0.0 {
             let r = (d1 / d0).min(TAIL_RATIO_CAP);
             error += d1 * r / (1.0 - r);
         }
     }
-    // rounding floor
-    error = error.max(4.0 * f64::EPSILON * last.abs());
     Estimate {
         value: last,
-        error,
-        window: [win[0].0, win[k - 1].0],
-        shrinking,
+        // rounding floor
+        error: error.max(4.0 * f64::EPSILON * last.abs()),
+        window: [vals[k - m].0, vals[k - 1].0],
+        shrinking: regular(&x),
+        eligible: true,
+    }
+}
+
+/// Estimate from the inner window `vals[i..i + WINDOW]`: its spread, widened to cover every
+/// later clean value (a false plateau at a turning point is then exposed by what follows).
+fn estimate_inner(vals: &[(usize, f64)], i: usize) -> Estimate {
+    let win = &vals[i..i + WINDOW];
+    let hi = win.iter().map(|x| x.1).fold(f64::MIN, f64::max);
+    let lo = win.iter().map(|x| x.1).fold(f64::MAX, f64::min);
+    let last = win[WINDOW - 1].1;
+    let spread = hi - lo;
+    let later = vals[i + WINDOW..]
+        .iter()
+        .map(|x| (x.1 - last).abs())
+        .fold(0.0, f64::max);
+    Estimate {
+        value: last,
+        error: spread.max(later).max(4.0 * f64::EPSILON * last.abs()),
+        window: [win[0].0, win[WINDOW - 1].0],
+        shrinking: false,
+        eligible: later <= spread,
     }
 }
 
@@ -370,18 +415,18 @@ pub fn fixed(q: Quantity, seq: &Sequence) -> Verdict {
         return v;
     }
     let valid = seq.valid();
-    let k = valid.len().min(WINDOW);
-    if k < 2 {
+    if valid.len() < 2 {
         v.status = Status::Unconverged;
         v.reason = format!(
             "N = {n_last} is the smallest basis size: no smaller one to estimate an error from"
         );
         return v;
     }
-    let e = estimate(&valid[valid.len() - k..], true);
+    let e = estimate_end(&valid);
     let rel = e.rel();
     v.window = Some(e.window);
-    let converged = k == WINDOW && (rel <= CONVERGED_TOL || (e.shrinking && rel <= SHRINKING_TOL));
+    let converged =
+        valid.len() >= WINDOW && (rel <= CONVERGED_TOL || (e.shrinking && rel <= SHRINKING_TOL));
     if converged {
         v.status = Status::Converged;
         v.reason = format!(
@@ -419,10 +464,23 @@ pub fn fixed(q: Quantity, seq: &Sequence) -> Verdict {
     v
 }
 
-/// The verdict of a study: the window with the smallest relative error over every theta and
-/// position before the first breakdown of its theta (module docs).
+/// Status a study estimate earns (module docs).
+fn study_status(e: &Estimate, clean: bool) -> Status {
+    let rel = e.rel();
+    if e.eligible && (rel <= CONVERGED_TOL || (clean && e.shrinking && rel <= SHRINKING_TOL)) {
+        Status::Converged
+    } else if rel <= ASYMPTOTIC_TOL {
+        Status::Asymptotic
+    } else {
+        Status::BrokenDown
+    }
+}
+
+/// The verdict of a study: over every theta and window before the first breakdown of its theta,
+/// the estimate with the best status, and among those the smallest relative error bar (module
+/// docs).
 pub fn judge(q: Quantity, seqs: &[Sequence]) -> Verdict {
-    let mut best: Option<(f64, Estimate, Option<usize>, bool)> = None;
+    let mut best: Option<(f64, Estimate, Option<usize>, Status)> = None;
     let mut first_break = None;
     for s in seqs {
         let bd = s.first_breakdown().map(|(i, _)| s.points[i].n);
@@ -433,17 +491,22 @@ pub fn judge(q: Quantity, seqs: &[Sequence]) -> Verdict {
         if valid.len() < WINDOW {
             continue;
         }
-        for w in 0..=valid.len() - WINDOW {
-            let at_end = w + WINDOW == valid.len();
-            let e = estimate(&valid[w..w + WINDOW], at_end);
-            // still converging at the largest N studied, with no breakdown seen
-            let shrinking = at_end && bd.is_none() && e.shrinking;
-            if best.as_ref().is_none_or(|b| e.rel() < b.1.rel()) {
-                best = Some((s.theta, e, bd, shrinking));
+        let mut cands: Vec<Estimate> = (0..valid.len() - WINDOW)
+            .map(|i| estimate_inner(&valid, i))
+            .collect();
+        cands.push(estimate_end(&valid));
+        for e in cands {
+            // still converging at the largest N studied only counts without a breakdown
+            let st = study_status(&e, bd.is_none());
+            let better = best
+                .as_ref()
+                .is_none_or(|b| (st.rank(), e.rel()) < (b.3.rank(), b.1.rel()));
+            if better {
+                best = Some((s.theta, e, bd, st));
             }
         }
     }
-    let Some((th, e, bd, shrinking)) = best else {
+    let Some((th, e, bd, status)) = best else {
         return Verdict {
             quantity: q,
             status: Status::BrokenDown,
@@ -461,18 +524,11 @@ pub fn judge(q: Quantity, seqs: &[Sequence]) -> Verdict {
         };
     };
     let rel = e.rel();
-    let status = if rel <= CONVERGED_TOL || (shrinking && rel <= SHRINKING_TOL) {
-        Status::Converged
-    } else if rel <= ASYMPTOTIC_TOL {
-        Status::Asymptotic
-    } else {
-        Status::BrokenDown
-    };
     let [w0, w1] = e.window;
     let reason = match status {
         Status::Converged if rel <= CONVERGED_TOL => format!(
             "changes over N = {w0}..{w1} (theta = {th}) below {CONVERGED_TOL:e} relative{}",
-            if shrinking { " and still shrinking" } else { "" }
+            if e.shrinking { " and still shrinking" } else { "" }
         ),
         Status::Converged => format!(
             "still converging at N = {w1} (theta = {th}); the error bar {} (relative) includes the geometric tail estimate, more N would shrink it",
@@ -523,16 +579,38 @@ mod tests {
     }
 
     /// A geometric sequence x_n = 1 + 0.5^n: the tail estimate is exact, so the error bar is the
-    /// spread plus exactly the remaining distance to the limit.
+    /// spread of the last four values plus exactly the remaining distance to the limit.
     #[test]
     fn geometric_tail_is_exact() {
         let vals: Vec<f64> = (2..=30).map(|n| 1.0 + 0.5f64.powi(n)).collect();
         let v = fixed(Quantity::Kappa, &seq(&vals));
         let last = vals[vals.len() - 1];
-        let spread = vals[vals.len() - 3] - last;
+        let spread = vals[vals.len() - END_WINDOW] - last;
         assert!((v.error.unwrap() - (spread + (last - 1.0))).abs() < 1e-15);
         assert_eq!(v.status, Status::Converged);
         assert!(v.contains(1.0));
+    }
+
+    /// A turning point just before N (the changes shrink, then flip sign) is not convergence,
+    /// and the error bar spans the last four values.
+    #[test]
+    fn turning_point_is_not_converged() {
+        let v = fixed(Quantity::Kappa, &seq(&[1.0, 1.01, 1.0105, 1.0106, 1.01059]));
+        assert_eq!(v.status, Status::Unconverged, "{v:?}");
+        assert_eq!(v.window, Some([3, 6]));
+        assert!(v.error.unwrap() >= 1.0106 - 1.01);
+    }
+
+    /// An inner window that later values leave is widened to cover them and cannot be
+    /// `converged`; a clean regular end window wins over it.
+    #[test]
+    fn false_plateau_is_exposed_by_later_values() {
+        let vals = [
+            1.2, 1.25, 1.25000001, 1.25000002, 1.2501, 1.2502, 1.24, 1.235, 1.2345,
+        ];
+        let v = judge(Quantity::Kappa, &[seq(&vals)]);
+        assert_ne!(v.window, Some([3, 5]), "{v:?}");
+        assert!(v.contains(1.2345), "{v:?}");
     }
 
     #[test]

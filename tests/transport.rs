@@ -218,7 +218,7 @@ fn fixed_n_carries_verdicts() {
     let k = t.verdict(Quantity::Kappa).unwrap();
     assert_eq!(k.status, Status::Converged, "{k:?}");
     assert_eq!(k.value, t.raw.kappa.as_ref().unwrap().value());
-    assert_eq!(k.window, Some([10, 12]));
+    assert_eq!(k.window, Some([9, 12]));
     assert!(k.error.unwrap() < 1e-5 * k.value.unwrap());
     assert!(k.contains(1.196865849), "{k:?}");
 }

@@ -108,7 +108,7 @@ pub fn run_converge(a: &ConvergeArgs) -> Result<String> {
         format!("{t:>w$}")
     };
     for r in &st.rows {
-        let mut line = format!("{:>5} {:>3} ", format::num(r.theta, 4), r.n);
+        let mut line = format!("{:>5} {:>3} ", format::csv_num(r.theta), r.n);
         for &x in &qs {
             let mark = if r.breakdown.contains(&x) { "*" } else { " " };
             let v = r

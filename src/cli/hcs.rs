@@ -1,7 +1,7 @@
 //! `sonine hcs`: the self-consistent homogeneous cooling state and its convergence in K.
 
 use super::common::*;
-use super::format::{self, NO_VALUE};
+use super::format::{self, NOT_REQUESTED, NO_VALUE};
 use clap::Args;
 use serde::Serialize;
 use sonine::error::Result;
@@ -102,10 +102,14 @@ pub fn run_hcs(a: &HcsArgs) -> Result<String> {
         "K", "a2", "a3", "zeta0", "residual"
     );
     for r in &out.by_terms {
+        // no value where Newton failed; a3 does not exist at K = 2
+        let none = if r.error.is_some() {
+            NO_VALUE
+        } else {
+            NOT_REQUESTED
+        };
         let f = |x: Option<f64>| {
-            let t = x
-                .map(|v| format::num(v, 8))
-                .unwrap_or_else(|| NO_VALUE.into());
+            let t = x.map(|v| format::num(v, 8)).unwrap_or_else(|| none.into());
             format!("{t:>14}")
         };
         // a Newton failure has no residual: its error message ends the line instead

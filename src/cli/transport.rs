@@ -429,9 +429,8 @@ fn transport_table(a: &TransportArgs, rows: &[TransportRow]) -> String {
          # U unconverged; {NO_VALUE} = no value (P no plateau, B broken down); {NOT_REQUESTED} = not requested"
     );
     let q = a.quantities;
-    let _ = writeln!(
-        s,
-        "{:>6} {:>8}  {:<w$}  {:<w$}  {:<w$}",
+    let head = format!(
+        "{:>6} {:>8}  {:<w$}  {:<w$}  {}",
         "alpha",
         "zeta0",
         "kappa*",
@@ -439,6 +438,7 @@ fn transport_table(a: &TransportArgs, rows: &[TransportRow]) -> String {
         "eta*",
         w = CELL + 2
     );
+    let _ = writeln!(s, "{head}");
     for r in rows {
         let _ = writeln!(
             s,
