@@ -271,7 +271,8 @@ fn transport_csv_has_one_line_per_alpha() {
 
 /// The default `transport` is the convergence study: two runs give the same bytes (no wall
 /// times, no wall-clock budget), and at d = 3, alpha = 0.5 the kappa* and mu* error bars contain
-/// the values of a study up to N = 24 over theta = 1..4 (1.619031 +- 2.0e-5, 0.873980 +- 3.1e-5).
+/// the values of a study up to N = 24 over theta = 1..4 (its theta = 2 window N = 19..21, widened
+/// to the later values: 1.619031 +- 5.7e-5, 0.873980 +- 1.04e-4).
 #[test]
 fn transport_default_is_a_deterministic_study() {
     let args = [
@@ -291,7 +292,7 @@ fn transport_default_is_a_deterministic_study() {
     let r = &v[0];
     assert_eq!(r["basis"], "auto");
     assert!(r["theta"].is_null());
-    for (q, want, want_err) in [("kappa", 1.619031, 2.0e-5), ("mu", 0.873980, 3.1e-5)] {
+    for (q, want, want_err) in [("kappa", 1.619031, 5.7e-5), ("mu", 0.873980, 1.04e-4)] {
         let x = r[format!("{q}_star")].as_f64().unwrap();
         let e = r[format!("{q}_star_err")].as_f64().unwrap();
         assert!(

@@ -131,8 +131,8 @@ fn studies_refuse_statistical_engines() {
 /// The automatic study is deterministic and adaptive: at d = 3, alpha = 0.8 every quantity
 /// converges in the first stage (theta = 1, N <= 12); at alpha = 0.5 the oscillating theta = 1
 /// and theta = 1.5 sequences are not extended, theta = 2 is, and its error bars contain the
-/// values of a study up to N = 24 over theta = 1..4 (kappa* 1.619031 +- 2.0e-5,
-/// mu* 0.873980 +- 3.1e-5).
+/// values of a study up to N = 24 over theta = 1..4 (its theta = 2 window N = 19..21, widened
+/// to the later values: kappa* 1.619031 +- 5.7e-5, mu* 0.873980 +- 1.04e-4).
 #[test]
 fn auto_budget_is_adaptive_and_deterministic() {
     let g = GaussEngine::default();
@@ -158,8 +158,8 @@ fn auto_budget_is_adaptive_and_deterministic() {
     assert_eq!(a.thetas, vec![1.0, 1.5, 2.0]);
     assert_eq!(a.max_basis, vec![12, 12, 16]);
     for (q, want, want_err) in [
-        (Quantity::Kappa, 1.619031, 2.0e-5),
-        (Quantity::Mu, 0.873980, 3.1e-5),
+        (Quantity::Kappa, 1.619031, 5.7e-5),
+        (Quantity::Mu, 0.873980, 1.04e-4),
     ] {
         let v = a.verdict(q).unwrap();
         let (x, e) = (v.value.unwrap(), v.error.unwrap());
