@@ -18,7 +18,7 @@ use sonine::collision::{assemble, gauss::GaussEngine, Assembly, AssemblyRequest}
 use sonine::model::reference::ReferenceState;
 use sonine::references::{first_sonine, nu0};
 use sonine::spectrum;
-use sonine::transport::{transport, Quantities};
+use sonine::transport::{raw, Quantities};
 use std::f64::consts::FRAC_1_SQRT_2;
 
 /// (kappa*, mu*, eta*) from the full operator at basis size N, theta = 1, with the exact Gauss
@@ -29,7 +29,7 @@ fn coefficients(
     n: usize,
     q: Quantities,
 ) -> (Option<f64>, Option<f64>, Option<f64>) {
-    let t = transport(chi, n, 1.0, &q, None, &GaussEngine::default()).unwrap();
+    let t = raw(chi, n, 1.0, &q, None, &GaussEngine::default()).unwrap();
     let v = |c: Option<sonine::transport::Coefficient>| c.and_then(|c| c.value());
     (v(t.kappa), v(t.mu), v(t.eta))
 }
