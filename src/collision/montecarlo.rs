@@ -1,78 +1,95 @@
 //! Monte Carlo evaluation of the collision matrices, with a standard error for every element.
 //!
 //! The engine estimates the same m-averaged matrices as [`super::gauss`] (see its module doc and
-//! docs/theory.md sections 4-5): for each Sonine index k of chi,
-//! `first[(n, n')] = <phi_n, J[chi_k, psi_n']>` and `second[(n, n')] = <phi_n, J[psi_n', chi_k]>`,
-//! gain minus loss, in the scaled units of docs/theory.md section 1 (rates per unit of the scaled
-//! time s, the units of the Gauss engine). For one term write c_chi for the velocity carrying
-//! chi_k and t for the one carrying the trial function (first: c_chi = c1, t = c2; second:
-//! t = c1, c_chi = c2), g = c1 - c2, c1' = c1 - beta (s.g) s and
-//! Q_l(x, y) = zonal(d, l, x.y, |x|^2 |y|^2) (see [`crate::model::basis::zonal`]). Then
+//! docs/theory.md sections 4-5), in the scaled units of docs/theory.md section 1 (rates per unit
+//! of the scaled time s, the units of the Gauss engine), but in the symmetrised weak form: for
+//! each Sonine index k of chi it returns
 //!
 //! ```text
-//!   M_nn' = Gamma(d/2) theta^(-l) E[ w  S_k(|c_chi|^2/theta_chi)  p_n'(|t|^2/theta)  z_n ],
-//!   z_n   = (|S|/2) |s.g| p_n(|c1'|^2/theta) Q_l(c1', t)  -  b_d |g| p_n(|c1|^2/theta) Q_l(c1, t),
-//!   w     = lambda^d exp(-(1 - 1/lambda) (|c_chi|^2/theta_chi + |t|^2/theta)),
+//!   A_k[(n, n')] = <phi_n, J[chi_k, psi_n'] + J[psi_n', chi_k]>
+//!                = int dc1 dc2 chi_k(c1) psi_n'(c2) int ds Theta(s.g)(s.g)
+//!                      [phi_n(c1') + phi_n(c2') - phi_n(c1) - phi_n(c2)]
+//! ```
+//!
+//! in [`ComponentMatrices::first`], with [`ComponentMatrices::second`] (and its error) identically
+//! zero, so that `first + second` is the same sum the Gauss engine returns and
+//! [`super::assemble`] combines both engines alike. (The second form follows from relabelling
+//! 1 <-> 2 and s -> -s in <phi, J[psi, chi]>; g = c1 - c2, c1' = c1 - beta (s.g) s,
+//! c2' = c2 + beta (s.g) s.) All four values of the test function are taken on one shared draw,
+//! so for the collision invariants the bracket vanishes sample by sample: exactly for phi = 1
+//! (the mass row l = 0, n = 0 is zero with zero error) and to rounding for phi = c, because
+//! c1' + c2' = c1 + c2 (the momentum row l = 1, n = 0 is ~1e-16). Hence the momentum eigenvalue
+//! of the l = 1 block is zeta0/2 to rounding, and the density eigenvalue 0, with any number of
+//! samples. With Q_l(x, y) = zonal(d, l, x.y, |x|^2 |y|^2) (see [`crate::model::basis::zonal`]):
+//!
+//! ```text
+//!   A_k[(n, n')] = Gamma(d/2) theta^(-l) E[ w  S_k(|c1|^2/theta_chi)  p_n'(|c2|^2/theta)  z_n ],
+//!   z_n = (|S|/2)|s.g| [ P_n(c1') + P_n(c2') - P_n(c1) - P_n(c2) ],
+//!   P_n(x) = p_n(|x|^2/theta) Q_l(x, c2),
+//!   w   = lambda^d exp(-(1 - 1/lambda) (|c1|^2/theta_chi + |c2|^2/theta)),
 //! ```
 //!
 //! with the expectation over
 //!
-//! - c_chi and t drawn exactly from Gaussians widened by a factor lambda >= 1:
-//!   c_chi ~ exp(-|c|^2/(lambda theta_chi)), t ~ exp(-|c|^2/(lambda theta)) (Box-Muller normal
-//!   variates). The normalised Gaussians absorb the prefactors pi^(-d) theta^(-d/2)
-//!   theta_chi^(-d/2) of chi_k and psi_n', so the importance weight is the polynomial part times
-//!   the bounded ratio w <= lambda^d of the true to the sampling Gaussians (w = 1 for lambda = 1);
+//! - c1 (carrying chi_k) and c2 (carrying the trial function) drawn exactly from Gaussians
+//!   widened by a factor lambda >= 1: c1 ~ exp(-|c|^2/(lambda theta_chi)),
+//!   c2 ~ exp(-|c|^2/(lambda theta)), i.e. c1 = sqrt(lambda theta_chi) e1,
+//!   c2 = sqrt(lambda theta) e2 with e1, e2 ~ pi^(-d/2) exp(-|e|^2) (Box-Muller normal variates).
+//!   The normalised Gaussians absorb the prefactors pi^(-d) theta^(-d/2) theta_chi^(-d/2) of
+//!   chi_k and psi_n', so the importance weight is the polynomial part times the bounded ratio
+//!   w = lambda^d exp(-(lambda - 1)(|e1|^2 + |e2|^2)) <= lambda^d of the true to the sampling
+//!   Gaussians of the two particles (w = 1 for lambda = 1);
 //! - s uniform on the unit sphere (circle for d = 2), |S| = 2 pi^(d/2)/Gamma(d/2) (4 pi, 2 pi).
-//!   The kernel is Theta(s.g)(s.g)|S|; since c1' is the same for s and -s, the estimator averages
-//!   the antithetic pair (s, -s), whose kernel is (|S|/2)|s.g| (same mean, no sample wasted on
-//!   the wrong hemisphere);
-//! - no impact vector for the loss term: int ds Theta(s.g)(s.g) = b_d |g| (b_3 = pi, b_2 = 2)
-//!   is used exactly, which removes the s-noise of the loss. (Evaluating the loss with the gain's
-//!   s instead was measured to raise the errors by a median factor 1.1-1.2.) The one exception is
-//!   the row of the constant test function (l = 0, n = 0), where the loss is taken with the
-//!   gain's s: there phi(c1') - phi(c1) = 0 sample by sample, so that row is exactly zero with
-//!   zero error (mass conservation holds exactly, as in the Gauss engine).
+//!   The kernel is Theta(s.g)(s.g)|S|; since c1' and c2' are the same for s and -s, the
+//!   estimator averages the antithetic pair (s, -s), whose kernel is (|S|/2)|s.g| (same mean,
+//!   E[(|S|/2)|s.g|] = b_d |g| = int ds Theta(s.g)(s.g), b_3 = pi, b_2 = 2). Gain and loss share
+//!   this kernel: taking the loss with its exact s-integral b_d |g| instead would remove its
+//!   s-noise but break the sample-by-sample cancellation of the invariants.
+//!
+//! Variance: against the previous estimator (two independent draws per sample, one for
+//! <phi, J[chi, psi]> with the gain at c1' and one for <phi, J[psi, chi]>, each with its loss
+//! integrated over s exactly) the per-sample standard deviation of the elements of A_k is
+//! nearly unchanged (ratio new/old over the non-conserved elements of the N = 4 blocks
+//! l = 0, 1, 2, d = 2, 3, alpha = 0.8: median 0.97, range 0.26-1.23, the smallest at the nearly
+//! conserved energy row of l = 0) while a sample costs one draw instead of two, so the error at
+//! equal run time is smaller; the mass and momentum rows have no sampling error at all.
 //!
 //! Why lambda > 1 by default: with lambda = 1 (sampling the pair's own Gaussians, importance
 //! weight purely polynomial) the estimator has finite variance but a huge kurtosis, because the
 //! products of test, trial and Sonine polynomials grow like |c|^D, D = 4(N-1) + 2l + 2K. The
-//! sample variance then typically underestimates the true one and the mean is skewed. Measured
-//! on the 324 elements of the N = 3 test blocks (d = 2, 3; l = 0, 1, 2; theta = 1, 1.5;
-//! first-Sonine chi), lambda = 1 put 0.4% of the elements beyond 4 standard errors of the exact
-//! Gauss value (normal statistics: 0.006%) and 10 of 20 seeds had at least one such element; at
-//! N = 5 and 8 every seed had, with deviations up to 60 and 100 standard errors. Widening the
-//! sampling Gaussians bounds the weight (w <= lambda^d) and makes the tails Gaussian: with the
-//! default lambda = 2 + D/16 ([`MonteCarloEngine::sampling_width`]) the fractions beyond 3 and 4
-//! standard errors were the normal ones at N = 3, 5 and 8, and the errors 5-6 times smaller
-//! than with lambda = 1 at the same S. [`MonteCarloEngine::components_with_width`] runs any
-//! lambda in [1, 16].
+//! sample variance then typically underestimates the true one and the mean is skewed (measured
+//! with the previous estimator on the N = 3 test blocks: lambda = 1 put 0.4% of the elements
+//! beyond 4 standard errors of the exact Gauss value, normal statistics 0.006%; at N = 5 and 8
+//! deviations reached 60 and 100 standard errors). Widening the sampling Gaussians bounds the
+//! weight (w <= lambda^d) and makes the tails Gaussian: with the default lambda = 2 + D/16
+//! ([`MonteCarloEngine::sampling_width`]) the fractions beyond 3 and 4 standard errors are
+//! close to the normal ones (re-measured for the symmetrised estimator with
+//! `examples/mc_tails.rs`: 10 seeds x 12 blocks at each of N = 3, 5, 8, 4e5 samples, fractions
+//! 2.3e-3 to 3.9e-3 beyond 3 and 0 to 1.9e-4 beyond 4 errors against the normal 2.7e-3 and
+//! 6.3e-5, rms deviation/error 1.02-1.03; at 5e4 samples the rms reaches 1.1, the sample
+//! variance of a heavy-tailed integrand converging slowly).
+//! [`MonteCarloEngine::components_with_width`] runs any lambda in [1, 16].
 //!
-//! Each of the S samples consists of two independent draws (e1, e2, s), one for `first` and one
-//! for `second`, with c1 = sqrt(lambda theta_1) e1, c2 = sqrt(lambda theta_2) e2,
-//! (theta_1, theta_2) = (theta_chi, theta) for `first` and (theta, theta_chi) for `second`, and
-//! e1, e2 ~ pi^(-d/2) exp(-|e|^2). Within one term the draw is shared by all elements and all k,
-//! so the errors of different elements and of different k are correlated (each is still the
-//! correct error of its own element). The two terms are independent, so the error that
-//! [`super::assemble`] gives Lambda (first and second added in quadrature) is correct: measured
-//! ratio of the scatter over 40 seeds to the reported error 0.82-1.25 (mean 1.0) over all
-//! elements of the N = 3 blocks l = 0, 1, 2, whereas one draw shared by both terms gave
-//! 0.7-1.4 because first and second are then correlated. Only the weak correlation between
-//! the k's, which enter Lambda with weights a_k, is still ignored by `assemble`. The standard
-//! error of an element is sqrt(var/S), with the per-sample variance var from the sums of X and
-//! X^2 of each chunk merged over chunks with the pairwise (Chan et al.) update.
+//! Errors: the draw is shared by all elements and all k, so the errors of different elements
+//! and of different k are correlated (each is still the correct error of its own element);
+//! [`super::assemble`] adds the errors of the k's, which enter Lambda with weights a_k, in
+//! quadrature and so ignores that (weak, a_2 being small) correlation. Quantities derived from
+//! many elements, such as eigenvalues, get their error bars from independent batches instead
+//! ([`crate::spectrum::batch_eigenvalues`]). The standard error of an element is sqrt(var/S),
+//! with the per-sample variance var from the sums of X and X^2 of each chunk merged over chunks
+//! with the pairwise (Chan et al.) update.
 //!
 //! Reproducibility: the S samples are split into [`CHUNKS`] fixed chunks (sizes differ by at most
 //! one); chunk j uses the Xoshiro256++ stream `seed_from_u64(seed)` advanced by j jumps (2^128
 //! steps each, so the streams never overlap). Chunks run in parallel with rayon and are combined
 //! in chunk order, so the result is bit-identical for any number of threads.
 //!
-//! Cost per sample and term: O(N) recurrences (trial values at t, test values at c1 and c1',
-//! Sonine values) and O(K N^2) accumulation; about 2.7e6 samples/s (N = 4) and 1.8e6 samples/s
-//! (N = 8) on one core for d = 3, l = 1, K = 2 (a sample = one draw for each term).
+//! Cost per sample: O(N) recurrences (trial values at c2, the four test values interleaved,
+//! Sonine values at c1) and O(K N^2) accumulation; THROUGHPUT.
 
 use super::{check_chi, BlockSpec, CollisionEngine, ComponentMatrices, QuadratureOrders};
 use crate::error::{Result, SonineError};
-use crate::model::basis::{zonal, RecurrenceTable};
+use crate::model::basis::{sphere_area, zonal, RecurrenceTable};
 use crate::model::reference::sonine_values;
 use faer::Mat;
 use rand::{RngCore, SeedableRng};
@@ -93,8 +110,8 @@ pub const MAX_WIDTH: f64 = 16.0;
 /// [`MonteCarloEngine::sampling_width`]; the estimator is described in the module doc.
 #[derive(Clone, Copy, Debug)]
 pub struct MonteCarloEngine {
-    /// Number S of samples (c1, c2, s) per block, shared by both terms and all elements; at
-    /// least 2 (the error needs a sample variance). The errors fall like S^(-1/2).
+    /// Number S of samples (c1, c2, s) per block, shared by all elements and all Sonine
+    /// components; at least 2 (the error needs a sample variance). The errors fall like S^(-1/2).
     pub samples: u64,
     /// Seed of the random streams; the same seed gives bit-identical matrices.
     pub seed: u64,
@@ -117,11 +134,10 @@ struct Setup {
     rec: RecurrenceTable,
     chi: Vec<usize>,
     kmax: usize,
-    bd: f64,
     half_sphere: f64,
 }
 
-/// Sums of X and X^2 over one chunk; layout [term][k][n][n'] (term 0 = first, 1 = second).
+/// Sums of X and X^2 over one chunk; layout [k][n][n'].
 struct Sums {
     count: u64,
     s1: Vec<f64>,
@@ -180,13 +196,14 @@ impl Setup {
         }
     }
 
-    /// Add the sample (e1, e2, s) of term `first` (chi at c1) or second (trial at c1) to that
-    /// term's sums s1, s2 ([k][n][n'] layout). `w0` is the common importance weight.
+    /// Add the sample (e1, e2, s) to the sums s1 (of X) and s2 (of X^2), [k][n][n'] layout:
+    /// c1 = sqrt(lambda theta_chi) e1 carries chi_k, c2 = sqrt(lambda theta) e2 the trial function,
+    /// and the test vector is z_n = K [phi_n(c1') + phi_n(c2') - phi_n(c1) - phi_n(c2)] with one
+    /// kernel K = (|S|/2)|s.g| for all four terms. `w0` is the importance weight.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn add_term(
+    fn add_sample(
         &self,
-        first: bool,
         e1: &[f64; 3],
         e2: &[f64; 3],
         s: &[f64; 3],
@@ -196,50 +213,37 @@ impl Setup {
         s2: &mut [f64],
     ) {
         let (n, l, d) = (self.n, self.l, self.d);
-        // (c1, c2), the trial velocity t, |t|^2/theta and |c_chi|^2/theta_chi
-        let (c1, c2, xt, xchi) = if first {
-            (
-                scaled(self.fchi, e1),
-                scaled(self.ftr, e2),
-                self.lambda * dot(e2, e2),
-                self.lambda * dot(e1, e1),
-            )
-        } else {
-            (
-                scaled(self.ftr, e1),
-                scaled(self.fchi, e2),
-                self.lambda * dot(e1, e1),
-                self.lambda * dot(e2, e2),
-            )
-        };
-        let t = if first { c2 } else { c1 };
+        let c1 = scaled(self.fchi, e1);
+        let c2 = scaled(self.ftr, e2);
         let g = [c1[0] - c2[0], c1[1] - c2[1], c1[2] - c2[2]];
         let sg = dot(s, &g);
         let v = self.beta * sg;
         let c1p = [c1[0] - v * s[0], c1[1] - v * s[1], c1[2] - v * s[2]];
-        let t2 = dot(&t, &t);
-        // trial values p_n'(|t|^2/theta) and their squares
-        self.rec.write(xt, 1.0, &mut w.u);
+        let c2p = [c2[0] + v * s[0], c2[1] + v * s[1], c2[2] + v * s[2]];
+        // trial values p_n'(|c2|^2/theta) and their squares
+        self.rec.write(self.lambda * dot(e2, e2), 1.0, &mut w.u);
         for (y, &x) in w.u2.iter_mut().zip(&w.u) {
             *y = x * x;
         }
-        // gain: antithetic kernel (|S|/2)|s.g|, test function at c1'
-        let c1p2 = dot(&c1p, &c1p);
-        let q = zonal(d, l, dot(&c1p, &t), c1p2 * t2);
+        // test function at the four velocities, weighted by +K (gain) and -K (loss); for the
+        // collision invariants the four terms cancel exactly (phi = 1) or to rounding (phi = c)
+        let t2 = dot(&c2, &c2);
         let kern = self.half_sphere * sg.abs();
-        self.rec.write(c1p2 * self.inv_th, kern * q, &mut w.z);
-        // loss: exact s-integral b_d |g|, test function at c1
-        let c12 = dot(&c1, &c1);
-        let q = zonal(d, l, dot(&c1, &t), c12 * t2);
-        let gn = dot(&g, &g).sqrt();
-        self.rec
-            .accumulate(c12 * self.inv_th, -self.bd * gn * q, &mut w.z);
-        if l == 0 {
-            // phi_0 is constant: phi(c1') - phi(c1) = 0 for every sample (mass conservation)
-            w.z[0] = 0.0;
-        }
-        // X_(k,n,n') = w0 S_k z_n u_n': accumulate X and X^2
-        sonine_values(d, xchi, &mut w.sk);
+        let (a1, a2, b1, b2) = (dot(&c1p, &c1p), dot(&c2p, &c2p), dot(&c1, &c1), t2);
+        let q = [
+            zonal(d, l, dot(&c1p, &c2), a1 * t2),
+            zonal(d, l, dot(&c2p, &c2), a2 * t2),
+            zonal(d, l, dot(&c1, &c2), b1 * t2),
+            zonal(d, l, t2, t2 * t2),
+        ];
+        w.z.iter_mut().for_each(|z| *z = 0.0);
+        self.rec.accumulate_many(
+            [a1, a2, b1, b2].map(|x| x * self.inv_th),
+            [kern * q[0], kern * q[1], -kern * q[2], -kern * q[3]],
+            &mut w.z,
+        );
+        // X_(k,n,n') = w0 S_k(|c1|^2/theta_chi) z_n u_n': accumulate X and X^2
+        sonine_values(d, self.lambda * dot(e1, e1), &mut w.sk);
         let nn = n * n;
         for (j, &k) in self.chi.iter().enumerate() {
             let wk = w0 * w.sk[k];
@@ -262,31 +266,35 @@ impl Setup {
     fn chunk(&self, mut rng: Xoshiro256PlusPlus, count: u64) -> Sums {
         let n = self.n;
         let per = self.chi.len() * n * n;
-        let mut s1 = vec![0.0; 2 * per];
-        let mut s2 = vec![0.0; 2 * per];
+        let mut s1 = vec![0.0; per];
+        let mut s2 = vec![0.0; per];
         let mut w = Scratch {
             u: vec![0.0; n],
             u2: vec![0.0; n],
             z: vec![0.0; n],
             sk: vec![0.0; self.kmax + 1],
         };
-        let (f1, f2) = s1.split_at_mut(per);
-        let (q1, q2) = s2.split_at_mut(per);
         for _ in 0..count {
-            // independent draws for the two terms (see the module doc)
-            for (first, acc1, acc2) in [(true, &mut *f1, &mut *q1), (false, &mut *f2, &mut *q2)] {
-                let (e1, e2, s) = self.draw(&mut rng);
-                // weight of the true to the widened Gaussians
-                let w0 =
-                    self.wnorm * (-(self.lambda - 1.0) * (dot(&e1, &e1) + dot(&e2, &e2))).exp();
-                self.add_term(first, &e1, &e2, &s, w0, &mut w, acc1, acc2);
-            }
+            let (e1, e2, s) = self.draw(&mut rng);
+            // weight of the true to the widened Gaussians
+            let w0 = self.wnorm * (-(self.lambda - 1.0) * (dot(&e1, &e1) + dot(&e2, &e2))).exp();
+            self.add_sample(&e1, &e2, &s, w0, &mut w, &mut s1, &mut s2);
         }
         Sums { count, s1, s2 }
     }
 }
 
 impl MonteCarloEngine {
+    /// The engine of batch b (0-based) of `batches` independent batches sharing `total` samples:
+    /// total/batches samples (at least 2) and the seed `seed * 1_000_003 + b` (wrapping), so
+    /// the batches draw from different streams and the whole set is reproducible from `seed`.
+    pub fn batch(total: u64, batches: usize, seed: u64, b: usize) -> Self {
+        Self {
+            samples: (total / batches.max(1) as u64).max(2),
+            seed: seed.wrapping_mul(1_000_003).wrapping_add(b as u64),
+        }
+    }
+
     /// Default sampling width lambda = 2 + D/16 for block l with N functions and chi of highest
     /// Sonine index `kmax`, D = 4(N-1) + 2l + 2 kmax the polynomial degree of the integrand
     /// (chosen from measured errors at N = 3, 5, 8; the optimum is broad).
@@ -329,7 +337,7 @@ impl MonteCarloEngine {
         let (d, l, n) = (spec.d(), spec.l(), spec.n());
         let rec = RecurrenceTable::new(d, l, n);
         let df = d as f64;
-        let sphere = 2.0 * PI.powf(df / 2.0) / libm::tgamma(df / 2.0);
+        let sphere = sphere_area(d);
         let setup = Setup {
             d,
             l,
@@ -343,7 +351,6 @@ impl MonteCarloEngine {
             rec,
             chi: chi.to_vec(),
             kmax: chi.iter().copied().max().unwrap_or(0),
-            bd: if d == 3 { PI } else { 2.0 },
             half_sphere: 0.5 * sphere,
         };
         // chunk j: the stream seed_from_u64(seed) advanced by j jumps
@@ -360,7 +367,7 @@ impl MonteCarloEngine {
             .collect();
 
         // merge in chunk order: running mean and M2 (sum of squared deviations), Chan's update
-        let len = 2 * chi.len() * n * n;
+        let len = chi.len() * n * n;
         let mut mean = vec![0.0; len];
         let mut m2 = vec![0.0; len];
         let mut count = 0u64;
@@ -379,7 +386,6 @@ impl MonteCarloEngine {
         let s = count as f64;
         let pref = libm::tgamma(df / 2.0) * spec.theta().powi(-(l as i32));
         let nn = n * n;
-        let per = chi.len() * nn;
         let value = |off: usize| Mat::<f64>::from_fn(n, n, |i, j| pref * mean[off + i * n + j]);
         let error = |off: usize| {
             Mat::<f64>::from_fn(n, n, |i, j| {
@@ -391,9 +397,9 @@ impl MonteCarloEngine {
             .map(|(j, &k)| ComponentMatrices {
                 k,
                 first: value(j * nn),
-                second: value(per + j * nn),
+                second: Mat::zeros(n, n),
                 first_err: Some(error(j * nn)),
-                second_err: Some(error(per + j * nn)),
+                second_err: Some(Mat::zeros(n, n)),
             })
             .collect()
     }
@@ -408,8 +414,10 @@ impl CollisionEngine for MonteCarloEngine {
         super::EngineKind::Statistical
     }
 
-    /// Estimates of `first` and `second` for every k in `chi`, with their standard errors in
-    /// `first_err` / `second_err`, at the default sampling width; no quadrature orders (None).
+    /// For every k in `chi`, the estimate of the symmetrised matrix
+    /// <phi_n, J[chi_k, psi_n'] + J[psi_n', chi_k]> in `first` with its standard errors in
+    /// `first_err`, and `second` = `second_err` = 0 (see the module doc), at the default sampling
+    /// width; no quadrature orders (None).
     fn components(
         &self,
         spec: &BlockSpec,
