@@ -85,7 +85,10 @@
 //! in chunk order, so the result is bit-identical for any number of threads.
 //!
 //! Cost per sample: O(N) recurrences (trial values at c2, the four test values interleaved,
-//! Sonine values at c1) and O(K N^2) accumulation; THROUGHPUT.
+//! Sonine values at c1) and O(K N^2) accumulation. Measured CPU time on one core
+//! (`examples/mc_throughput.rs`, K = 2, alpha = 0.8): 5.3e6 samples/s for d = 3, l = 1, N = 4,
+//! 3.3e6 for N = 8, 6.7e6 for d = 2, l = 1, N = 4; the previous two-draw estimator managed
+//! 2.4e6, 1.7e6 and 2.9e6.
 
 use super::{check_chi, BlockSpec, CollisionEngine, ComponentMatrices, QuadratureOrders};
 use crate::error::{Result, SonineError};
