@@ -91,12 +91,7 @@ fn main_sonine(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
     };
     faer::set_global_parallelism(faer::Par::Seq);
     match cli.command {
-        Command::Spectrum(a) => emit(
-            a.common
-                .engine
-                .make(0, true)
-                .and_then(|e| run_spectrum(&a, e.as_ref())),
-        ),
+        Command::Spectrum(a) => emit(run_spectrum(&a)),
         Command::Hcs(a) => emit(run_hcs(&a)),
         Command::Transport(a) => emit(run_transport(&a)),
         Command::Converge(a) => emit(
@@ -127,13 +122,7 @@ fn main_spectrum(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
         Err(code) => return code,
     };
     faer::set_global_parallelism(faer::Par::Seq);
-    emit(
-        cli.args
-            .common
-            .engine
-            .make(0, true)
-            .and_then(|e| run_spectrum(&cli.args, e.as_ref())),
-    )
+    emit(run_spectrum(&cli.args))
 }
 
 /// Entry point of both binaries (`CARGO_BIN_NAME` tells which is running); returns the process

@@ -1,42 +1,95 @@
 //! `sonine spectrum` / `spectrum`: eigenvalues, eigenvectors and matrices of the Galerkin blocks.
+//!
+//! With the exact Gauss engine the eigenvalues are exact to rounding. With `--engine montecarlo`
+//! the samples are split into `--batches` independent batches and every eigenvalue carries the
+//! standard error of the batch mean ([`sonine::spectrum::batch_eigenvalues`]); the reported
+//! eigenvalues, vectors and matrices are those of the batch-mean block.
 
-#[allow(unused_imports)]
-use super::common::*;
-use clap::Args;
+use super::common::{parse_reference, progress};
+use super::format::{num, with_err, NOT_REQUESTED};
+use clap::{Args, ValueEnum};
 use serde::Serialize;
-use sonine::collision::{assemble, AssemblyRequest, CollisionEngine};
+use sonine::collision::gauss::GaussEngine;
+use sonine::collision::montecarlo::MonteCarloEngine;
+use sonine::collision::{assemble, Assembly, AssemblyRequest, CollisionEngine, QuadratureOrders};
 use sonine::error::{Result, SonineError};
 use sonine::spectrum::{self, HydroMode};
+
+/// Collision engine of `spectrum`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SpectrumEngine {
+    /// Exact Gauss quadrature.
+    Gauss,
+    /// Monte Carlo sampling; eigenvalues with batch error bars.
+    Montecarlo,
+}
+
+const DEFAULT_SAMPLES: u64 = 1_000_000;
+const DEFAULT_BATCHES: usize = 8;
+const DEFAULT_SEED: u64 = 1;
 
 /// Arguments of `spectrum`.
 #[derive(Args, Debug, Clone)]
 pub struct SpectrumArgs {
-    #[command(flatten)]
-    pub common: Common,
+    /// Spatial dimension (2 = disks, 3 = spheres).
+    #[arg(long, default_value_t = 3)]
+    pub dim: usize,
     /// Coefficient of normal restitution, in (0, 1].
     #[arg(long, default_value_t = 0.8, allow_negative_numbers = true)]
-    alpha: f64,
+    pub alpha: f64,
     /// Radial functions per block (n = 0..N-1).
     #[arg(long, default_value_t = 6)]
-    basis: usize,
+    pub basis: usize,
+    /// Basis scale theta (trial Gaussian exp(-c^2/theta)).
+    #[arg(long, default_value_t = 1.0)]
+    pub theta: f64,
+    /// Reference state: `sonine1` (the seed's first-Sonine chi) or `hcs:K` (self-consistent HCS with K Sonine terms).
+    #[arg(long, default_value = "sonine1")]
+    pub reference: String,
     /// Blocks (angular momenta) to compute, comma separated.
     #[arg(long, default_value = "0,1,2", value_delimiter = ',')]
-    blocks: Vec<usize>,
-    /// Also output left and right eigenvectors.
+    pub blocks: Vec<usize>,
+    /// Also output left and right eigenvectors (unit norm, largest component real positive; the
+    /// table omits imaginary parts below 1e-12).
     #[arg(long)]
-    vectors: bool,
-    /// Also output the block matrices Lambda^(l).
+    pub vectors: bool,
+    /// Also output the block matrices Lambda^(l) (Monte Carlo: with their element errors).
     #[arg(long)]
-    matrix: bool,
+    pub matrix: bool,
     /// Skip condition numbers (then no eigenvectors are computed at all).
+    #[arg(long, conflicts_with = "vectors")]
+    pub no_condition: bool,
+    /// Machine-readable JSON on stdout instead of a table.
     #[arg(long)]
-    no_condition: bool,
+    pub json: bool,
+    /// No progress output on stderr (Monte Carlo batches).
+    #[arg(long)]
+    pub quiet: bool,
+    /// Collision engine.
+    #[arg(long, value_enum, default_value_t = SpectrumEngine::Gauss)]
+    pub engine: SpectrumEngine,
+    /// Monte Carlo only: samples per block, over all batches [default: 1000000].
+    #[arg(long)]
+    pub samples: Option<u64>,
+    /// Monte Carlo only: independent batches for the eigenvalue error bars [default: 8].
+    #[arg(long)]
+    pub batches: Option<usize>,
+    /// Monte Carlo only: random seed; the same seed gives the same numbers [default: 1].
+    #[arg(long)]
+    pub seed: Option<u64>,
 }
 
 #[derive(Serialize)]
 struct BlockOut {
     l: usize,
     eigenvalues: Vec<[f64; 2]>,
+    /// Standard errors [re, im] of the eigenvalues from the batches (Monte Carlo only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    eigenvalues_err: Option<Vec<[f64; 2]>>,
+    /// First-order estimate of |delta lambda| from the element errors (Monte Carlo only; a
+    /// cross-check that neglects the correlations between elements).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    eigenvalues_err_first_order: Option<Vec<f64>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     condition: Option<Vec<f64>>,
     hydrodynamic: Vec<HydroMode>,
@@ -46,7 +99,17 @@ struct BlockOut {
     left_eigenvectors: Option<Vec<Vec<[f64; 2]>>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     matrix: Option<Vec<Vec<f64>>>,
-    quadrature: Option<sonine::collision::QuadratureOrders>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    matrix_err: Option<Vec<Vec<f64>>>,
+    quadrature: Option<QuadratureOrders>,
+}
+
+#[derive(Serialize)]
+struct MonteCarloOut {
+    samples: u64,
+    batches: usize,
+    samples_per_batch: u64,
+    seed: u64,
 }
 
 #[derive(Serialize)]
@@ -59,6 +122,8 @@ struct SpectrumOut {
     a: Vec<f64>,
     zeta0: f64,
     engine: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    monte_carlo: Option<MonteCarloOut>,
     blocks: Vec<BlockOut>,
 }
 
@@ -72,33 +137,114 @@ fn columns(m: &faer::Mat<faer::c64>) -> Vec<Vec<[f64; 2]>> {
         .collect()
 }
 
-pub fn run_spectrum(a: &SpectrumArgs, engine: &dyn CollisionEngine) -> Result<String> {
-    let c = &a.common;
-    let reference = parse_reference(&c.reference, c.dim, a.alpha)?;
+fn rows(m: &faer::Mat<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+        .collect()
+}
+
+/// The Monte Carlo settings, or an error naming a Monte Carlo option given with the Gauss engine.
+fn monte_carlo_settings(a: &SpectrumArgs) -> Result<Option<MonteCarloOut>> {
+    if a.engine == SpectrumEngine::Gauss {
+        for (given, name) in [
+            (a.samples.is_some(), "--samples"),
+            (a.batches.is_some(), "--batches"),
+            (a.seed.is_some(), "--seed"),
+        ] {
+            if given {
+                return Err(SonineError::InvalidParameter(format!(
+                    "{name} applies only to --engine montecarlo"
+                )));
+            }
+        }
+        return Ok(None);
+    }
+    let samples = a.samples.unwrap_or(DEFAULT_SAMPLES);
+    let batches = a.batches.unwrap_or(DEFAULT_BATCHES);
+    if batches < 2 {
+        return Err(SonineError::InvalidParameter(format!(
+            "--batches must be at least 2 for an error bar, got {batches}"
+        )));
+    }
+    if samples < 2 * batches as u64 {
+        return Err(SonineError::InvalidParameter(format!(
+            "--samples must be at least 2 x --batches = {}, got {samples}",
+            2 * batches
+        )));
+    }
+    Ok(Some(MonteCarloOut {
+        samples,
+        batches,
+        samples_per_batch: samples / batches as u64,
+        seed: a.seed.unwrap_or(DEFAULT_SEED),
+    }))
+}
+
+/// Run `spectrum` and return its output (table or JSON).
+pub fn run_spectrum(a: &SpectrumArgs) -> Result<String> {
+    let mc = monte_carlo_settings(a)?;
+    let reference = parse_reference(&a.reference, a.dim, a.alpha)?;
     let req = AssemblyRequest {
-        d: c.dim,
+        d: a.dim,
         alpha: a.alpha,
         reference: reference.clone(),
         blocks: a.blocks.clone(),
         basis: a.basis,
-        theta: c.theta,
+        theta: a.theta,
     };
     req.validate()?;
-    let asm = assemble(&req, engine)?;
+    // the assembly (batch mean for Monte Carlo) and, per block, eigenvalue errors and modes
+    let (asm, stats, engine_name): (Assembly, Option<Vec<_>>, &str) = match &mc {
+        None => {
+            let engine = GaussEngine::default();
+            (assemble(&req, &engine)?, None, engine.name())
+        }
+        Some(m) => {
+            let pb = progress(m.batches, a.quiet, "spectrum (Monte Carlo batches)");
+            let make = |b: usize| -> Box<dyn CollisionEngine> {
+                Box::new(MonteCarloEngine::batch(m.samples, m.batches, m.seed, b))
+            };
+            let bs =
+                spectrum::batch_eigenvalues_with_progress(&req, m.batches, &make, &|| pb.inc(1))?;
+            pb.finish_and_clear();
+            let name = bs.assembly.engine;
+            (bs.assembly, Some(bs.blocks), name)
+        }
+    };
     let mut out = Vec::new();
-    for b in &asm.blocks {
+    for (k, b) in asm.blocks.iter().enumerate() {
         let want_vec = a.vectors || !a.no_condition;
-        let (values, eig) = if want_vec {
-            let e = spectrum::eigen(&b.lambda)?;
-            (e.values.clone(), Some(e))
+        let eig = if want_vec {
+            Some(spectrum::eigen(&b.lambda)?)
         } else {
-            (spectrum::eigenvalues(&b.lambda)?, None)
+            None
+        };
+        let (values, errors, hydrodynamic) = match &stats {
+            Some(s) => (
+                s[k].values.clone(),
+                Some(s[k].errors.clone()),
+                s[k].hydrodynamic.clone(),
+            ),
+            None => {
+                let v = match &eig {
+                    Some(e) => e.values.clone(),
+                    None => spectrum::eigenvalues(&b.lambda)?,
+                };
+                let h = spectrum::hydrodynamic_modes(b.l, &v, asm.zeta0);
+                (v, None, h)
+            }
+        };
+        let first_order = match (&eig, &b.lambda_err) {
+            (Some(e), Some(err)) => Some(spectrum::first_order_errors(e, err)?),
+            _ => None,
         };
         out.push(BlockOut {
             l: b.l,
             eigenvalues: values.iter().map(|v| [v.re, v.im]).collect(),
+            eigenvalues_err: errors,
+            eigenvalues_err_first_order: first_order,
             condition: eig.as_ref().and_then(|e| e.condition.clone()),
-            hydrodynamic: spectrum::hydrodynamic_modes(b.l, &values, asm.zeta0),
+            hydrodynamic,
             right_eigenvectors: if a.vectors {
                 eig.as_ref().and_then(|e| e.right.as_ref().map(columns))
             } else {
@@ -109,30 +255,108 @@ pub fn run_spectrum(a: &SpectrumArgs, engine: &dyn CollisionEngine) -> Result<St
             } else {
                 None
             },
-            matrix: a.matrix.then(|| {
-                (0..b.lambda.nrows())
-                    .map(|i| (0..b.lambda.ncols()).map(|j| b.lambda[(i, j)]).collect())
-                    .collect()
-            }),
+            matrix: a.matrix.then(|| rows(&b.lambda)),
+            matrix_err: if a.matrix {
+                b.lambda_err.as_ref().map(rows)
+            } else {
+                None
+            },
             quadrature: b.orders,
         });
     }
     let report = SpectrumOut {
-        dim: c.dim,
+        dim: a.dim,
         alpha: a.alpha,
         basis: a.basis,
-        theta: c.theta,
-        reference: c.reference.clone(),
+        theta: a.theta,
+        reference: a.reference.clone(),
         a: reference.a.clone(),
         zeta0: asm.zeta0,
-        engine: engine.name().to_string(),
+        engine: engine_name.to_string(),
+        monte_carlo: mc,
         blocks: out,
     };
-    if c.json {
+    if a.json {
         return serde_json::to_string_pretty(&report)
             .map_err(|e| SonineError::InvalidParameter(e.to_string()));
     }
     Ok(spectrum_table(&report))
+}
+
+/// Widest line of the human output.
+const WIDTH: usize = 100;
+
+/// An eigenvalue part or matrix element for people: 10 significant digits (the Gauss values are
+/// exact to rounding), 3 for magnitudes below 1e-3 and 2 below 1e-12 (rounding-level zeros
+/// print as `1.3e-17`).
+fn value(x: f64) -> String {
+    let ax = x.abs();
+    if ax < 1e-12 {
+        num(x, 2)
+    } else if ax < 1e-3 {
+        num(x, 3)
+    } else {
+        num(x, 10)
+    }
+}
+
+/// A value with its error bar when there is one (and it is not zero). Errors at the rounding
+/// level (below 1e-10, as for the conserved modes) do not round the value away.
+fn value_err(x: f64, err: Option<f64>) -> String {
+    match err {
+        Some(e) if e > 0.0 && e < 1e-10 => format!("{} +- {}", value(x), num(e, 2)),
+        Some(e) if e > 0.0 => with_err(x, e),
+        _ => value(x),
+    }
+}
+
+/// A vector component: 6 significant digits, 2 at the rounding level.
+fn component(x: f64) -> String {
+    if x.abs() < 1e-12 {
+        num(x, 2)
+    } else {
+        num(x, 6)
+    }
+}
+
+/// A complex vector component: `0.912345`, `0.100000-0.0200000i`; an imaginary part below
+/// 1e-12 (rounding in a unit vector, e.g. of a real eigenvalue) is not printed.
+fn complex(re: f64, im: f64) -> String {
+    if im.abs() < 1e-12 {
+        component(re)
+    } else {
+        format!(
+            "{}{}{}i",
+            component(re),
+            if im < 0.0 { "-" } else { "+" },
+            component(im.abs())
+        )
+    }
+}
+
+/// `label` followed by the items separated by two spaces, wrapped to [`WIDTH`] columns with the
+/// continuation lines indented under the first item.
+fn wrapped(label: &str, items: &[String]) -> String {
+    let indent = " ".repeat(label.chars().count());
+    let mut out = String::new();
+    let mut line = label.to_string();
+    let mut fresh = true;
+    for it in items {
+        if !fresh && line.chars().count() + 2 + it.chars().count() > WIDTH {
+            out.push_str(line.trim_end());
+            out.push('\n');
+            line = indent.clone();
+            fresh = true;
+        }
+        if !fresh {
+            line.push_str("  ");
+        }
+        line.push_str(it);
+        fresh = false;
+    }
+    out.push_str(line.trim_end());
+    out.push('\n');
+    out
 }
 
 fn spectrum_table(r: &SpectrumOut) -> String {
@@ -140,51 +364,102 @@ fn spectrum_table(r: &SpectrumOut) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "# d = {}, alpha = {}, N = {}, theta = {}, reference = {} (a = {:?}), zeta0 = {:.10}, engine = {}",
-        r.dim, r.alpha, r.basis, r.theta, r.reference, r.a, r.zeta0, r.engine
+        "# d = {}, alpha = {}, N = {}, theta = {}, reference = {}, engine = {}",
+        r.dim, r.alpha, r.basis, r.theta, r.reference, r.engine
     );
+    let a: Vec<String> = r.a.iter().map(|&x| value(x)).collect();
+    s.push_str(&wrapped(
+        &format!(
+            "# zeta0 = {}, Sonine coefficients a_2.. = ",
+            num(r.zeta0, 10)
+        ),
+        &a,
+    ));
+    if let Some(m) = &r.monte_carlo {
+        let _ = writeln!(
+            s,
+            "# Monte Carlo: {} samples per block in {} batches of {}, seed {}; +- is the",
+            m.samples, m.batches, m.samples_per_batch, m.seed
+        );
+        let _ = writeln!(
+            s,
+            "# standard error of the batch mean (values are those of the batch-mean block)"
+        );
+    }
     for b in &r.blocks {
         let _ = writeln!(s, "\n## block l = {}", b.l);
         let _ = writeln!(
             s,
-            "{:>4}  {:>22}  {:>14}  {:>12}  mode",
+            "{:>4}  {:>24}  {:>24}  {:>10}  mode",
             "i", "Re lambda", "Im lambda", "condition"
         );
         for (i, v) in b.eigenvalues.iter().enumerate() {
+            let e = b.eigenvalues_err.as_ref().map(|e| e[i]);
             let cond = b
                 .condition
                 .as_ref()
-                .map(|c| format!("{:12.4e}", c[i]))
-                .unwrap_or_else(|| format!("{:>12}", "-"));
+                .map(|c| num(c[i], 4))
+                .unwrap_or_else(|| NOT_REQUESTED.into());
             let mode = b
                 .hydrodynamic
                 .iter()
                 .find(|h| h.index == i)
-                .map(|h| {
-                    format!(
-                        "{} (expected {:.10}, deviation {:.3e}){}",
-                        h.mode,
-                        h.expected,
-                        h.deviation,
-                        if h.suspect {
-                            " SUSPECT: far from the exact value"
-                        } else {
-                            ""
-                        }
-                    )
-                })
-                .unwrap_or_default();
+                .map(|h| h.mode.as_str())
+                .unwrap_or("");
+            let line = format!(
+                "{i:>4}  {:>24}  {:>24}  {cond:>10}  {mode}",
+                value_err(v[0], e.map(|e| e[0])),
+                value_err(v[1], e.map(|e| e[1])),
+            );
+            let _ = writeln!(s, "{}", line.trim_end());
+        }
+        if !b.hydrodynamic.is_empty() {
             let _ = writeln!(
                 s,
-                "{i:>4}  {:>22.15e}  {:>14.6e}  {cond}  {mode}",
-                v[0], v[1]
+                "  {:<12}  {:>13}  {:>24}  {:>20}",
+                "mode", "exact", "deviation", "note"
             );
+            for h in &b.hydrodynamic {
+                let line = format!(
+                    "  {:<12}  {:>13}  {:>24}  {:>20}",
+                    h.mode.as_str(),
+                    value(h.expected),
+                    value_err(h.deviation, h.deviation_err),
+                    if h.suspect { "SUSPECT (> zeta0/8)" } else { "" }
+                );
+                let _ = writeln!(s, "{}", line.trim_end());
+            }
+        }
+        for (name, vecs) in [
+            ("right eigenvectors x_i", &b.right_eigenvectors),
+            ("left eigenvectors y_i", &b.left_eigenvectors),
+        ] {
+            if let Some(v) = vecs {
+                let _ = writeln!(s, "{name} (unit norm, components n = 0..N-1):");
+                for (i, col) in v.iter().enumerate() {
+                    let items: Vec<String> = col.iter().map(|c| complex(c[0], c[1])).collect();
+                    s.push_str(&wrapped(&format!("  {i:>3}:  "), &items));
+                }
+            }
         }
         if let Some(m) = &b.matrix {
-            let _ = writeln!(s, "Lambda^({}):", b.l);
-            for row in m {
-                let line: Vec<String> = row.iter().map(|x| format!("{x:>12.5e}")).collect();
-                let _ = writeln!(s, "  {}", line.join(" "));
+            let _ = writeln!(
+                s,
+                "Lambda^({}) by rows (row n = test function){}:",
+                b.l,
+                if b.matrix_err.is_some() {
+                    ", +- element standard errors"
+                } else {
+                    ""
+                }
+            );
+            for (i, row) in m.iter().enumerate() {
+                let items: Vec<String> = row
+                    .iter()
+                    .enumerate()
+                    .map(|(j, &x)| value_err(x, b.matrix_err.as_ref().map(|e| e[i][j])))
+                    .collect();
+                s.push_str(&wrapped(&format!("  {i:>3}:  "), &items));
             }
         }
     }
