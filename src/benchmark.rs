@@ -1,5 +1,5 @@
-//! Run time against error (issue 5): Gauss and Monte Carlo engines against a high-accuracy
-//! Gauss reference.
+//! Run time against error: Gauss and Monte Carlo engines against a high-accuracy Gauss
+//! reference.
 //!
 //! For each (d, alpha) the reference is the `--basis auto` estimate of [`crate::convergence::auto`]
 //! (value and error bar). Each Gauss row is a calculation at basis size N with the exact node
@@ -197,10 +197,7 @@ pub fn run(
                 for &s in &opts.samples {
                     let per = (s / opts.batches.max(1) as u64).max(2);
                     let make = |b: usize| -> Box<dyn CollisionEngine> {
-                        Box::new(MonteCarloEngine {
-                            samples: per,
-                            seed: opts.seed.wrapping_mul(1_000_003).wrapping_add(b as u64),
-                        })
+                        Box::new(MonteCarloEngine::batch(s, opts.batches, opts.seed, b))
                     };
                     let t0 = Instant::now();
                     let est = transport_batches(&chi, n, 1.0, &q, opts.batches, &make)?;
@@ -235,33 +232,4 @@ pub fn run(
         }
     }
     Ok((refs_out, rows))
-}
-
-/// CSV with one line per row.
-pub fn csv(rows: &[AccuracyRow]) -> String {
-    let mut s = String::from(
-        "d,alpha,engine,n,theta,quadrature_order,samples,wall_time_s,kappa,mu,eta,err_kappa,err_mu,err_eta,err_gauss_kappa,err_gauss_mu,err_gauss_eta,est_err_kappa,est_err_mu,est_err_eta\n",
-    );
-    let o = |x: Option<f64>| x.map(|v| format!("{v:.6e}")).unwrap_or_default();
-    for r in rows {
-        let triple = |a: &[Option<f64>; 3]| format!("{},{},{}", o(a[0]), o(a[1]), o(a[2]));
-        s.push_str(&format!(
-            "{},{},{},{},{},{},{},{:.6e},{},{},{},{}\n",
-            r.d,
-            r.alpha,
-            r.engine,
-            r.n,
-            r.theta,
-            r.quadrature_order
-                .map(|x| x.to_string())
-                .unwrap_or_default(),
-            r.samples.map(|x| x.to_string()).unwrap_or_default(),
-            r.wall_time_s,
-            triple(&r.values),
-            triple(&r.error_vs_reference),
-            triple(&r.error_vs_gauss_same_n),
-            triple(&r.estimated_error)
-        ));
-    }
-    s
 }

@@ -369,3 +369,75 @@ fn spectrum_montecarlo_has_error_bars() {
         .get("deviation_err")
         .is_none());
 }
+
+/// bench-accuracy: the tables are human (no `Some(..)`), the CSV has one parseable line per row
+/// and the JSON the documented keys.
+#[test]
+fn bench_accuracy_outputs_are_clean() {
+    let csv_path = std::env::temp_dir().join(format!("sonine_bench_{}.csv", std::process::id()));
+    let csv_arg = csv_path.to_str().unwrap();
+    let base = [
+        "bench-accuracy",
+        "--dims",
+        "3",
+        "--alphas",
+        "0.9",
+        "--gauss-basis",
+        "2,4",
+        "--gauss-thetas",
+        "1",
+        "--mc-basis",
+        "3",
+        "--samples",
+        "4000",
+        "--reference-max-basis",
+        "6",
+        "--quiet",
+    ];
+    let mut args = base.to_vec();
+    args.extend(["--csv", csv_arg]);
+    let (code, out, err) = run(SONINE, &args);
+    assert_eq!(code, 0, "{err}");
+    assert_human_table(&out);
+    assert!(!out.contains("Some(") && !out.contains("None"), "{out}");
+    for q in ["kappa*", "mu*", "eta*"] {
+        // one reference line, the Gauss header and one Monte Carlo line per quantity
+        let n = out
+            .lines()
+            .filter(|l| l.split_whitespace().any(|t| t == q))
+            .count();
+        assert_eq!(n, 3, "{q}: {out}");
+    }
+    assert!(out.contains(" +- "), "no error bars: {out}");
+    let csv = std::fs::read_to_string(&csv_path).unwrap();
+    let _ = std::fs::remove_file(&csv_path);
+    let lines: Vec<&str> = csv.trim_end().lines().collect();
+    assert_eq!(lines.len(), 1 + 3, "{csv}");
+    let width = lines[0].split(',').count();
+    for l in &lines[1..] {
+        let f: Vec<&str> = l.split(',').collect();
+        assert_eq!(f.len(), width, "{l}");
+        for (i, x) in f.iter().enumerate() {
+            if i != 2 && !x.is_empty() {
+                let v: f64 = x
+                    .parse()
+                    .unwrap_or_else(|_| panic!("field {i} `{x}` in {l}"));
+                assert!(!x.contains('e') || v.abs() < 1e-3 || v.abs() >= 1e6, "{x}");
+            }
+        }
+    }
+    let mut args = base.to_vec();
+    args.push("--json");
+    let (code, out, _) = run(SONINE, &args);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for k in ["parameters", "references", "rows"] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 3);
+    let mc = rows.iter().find(|r| r["engine"] == "montecarlo").unwrap();
+    assert_eq!(mc["samples"], 4000);
+    assert_eq!(mc["estimated_error"].as_array().unwrap().len(), 3);
+    assert!(mc["estimated_error"][0].as_f64().unwrap() > 0.0);
+}

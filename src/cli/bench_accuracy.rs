@@ -1,7 +1,7 @@
 //! `sonine bench-accuracy`: run time against error of the Gauss and Monte Carlo engines.
 
-#[allow(unused_imports)]
-use super::common::*;
+use super::common::progress;
+use super::format::{csv_num, csv_opt, num, with_err, NOT_REQUESTED, NO_VALUE};
 use clap::Args;
 use serde::Serialize;
 use sonine::error::{Result, SonineError};
@@ -39,7 +39,7 @@ pub struct BenchAccuracyArgs {
     /// Write the table as CSV to this file.
     #[arg(long)]
     csv: Option<std::path::PathBuf>,
-    /// JSON output.
+    /// JSON output on stdout instead of the tables.
     #[arg(long)]
     json: bool,
     /// No progress bar.
@@ -125,7 +125,7 @@ pub fn run_bench_accuracy(a: &BenchAccuracyArgs) -> Result<String> {
     let wall = t0.elapsed().as_secs_f64();
     pb.finish_and_clear();
     if let Some(p) = &a.csv {
-        std::fs::write(p, sonine::benchmark::csv(&rows)).map_err(|e| {
+        std::fs::write(p, csv(&rows)).map_err(|e| {
             SonineError::InvalidParameter(format!("cannot write {}: {e}", p.display()))
         })?;
     }
@@ -150,50 +150,151 @@ pub fn run_bench_accuracy(a: &BenchAccuracyArgs) -> Result<String> {
         })
         .map_err(|e| SonineError::InvalidParameter(e.to_string()));
     }
+    Ok(tables(&opts, &refs, &rows))
+}
+
+const QUANTITIES: [&str; 3] = ["kappa*", "mu*", "eta*"];
+
+/// A small error or difference for the tables: 2 significant digits, `none` when absent.
+fn small(x: Option<f64>) -> String {
+    x.map(|v| num(v, 2)).unwrap_or_else(|| NO_VALUE.into())
+}
+
+/// The human tables: references, Gauss rows, Monte Carlo rows (one line per quantity), each
+/// within 100 columns.
+fn tables(
+    opts: &sonine::benchmark::AccuracyOptions,
+    refs: &[sonine::benchmark::AccuracyReference],
+    rows: &[sonine::benchmark::AccuracyRow],
+) -> String {
     use std::fmt::Write;
     let mut s = String::new();
-    let e = |x: Option<f64>| {
-        x.map(|v| format!("{v:>9.1e}"))
-            .unwrap_or_else(|| format!("{:>9}", "-"))
-    };
-    for r in &refs {
-        let _ = writeln!(
-            s,
-            "# reference d = {}, alpha = {}: kappa* {:?} +- {:?} ({}), mu* {:?} +- {:?} ({}), eta* {:?} +- {:?} ({})",
-            r.d, r.alpha, r.values[0], r.errors[0], r.status[0], r.values[1], r.errors[1], r.status[1], r.values[2], r.errors[2], r.status[2]
-        );
-    }
+    let thetas: Vec<String> = opts
+        .reference
+        .thetas
+        .iter()
+        .map(|t| t.to_string())
+        .collect();
     let _ = writeln!(
         s,
-        "{:>2} {:>5} {:>10} {:>3} {:>5} {:>6} {:>9} {:>10} | {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9}",
-        "d", "alpha", "engine", "N", "theta", "order", "samples", "time_s", "err_k", "err_mu", "err_eta", "mc-g_k", "mc-g_mu", "mc-g_eta", "est_k", "est_mu", "est_eta"
+        "# references: convergence study up to N = {}, theta = {}",
+        opts.reference.max_basis,
+        thetas.join(", ")
     );
-    for r in &rows {
+    let _ = writeln!(
+        s,
+        "{:>2}  {:>5}  {:<8}  {:>28}  status",
+        "d", "alpha", "quantity", "reference"
+    );
+    for r in refs {
+        for (i, q) in QUANTITIES.iter().enumerate() {
+            let v = match (r.values[i], r.errors[i]) {
+                (Some(v), Some(e)) => with_err(v, e),
+                (Some(v), None) => num(v, 10),
+                (None, _) => NO_VALUE.into(),
+            };
+            let _ = writeln!(
+                s,
+                "{:>2}  {:>5}  {q:<8}  {v:>28}  {}",
+                r.d, r.alpha, r.status[i]
+            );
+        }
+    }
+    let gauss: Vec<_> = rows.iter().filter(|r| r.samples.is_none()).collect();
+    if !gauss.is_empty() {
         let _ = writeln!(
             s,
-            "{:>2} {:>5} {:>10} {:>3} {:>5} {:>6} {:>9} {:>10.2e} | {} {} {} | {} {} {} | {} {} {}",
+            "\n# Gauss engine: |value - reference| (nodes = Hermite nodes per component, l = 2)"
+        );
+        let _ = writeln!(
+            s,
+            "{:>2}  {:>5}  {:>3}  {:>5}  {:>5}  {:>9}  {:>10}  {:>10}  {:>10}",
+            "d", "alpha", "N", "theta", "nodes", "time_s", "kappa*", "mu*", "eta*"
+        );
+        for r in gauss {
+            let _ = writeln!(
+                s,
+                "{:>2}  {:>5}  {:>3}  {:>5}  {:>5}  {:>9}  {:>10}  {:>10}  {:>10}",
+                r.d,
+                r.alpha,
+                r.n,
+                r.theta,
+                r.quadrature_order
+                    .map(|x| x.to_string())
+                    .unwrap_or_else(|| NOT_REQUESTED.into()),
+                num(r.wall_time_s, 2),
+                small(r.error_vs_reference[0]),
+                small(r.error_vs_reference[1]),
+                small(r.error_vs_reference[2]),
+            );
+        }
+    }
+    let mc: Vec<_> = rows.iter().filter(|r| r.samples.is_some()).collect();
+    if !mc.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n# Monte Carlo engine (theta = 1, {} batches): value +- batch standard error,",
+            opts.batches
+        );
+        let _ = writeln!(
+            s,
+            "# |value - Gauss at the same N| (sampling error) and |value - reference|"
+        );
+        let _ = writeln!(
+            s,
+            "{:>2}  {:>5}  {:>3}  {:>9}  {:>9}  {:<8}  {:>22}  {:>9}  {:>9}",
+            "d", "alpha", "N", "samples", "time_s", "quantity", "value", "vs_gauss", "vs_ref"
+        );
+        for r in mc {
+            for (i, q) in QUANTITIES.iter().enumerate() {
+                let v = match (r.values[i], r.estimated_error[i]) {
+                    (Some(v), Some(e)) => with_err(v, e),
+                    (Some(v), None) => num(v, 6),
+                    (None, _) => NO_VALUE.into(),
+                };
+                let _ = writeln!(
+                    s,
+                    "{:>2}  {:>5}  {:>3}  {:>9}  {:>9}  {q:<8}  {v:>22}  {:>9}  {:>9}",
+                    r.d,
+                    r.alpha,
+                    r.n,
+                    r.samples.unwrap_or_default(),
+                    num(r.wall_time_s, 2),
+                    small(r.error_vs_gauss_same_n[i]),
+                    small(r.error_vs_reference[i]),
+                );
+            }
+        }
+    }
+    s
+}
+
+/// CSV with one line per row: shortest round-trip numbers, empty fields for values that do not
+/// apply or do not exist.
+fn csv(rows: &[sonine::benchmark::AccuracyRow]) -> String {
+    let mut s = String::from(
+        "d,alpha,engine,n,theta,quadrature_order,samples,wall_time_s,kappa,mu,eta,err_kappa,err_mu,err_eta,err_gauss_kappa,err_gauss_mu,err_gauss_eta,est_err_kappa,est_err_mu,est_err_eta\n",
+    );
+    for r in rows {
+        let triple =
+            |a: &[Option<f64>; 3]| format!("{},{},{}", csv_opt(a[0]), csv_opt(a[1]), csv_opt(a[2]));
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{}\n",
             r.d,
-            r.alpha,
+            csv_num(r.alpha),
             r.engine,
             r.n,
-            r.theta,
+            csv_num(r.theta),
             r.quadrature_order
                 .map(|x| x.to_string())
-                .unwrap_or_else(|| "-".into()),
-            r.samples
-                .map(|x| x.to_string())
-                .unwrap_or_else(|| "-".into()),
-            r.wall_time_s,
-            e(r.error_vs_reference[0]),
-            e(r.error_vs_reference[1]),
-            e(r.error_vs_reference[2]),
-            e(r.error_vs_gauss_same_n[0]),
-            e(r.error_vs_gauss_same_n[1]),
-            e(r.error_vs_gauss_same_n[2]),
-            e(r.estimated_error[0]),
-            e(r.estimated_error[1]),
-            e(r.estimated_error[2]),
-        );
+                .unwrap_or_default(),
+            r.samples.map(|x| x.to_string()).unwrap_or_default(),
+            csv_num(r.wall_time_s),
+            triple(&r.values),
+            triple(&r.error_vs_reference),
+            triple(&r.error_vs_gauss_same_n),
+            triple(&r.estimated_error)
+        ));
     }
-    Ok(s)
+    s
 }
