@@ -9,11 +9,14 @@
 //! (row n = test function, column n' = trial function), with the weak form of the collision
 //! operator `int phi J[f,h] = int dc1 dc2 f(c1) h(c2) int ds Theta(s.g)(s.g)[phi(c1') - phi(c1)]`.
 //! chi = M sum_k a_k S_k is linear in its Sonine coefficients, so an engine returns, for each Sonine
-//! index k, the two matrices <phi, J[M S_k, psi]> ("first") and <phi, J[psi, M S_k]> ("second");
-//! the block is their a_k-weighted sum. Units: the scaled units of docs/theory.md section 1 (lengths
+//! index k, the two matrices <phi, J[M S_k, psi]> ("first") and <phi, J[psi, M S_k]> ("second"),
+//! or their sum in "first" and zero in "second"; the block is the a_k-weighted sum of
+//! first + second. Units: the scaled units of docs/theory.md section 1 (lengths
 //! l = 1/(n sigma^(d-1)), velocities v0, time s), so eigenvalues are rates per unit s.
 //!
-//! Engines: [`gauss::GaussEngine`] (exact tensor Gauss quadrature, section 5).
+//! Engines: [`gauss::GaussEngine`] (exact tensor Gauss quadrature, section 5) and
+//! [`montecarlo::MonteCarloEngine`] (statistical: the symmetrised weak form sampled, every element
+//! with its standard error; docs/engines.md). [`CollisionEngine::kind`] says which.
 
 pub mod gauss;
 pub mod montecarlo;
@@ -60,9 +63,11 @@ pub struct QuadratureOrders {
 pub struct ComponentMatrices {
     /// Sonine index k of the component chi_k = M S_k.
     pub k: usize,
-    /// <phi_n, J[M S_k, psi_n']> (N x N, row = test).
+    /// <phi_n, J[M S_k, psi_n']> (N x N, row = test); or, for engines that evaluate the
+    /// symmetrised weak form (Monte Carlo), the whole <phi_n, J[M S_k, psi_n'] + J[psi_n', M S_k]>.
     pub first: Mat<f64>,
-    /// <phi_n, J[psi_n', M S_k]>.
+    /// <phi_n, J[psi_n', M S_k]>; zero when `first` holds the symmetric sum. Only
+    /// first + second enters the block.
     pub second: Mat<f64>,
     /// Standard errors of `first` (Monte Carlo engines), None for exact engines.
     pub first_err: Option<Mat<f64>>,
@@ -195,7 +200,11 @@ pub struct Block {
     pub drift: Mat<f64>,
     /// Lambda^(l) = A^(l) + (zeta0/2) D^(l).
     pub lambda: Mat<f64>,
-    /// Standard errors of Lambda (Monte Carlo engines only).
+    /// Standard errors of the elements of Lambda (statistical engines only). Each is the correct
+    /// error of its own element, but the elements are correlated (one draw feeds them all), so
+    /// errors of eigenvalues come from independent batches
+    /// ([`crate::spectrum::batch_eigenvalues`]); [`crate::spectrum::first_order_errors`] uses
+    /// these as a cross-check.
     pub lambda_err: Option<Mat<f64>>,
     /// Quadrature orders used (Gauss engine).
     pub orders: Option<QuadratureOrders>,
