@@ -383,7 +383,9 @@ fn deviation_error(v: c64, expected: f64, err: [f64; 2]) -> f64 {
 /// paired ([`pair_eigenvalues`]) with one eigenvalue lambda_i^(b) of every batch. Its error is
 /// the standard error of the batch mean, sigma = sqrt(sum_b (lambda_i^(b) - mean)^2 / (B(B-1))),
 /// for the real and imaginary parts separately (with B batches the ratio of the deviation to
-/// sigma follows Student's t with B - 1 degrees of freedom). The hydrodynamic modes of
+/// sigma follows Student's t with B - 1 degrees of freedom); the two members of a complex
+/// conjugate pair get the larger of their two errors of each part, because batches can swap
+/// the partners or split them into two real eigenvalues. The hydrodynamic modes of
 /// Lambda-bar carry `deviation_err` from the same errors. Exact engines are refused (they have
 /// no sampling error), and so are batches that return identical matrices (not independent).
 pub fn batch_eigenvalues(
@@ -455,6 +457,21 @@ pub fn batch_eigenvalues_with_progress(
                 [ss(&|z| z.re, m_re), ss(&|z| z.im, m_im)]
             })
             .collect();
+        // a conjugate pair of the (real) mean block: batches may mix the partners up (or be
+        // real pairs there), so both get the larger error of each part
+        let mut errors = errors;
+        for i in 0..values.len() {
+            if values[i].im > 0.0 {
+                if let Some(j) = (0..values.len()).find(|&j| values[j] == values[i].conj()) {
+                    let e = [
+                        errors[i][0].max(errors[j][0]),
+                        errors[i][1].max(errors[j][1]),
+                    ];
+                    errors[i] = e;
+                    errors[j] = e;
+                }
+            }
+        }
         let mut hydro = hydrodynamic_modes(mb.l, &values, runs[0].zeta0);
         for h in &mut hydro {
             h.deviation_err = Some(deviation_error(

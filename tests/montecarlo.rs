@@ -443,6 +443,16 @@ fn batch_eigenvalue_error_bars_cover_the_exact_eigenvalues() {
             let eig = spectrum::eigen(&mean.lambda).unwrap();
             let lin =
                 spectrum::first_order_errors(&eig, mean.lambda_err.as_ref().unwrap()).unwrap();
+            // conjugate partners share their error bars
+            for (i, v) in blk.values.iter().enumerate() {
+                if let Some(j) = blk
+                    .values
+                    .iter()
+                    .position(|w| *w == v.conj() && v.im != 0.0)
+                {
+                    assert_eq!(blk.errors[i], blk.errors[j]);
+                }
+            }
             for (i, v) in blk.values.iter().enumerate() {
                 if conserved.contains(&i) {
                     continue;
