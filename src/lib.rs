@@ -14,7 +14,9 @@
 //! - physics built on the blocks: [`hcs`] (self-consistent cooling state), [`spectrum`]
 //!   (eigen-decompositions, hydrodynamic modes), [`references`] (closed forms, on the model only),
 //!   [`transport`] (kappa*, mu*, eta* from the full operator), [`convergence`] (studies in N and
-//!   theta, verdicts), [`benchmark`] (run time against error);
+//!   theta, verdicts), [`benchmark`] (run time against error), [`modes`] (hydrodynamic modes at
+//!   finite wavenumber: the spectrum of Lambda - i k c_z, critical wavenumbers, Navier-Stokes
+//!   comparison);
 //! - applications: [`ode`] (adaptive Runge-Kutta integration, no physics) and [`profile`]
 //!   (steady Navier-Stokes profile of the open vibrated gas, on transport, convergence,
 //!   references and hcs).
@@ -28,6 +30,7 @@ pub mod convergence;
 pub mod error;
 pub mod hcs;
 pub mod model;
+pub mod modes;
 pub mod ode;
 pub mod profile;
 pub mod quadrature;

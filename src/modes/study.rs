@@ -1,0 +1,357 @@
+//! Convergence of the modes quantities in N and L (docs/modes.md, "Verdicts").
+//!
+//! The blocks are assembled once at (N1, L1); every smaller (N, L) is an exact truncation. Each
+//! quantity q (kinetic critical wavenumbers, NS thresholds, kinetic k^2 coefficients, the
+//! Burnett gap) is evaluated on the N-sequence N0..=N1 at L = L1 and on the L-sequence
+//! L0..=L1 at N = N1. On each sequence the window of [`WINDOW`] consecutive values with the
+//! smallest spread gives an estimate (its last value) and an error (the spread, plus the
+//! geometric tail Delta_last r/(1-r) when the window ends at the largest size and the changes
+//! shrink with ratio r), as in [`crate::convergence`]. The reported value is the N-sequence
+//! estimate, its error bar the sum of both errors, and the verdict (relative error e):
+//! `converged` for e <= [`CONVERGED_TOL`] (or e <= [`SHRINKING_TOL`] while both sequences are
+//! still shrinking at their largest size), `asymptotic` for e <= [`ASYMPTOTIC_TOL`], otherwise
+//! `broken_down`; a sequence with fewer than [`WINDOW`] values (a branch lost, no plateau) is
+//! `broken_down`.
+
+use super::cz::Sector;
+use super::follow::FollowOptions;
+use super::ns;
+use super::perturbation::expand;
+use super::run::{assembly_request, kinetic_critical, ns_coefficients};
+use super::ModeOperator;
+use crate::collision::{assemble, CollisionEngine};
+use crate::convergence::{ASYMPTOTIC_TOL, CONVERGED_TOL, SCALE_FLOOR, SHRINKING_TOL, WINDOW};
+use crate::error::{Result, SonineError};
+use crate::hcs::ReferenceState;
+use rayon::prelude::*;
+
+/// What to study.
+#[derive(Clone, Debug)]
+pub struct ModesStudyRequest {
+    /// Reference state.
+    pub reference: ReferenceState,
+    /// N0..=N1.
+    pub basis: (usize, usize),
+    /// L0..=L1.
+    pub lmax: (usize, usize),
+    /// Basis scale theta.
+    pub theta: f64,
+    /// Step control.
+    pub follow: FollowOptions,
+}
+
+/// Verdict of one quantity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Error bar within the converged tolerance.
+    Converged,
+    /// Error bar within the asymptotic tolerance.
+    Asymptotic,
+    /// No usable window.
+    BrokenDown,
+    /// No value at any (N, L): the quantity does not exist for this state (the elastic gas has
+    /// no unstable range, hence no critical wavenumber).
+    Absent,
+}
+
+/// The quantities studied.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModesQuantity {
+    /// Kinetic shear critical wavenumber.
+    CriticalShear,
+    /// Kinetic longitudinal critical wavenumber.
+    CriticalLongitudinal,
+    /// NS shear threshold sqrt(zeta0/(2 eta~)).
+    NsCriticalShear,
+    /// NS longitudinal threshold sqrt(d zeta0/(4(kappa~ - mu~))).
+    NsCriticalLongitudinal,
+    /// Kinetic k^2 coefficient of a branch starting at k = 0.
+    K2(super::perturbation::BranchName),
+    /// Kinetic k^2 coefficient minus NS of a branch.
+    K2Difference(super::perturbation::BranchName),
+    /// Temperature (heat) branch gap: the Burnett cooling coefficient.
+    BurnettCooling,
+}
+
+impl ModesQuantity {
+    /// Output name ("critical_shear", "k2_density", ...).
+    pub fn name(&self) -> String {
+        match self {
+            ModesQuantity::CriticalShear => "critical_shear".into(),
+            ModesQuantity::CriticalLongitudinal => "critical_longitudinal".into(),
+            ModesQuantity::NsCriticalShear => "ns_critical_shear".into(),
+            ModesQuantity::NsCriticalLongitudinal => "ns_critical_longitudinal".into(),
+            ModesQuantity::K2(b) => format!("k2_{}", b.name()),
+            ModesQuantity::K2Difference(b) => format!("k2_difference_{}", b.name()),
+            ModesQuantity::BurnettCooling => "burnett_cooling".into(),
+        }
+    }
+}
+
+/// Study result of one quantity.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct StudiedValue {
+    /// Quantity.
+    pub quantity: String,
+    /// Verdict.
+    pub status: Status,
+    /// Estimate (None when broken down).
+    pub value: Option<f64>,
+    /// Error bar (absolute).
+    pub error: Option<f64>,
+    /// Values on the N-sequence at L = L1: (N, value).
+    pub by_basis: Vec<(usize, Option<f64>)>,
+    /// Values on the L-sequence at N = N1: (L, value).
+    pub by_lmax: Vec<(usize, Option<f64>)>,
+    /// Explanation.
+    pub reason: String,
+}
+
+/// A full study.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ModesStudy {
+    /// Dimension.
+    pub d: usize,
+    /// alpha.
+    pub alpha: f64,
+    /// theta.
+    pub theta: f64,
+    /// zeta0.
+    pub zeta0: f64,
+    /// N range.
+    pub basis: (usize, usize),
+    /// L range.
+    pub lmax: (usize, usize),
+    /// One entry per quantity.
+    pub values: Vec<StudiedValue>,
+}
+
+impl ModesStudy {
+    /// The entry of a quantity.
+    pub fn get(&self, q: ModesQuantity) -> Option<&StudiedValue> {
+        let name = q.name();
+        self.values.iter().find(|v| v.quantity == name)
+    }
+}
+
+/// Values of every quantity at one (N, L).
+type PointValues = Vec<(ModesQuantity, Option<f64>)>;
+
+/// All quantities at one (N, L).
+fn evaluate(
+    asm: &crate::collision::Assembly,
+    refs: &ReferenceState,
+    n: usize,
+    l: usize,
+    opts: &FollowOptions,
+) -> Result<PointValues> {
+    let sub = asm.truncate(n)?;
+    let t = ns_coefficients(&sub, refs)?;
+    let mut out = Vec::new();
+    let secs: Vec<Result<PointValues>> = [Sector::Longitudinal, Sector::Shear]
+        .par_iter()
+        .map(|&sector| {
+            let op = ModeOperator::new(&sub, sector, l)?;
+            let mut v = Vec::new();
+            let (kc, _) = kinetic_critical(&op, opts)?;
+            let (qk, qn) = match sector {
+                Sector::Shear => (ModesQuantity::CriticalShear, ModesQuantity::NsCriticalShear),
+                Sector::Longitudinal => (
+                    ModesQuantity::CriticalLongitudinal,
+                    ModesQuantity::NsCriticalLongitudinal,
+                ),
+            };
+            v.push((qk, kc));
+            v.push((
+                qn,
+                t.as_ref().and_then(|t| match sector {
+                    Sector::Shear => ns::shear_threshold(sub.zeta0, t),
+                    Sector::Longitudinal => ns::longitudinal_threshold(sub.d, sub.zeta0, t),
+                }),
+            ));
+            let exps = expand(&op.pencil(), &op.start_modes()?)?;
+            let ns_exps = match &t {
+                Some(t) => Some(expand(
+                    &ns::pencil(sub.d, sector, sub.zeta0, t),
+                    &ns::start_modes(sector, sub.zeta0),
+                )?),
+                None => None,
+            };
+            for e in &exps {
+                v.push((ModesQuantity::K2(e.name), Some(e.lambda2.re)));
+                let nsv = ns_exps
+                    .as_ref()
+                    .and_then(|x| x.iter().find(|y| y.name == e.name))
+                    .map(|y| e.lambda2.re - y.lambda2.re);
+                v.push((ModesQuantity::K2Difference(e.name), nsv));
+            }
+            Ok(v)
+        })
+        .collect();
+    for s in secs {
+        out.extend(s?);
+    }
+    let gap = out
+        .iter()
+        .find(|(q, _)| *q == ModesQuantity::K2Difference(super::BranchName::Temperature))
+        .or_else(|| {
+            out.iter()
+                .find(|(q, _)| *q == ModesQuantity::K2Difference(super::BranchName::Heat))
+        })
+        .and_then(|x| x.1);
+    out.push((ModesQuantity::BurnettCooling, gap));
+    Ok(out)
+}
+
+/// Window estimate of a sequence: (value, error, shrinking at the end, window).
+fn window(seq: &[(usize, Option<f64>)]) -> Option<(f64, f64, bool, [usize; 2])> {
+    let stop = seq.iter().position(|x| x.1.is_none_or(|v| !v.is_finite()));
+    let valid: Vec<(usize, f64)> = seq[..stop.unwrap_or(seq.len())]
+        .iter()
+        .map(|x| (x.0, x.1.unwrap_or(f64::NAN)))
+        .collect();
+    if valid.len() < WINDOW {
+        return None;
+    }
+    let mut best: Option<(f64, f64, bool, [usize; 2])> = None;
+    for w in 0..=valid.len() - WINDOW {
+        let win = &valid[w..w + WINDOW];
+        let hi = win.iter().map(|x| x.1).fold(f64::MIN, f64::max);
+        let lo = win.iter().map(|x| x.1).fold(f64::MAX, f64::min);
+        let last = win[WINDOW - 1].1;
+        let at_end = w + WINDOW == valid.len() && stop.is_none();
+        let d1 = (win[WINDOW - 1].1 - win[WINDOW - 2].1).abs();
+        let d0 = (win[WINDOW - 2].1 - win[WINDOW - 3].1).abs();
+        let mut err = hi - lo;
+        if at_end && d0 > 0.0 {
+            let r = (d1 / d0).min(0.95);
+            err += d1 * r / (1.0 - r);
+        }
+        err = err.max(4.0 * f64::EPSILON * last.abs());
+        let shrinking = at_end && d1 < d0;
+        if best.as_ref().is_none_or(|b| err < b.1) {
+            best = Some((last, err, shrinking, [win[0].0, win[WINDOW - 1].0]));
+        }
+    }
+    best
+}
+
+fn judge(
+    q: ModesQuantity,
+    by_n: Vec<(usize, Option<f64>)>,
+    by_l: Vec<(usize, Option<f64>)>,
+) -> StudiedValue {
+    let (wn, wl) = (window(&by_n), window(&by_l));
+    if by_n.iter().chain(&by_l).all(|x| x.1.is_none()) {
+        return StudiedValue {
+            quantity: q.name(),
+            status: Status::Absent,
+            value: None,
+            error: None,
+            by_basis: by_n,
+            by_lmax: by_l,
+            reason: "no value at any (N, L)".into(),
+        };
+    }
+    let (status, value, error, reason) = match (wn, wl) {
+        (Some(a), Some(b)) => {
+            let err = a.1 + b.1;
+            let rel = err / a.0.abs().max(SCALE_FLOOR);
+            let shrinking = a.2 && b.2;
+            let status = if rel <= CONVERGED_TOL || (shrinking && rel <= SHRINKING_TOL) {
+                Status::Converged
+            } else if rel <= ASYMPTOTIC_TOL {
+                Status::Asymptotic
+            } else {
+                Status::BrokenDown
+            };
+            let reason = format!(
+                "N window {}..{} (error {:.1e}), L window {}..{} (error {:.1e}); relative error {rel:.1e}{}",
+                a.3[0],
+                a.3[1],
+                a.1,
+                b.3[0],
+                b.3[1],
+                b.1,
+                if shrinking && rel > CONVERGED_TOL {
+                    " including the geometric tail of still shrinking changes"
+                } else {
+                    ""
+                }
+            );
+            let ok = status != Status::BrokenDown;
+            (status, ok.then_some(a.0), ok.then_some(err), reason)
+        }
+        _ => (
+            Status::BrokenDown,
+            None,
+            None,
+            format!(
+                "fewer than {WINDOW} valid values on the {} sequence (branch lost, no crossing, or no plateau)",
+                if wn.is_none() { "N" } else { "L" }
+            ),
+        ),
+    };
+    StudiedValue {
+        quantity: q.name(),
+        status,
+        value,
+        error,
+        by_basis: by_n,
+        by_lmax: by_l,
+        reason,
+    }
+}
+
+/// Run a study.
+pub fn study(req: &ModesStudyRequest, engine: &dyn CollisionEngine) -> Result<ModesStudy> {
+    let (n0, n1) = req.basis;
+    let (l0, l1) = req.lmax;
+    if n0 < 2 || n1 < n0 {
+        return Err(SonineError::InvalidParameter(format!(
+            "basis range {n0}:{n1} must satisfy 2 <= min <= max"
+        )));
+    }
+    if l0 < 2 || l1 < l0 {
+        return Err(SonineError::InvalidParameter(format!(
+            "l_max range {l0}:{l1} must satisfy 2 <= min <= max"
+        )));
+    }
+    let asm = assemble(&assembly_request(&req.reference, n1, l1, req.theta), engine)?;
+    let mut points: Vec<(usize, usize)> = (n0..=n1).map(|n| (n, l1)).collect();
+    points.extend((l0..l1).map(|l| (n1, l)));
+    let evals: Vec<Result<PointValues>> = points
+        .par_iter()
+        .map(|&(n, l)| evaluate(&asm, &req.reference, n, l, &req.follow))
+        .collect();
+    let evals: Vec<PointValues> = evals.into_iter().collect::<Result<_>>()?;
+    let quantities: Vec<ModesQuantity> = evals
+        .last()
+        .map(|v| v.iter().map(|x| x.0).collect())
+        .unwrap_or_default();
+    let get = |i: usize, q: ModesQuantity| evals[i].iter().find(|x| x.0 == q).and_then(|x| x.1);
+    let nn = n1 - n0 + 1;
+    let values = quantities
+        .iter()
+        .map(|&q| {
+            let by_n: Vec<(usize, Option<f64>)> =
+                (0..nn).map(|i| (points[i].0, get(i, q))).collect();
+            let mut by_l: Vec<(usize, Option<f64>)> = (nn..points.len())
+                .map(|i| (points[i].1, get(i, q)))
+                .collect();
+            by_l.push((l1, get(nn - 1, q)));
+            judge(q, by_n, by_l)
+        })
+        .collect();
+    Ok(ModesStudy {
+        d: req.reference.d,
+        alpha: req.reference.alpha,
+        theta: req.theta,
+        zeta0: req.reference.zeta0,
+        basis: req.basis,
+        lmax: req.lmax,
+        values,
+    })
+}
