@@ -15,7 +15,8 @@
 //! scale theta (psi^theta(c) = theta^(-d/2) psi(c/sqrt theta), phi^theta(c) = phi(c/sqrt theta))
 //! the substitution c = sqrt(theta) u gives C^theta = sqrt(theta) C^1.
 
-use crate::error::{check_dim, Result, SonineError};
+use crate::error::{Result, SonineError};
+use crate::model::check_dim;
 use faer::Mat;
 
 /// The two angular sectors of Lambda - i k c_z with k along z.
@@ -103,7 +104,7 @@ pub fn cz_matrix(
     if basis == 0 {
         return Err(SonineError::InvalidBasis {
             got: 0,
-            max: crate::collision::MAX_BASIS,
+            max: crate::model::basis::MAX_BASIS,
         });
     }
     if !(theta.is_finite() && theta > 0.0) {

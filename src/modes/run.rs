@@ -8,7 +8,7 @@ use super::perturbation::{expand, BranchName, Expansion};
 use super::ModeOperator;
 use crate::collision::{assemble, Assembly, AssemblyRequest, CollisionEngine};
 use crate::error::{Result, SonineError};
-use crate::hcs::ReferenceState;
+use crate::model::reference::ReferenceState;
 use crate::references::{eta_tilde_0, kappa_tilde_0};
 use crate::transport::{from_assembly as transport_from_assembly, Quantities};
 use faer::c64;

@@ -22,7 +22,7 @@ use super::ModeOperator;
 use crate::collision::{assemble, CollisionEngine};
 use crate::convergence::{ASYMPTOTIC_TOL, CONVERGED_TOL, SCALE_FLOOR, SHRINKING_TOL, WINDOW};
 use crate::error::{Result, SonineError};
-use crate::hcs::ReferenceState;
+use crate::model::reference::ReferenceState;
 use rayon::prelude::*;
 
 /// What to study.
