@@ -20,5 +20,27 @@ fn bench_assembly(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_assembly);
+/// The blocks a finite-k modes calculation needs: l = 0..8 at N = 12, d = 3, first-Sonine chi
+/// (K = 2) and the self-consistent hcs:6 chi (K = 6).
+fn bench_assembly_l0to8(c: &mut Criterion) {
+    faer::set_global_parallelism(faer::Par::Seq);
+    let mut g = c.benchmark_group("assemble_l0to8");
+    g.sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(5));
+    let blocks: Vec<usize> = (0..=8).collect();
+    let sonine1 = AssemblyRequest::first_sonine(3, 0.9, &blocks, 12).unwrap();
+    let hcs6 = AssemblyRequest {
+        reference: sonine::hcs::self_consistent_reference(3, 0.9, 6, 1.0).unwrap(),
+        ..sonine1.clone()
+    };
+    for (name, req) in [("sonine1", sonine1), ("hcs6", hcs6)] {
+        g.bench_with_input(BenchmarkId::new("d3_n12", name), &req, |b, req| {
+            b.iter(|| assemble(req, &GaussEngine::default()).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_assembly, bench_assembly_l0to8);
 criterion_main!(benches);

@@ -39,10 +39,11 @@ impl CollisionTensor {
         }
         let spec = BlockSpec::new(d, 0, crate::model::beta(alpha), theta, k + 1, theta)?;
         let chi: Vec<usize> = (0..=k).collect();
-        let (mats, _) = GaussEngine::default().components(&spec, &chi)?;
+        // only <phi_i, J[chi_j, chi_k]> with chi_j first is read
+        let mats = GaussEngine::default().first_components(&spec, &chi)?;
         let sigma: Vec<f64> = (0..=k).map(|j| sonine_to_basis(d, j)).collect();
         let t = ndarray::Array3::from_shape_fn((k + 1, k + 1, k + 1), |(j, i, kk)| {
-            sigma[kk] * mats[j].first[(i, kk)]
+            sigma[kk] * mats[j][(i, kk)]
         });
         Ok(Self {
             d,

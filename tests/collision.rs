@@ -53,6 +53,30 @@ fn exactness_under_added_nodes() {
     }
 }
 
+/// The same for the high angular momenta of finite-wavenumber calculations, with both the fused
+/// (theta = chi's scale) and the two-pass (theta != 1) kernels.
+#[test]
+fn exactness_under_added_nodes_high_l() {
+    for &(d, alpha, theta, n, blocks) in &[
+        (3, 0.8, 1.0, 4, &[5usize, 8, 10][..]),
+        (2, 0.7, 1.0, 4, &[6, 12][..]),
+        (3, 0.9, 1.5, 3, &[7][..]),
+        (2, 0.6, 2.0, 3, &[9][..]),
+    ] {
+        let a = asm(d, alpha, blocks, n, theta, 0);
+        let b = asm(d, alpha, blocks, n, theta, 3);
+        for (x, y) in a.blocks.iter().zip(&b.blocks) {
+            let scale = max_abs(&x.collision);
+            let diff = max_abs(&(&x.collision - &y.collision));
+            assert!(
+                diff <= 1e-12 * scale,
+                "d={d} alpha={alpha} theta={theta} N={n} l={}: change {diff:e} vs scale {scale:e}",
+                x.l
+            );
+        }
+    }
+}
+
 #[test]
 fn elastic_limit_symmetry_and_conservation() {
     for d in [2, 3] {
@@ -230,7 +254,7 @@ fn bad_requests_are_errors() {
     r.basis = 1000;
     assert!(assemble(&r, &e).is_err());
     r.basis = 4;
-    r.blocks = vec![9];
+    r.blocks = vec![sonine::model::basis::MAX_L + 1];
     assert!(assemble(&r, &e).is_err());
     r.blocks = vec![0];
     r.theta = f64::NAN;

@@ -1,9 +1,9 @@
 //! Hydrodynamic modes at finite wavenumber: the spectrum of Lambda - i k c_z (seed (2.19)).
 
 use faer::c64;
-use sonine::model::basis::{laguerre_exponent, Laguerre};
 use sonine::collision::{assemble, gauss::GaussEngine, Assembly};
 use sonine::hcs::self_consistent_reference;
+use sonine::model::basis::{laguerre_exponent, Laguerre};
 use sonine::model::reference::ReferenceState;
 use sonine::modes::cz::{cz_angular, cz_matrix, cz_radial, index};
 use sonine::modes::ns::{self, NsCoefficients};

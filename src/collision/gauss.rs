@@ -21,7 +21,7 @@
 
 use super::{check_chi, BlockSpec, CollisionEngine, ComponentMatrices, QuadratureOrders};
 use crate::error::Result;
-use crate::model::basis::{zonal, RecurrenceTable};
+use crate::model::basis::{RecurrenceTable, MAX_BASIS};
 use crate::model::reference::sonine_values;
 use crate::quadrature;
 use faer::linalg::matmul::matmul;
@@ -131,115 +131,495 @@ fn nodes(d: usize, a: f64, b: f64, ord: &QuadratureOrders) -> Result<Nodes> {
 }
 
 const CHUNK: usize = 2048;
-/// Impact nodes whose test-function recurrences are interleaved (instruction-level parallelism).
-const GAIN_GROUP: usize = 8;
 
-/// The collision matrices <phi_n, J[M S_k, psi_n']> (chi_first) or <phi_n, J[psi_n', M S_k]>
-/// (!chi_first), gain minus loss, for every k in `chi`.
-fn term(
+/// Which of the two orderings of J a matrix belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Order {
+    /// <phi, J[chi, psi]>: chi at c1, trial at c2.
+    First,
+    /// <phi, J[psi, chi]>: trial at c1, chi at c2.
+    Second,
+}
+
+/// One matrix accumulated by a pass: `target` += (gain - loss of `order`) weighted by
+/// chi = sum_k coef[k] S_k.
+struct Output {
+    order: Order,
+    coef: Vec<f64>,
+    target: usize,
+}
+
+/// a * b + c, fused where the instruction exists (the hot loop is compiled once per variant).
+trait Arith {
+    fn fma(a: f64, b: f64, c: f64) -> f64;
+}
+struct Plain;
+impl Arith for Plain {
+    #[inline(always)]
+    fn fma(a: f64, b: f64, c: f64) -> f64 {
+        a * b + c
+    }
+}
+#[cfg(target_arch = "x86_64")]
+struct Fused;
+#[cfg(target_arch = "x86_64")]
+impl Arith for Fused {
+    #[inline(always)]
+    fn fma(a: f64, b: f64, c: f64) -> f64 {
+        a.mul_add(b, c)
+    }
+}
+
+/// Everything a pass needs that does not change from point to point.
+struct Pass<'a> {
+    d: usize,
+    l: usize,
+    n: usize,
+    beta: f64,
+    inv_th: f64,
+    inv_thc: f64,
+    gam: f64,
+    kmax: usize,
+    /// p_0 and the recurrence steps (shift, b_(k-1), 1/b_k), k = 1..N-1.
+    p0: f64,
+    steps: Vec<[f64; 3]>,
+    /// Zonal recurrence Q_(k+1) = za[k] s Q_k - zb[k] r Q_(k-1) (no division in the loop).
+    za: Vec<f64>,
+    zb: Vec<f64>,
+    nodes: Nodes,
+    /// Impact nodes followed by the loss node (no momentum transfer, weight -b_d), as
+    /// concatenated arrays s_perp, s_par, weight.
+    angular: Vec<f64>,
+    /// Lane count of one group (a multiple of 8, at most [`MAX_LANES`]).
+    lanes: usize,
+    /// Orderings computed together (one, or both when the trial and chi Gaussians agree).
+    orders: Vec<Order>,
+    outputs: Vec<&'a Output>,
+}
+
+/// Per-worker buffers, allocated once per rayon split.
+struct Scratch {
+    z: Vec<f64>,
+    v: Vec<f64>,
+    vw: Vec<f64>,
+    w: Vec<f64>,
+    sk: Vec<f64>,
+    acc: Vec<f64>,
+    /// c1 (3 values), |c1|^2, |c2|^2 of every point of the chunk.
+    pos: Vec<[f64; 5]>,
+}
+
+impl Scratch {
+    fn new(p: &Pass) -> Self {
+        let (n, r) = (p.n, p.orders.len());
+        Scratch {
+            z: vec![0.0; r * n * CHUNK],
+            v: vec![0.0; r * n * CHUNK],
+            vw: vec![0.0; n * CHUNK],
+            w: vec![0.0; p.outputs.len() * CHUNK],
+            sk: vec![0.0; p.kmax + 1],
+            acc: vec![0.0; r * n * MAX_LANES],
+            pos: vec![[0.0; 5]; CHUNK],
+        }
+    }
+}
+
+#[inline(always)]
+fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Largest lane group: the impact nodes of one point (plus the loss lane) are processed in
+/// groups of at most this many lanes.
+const MAX_LANES: usize = 64;
+
+/// Zonal function of M lanes at once (see [`zonal`]), without divisions.
+#[inline(always)]
+fn zonal_lanes<A: Arith, const M: usize>(p: &Pass, s: &[f64; M], r: &[f64; M]) -> [f64; M] {
+    match p.l {
+        0 => [1.0; M],
+        1 => *s,
+        _ => {
+            let (mut qm, mut q) = ([1.0; M], *s);
+            for k in 1..p.l {
+                let (a, b) = (p.za[k], p.zb[k]);
+                let mut qn = [0.0; M];
+                for j in 0..M {
+                    qn[j] = A::fma(a * s[j], q[j], -(b * r[j] * qm[j]));
+                }
+                qm = q;
+                q = qn;
+            }
+            q
+        }
+    }
+}
+
+/// Gain minus loss of one point for M lanes of impact nodes (the loss is the lane with no
+/// momentum transfer and weight -b_d): acc[(o n + k) M + j] += w_j Q_o(e_j . ct_o) p_k(|e_j|^2/theta),
+/// e_j = c1 - beta (s_j.g) s_j.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn gain_lanes<A: Arith, const M: usize, const FIRST: bool>(
+    p: &Pass,
+    vsp: &[f64; M],
+    vpar: &[f64; M],
+    ws: &[f64; M],
+    c1: &[f64; 3],
+    ct: &[[f64; 3]; 2],
+    ct2: &[f64; 2],
+    acc: &mut [f64],
+) {
+    let n = p.n;
+    let r = p.orders.len();
+    let z2 = c1[2] * c1[2];
+    let mut e0 = [0.0; M];
+    let mut e1 = [0.0; M];
+    let mut e2 = [0.0; M];
+    let mut x = [0.0; M];
+    for j in 0..M {
+        e0[j] = c1[0] - vsp[j];
+        e1[j] = c1[1] - vpar[j];
+        e2[j] = A::fma(e0[j], e0[j], A::fma(e1[j], e1[j], z2));
+        x[j] = e2[j] * p.inv_th;
+    }
+    let mut w = [[0.0; M]; 2];
+    for o in 0..r {
+        let t = ct[o];
+        let mut sd = [0.0; M];
+        let mut rr = [0.0; M];
+        for j in 0..M {
+            sd[j] = A::fma(e0[j], t[0], A::fma(e1[j], t[1], c1[2] * t[2]));
+            rr[j] = e2[j] * ct2[o];
+        }
+        let q = zonal_lanes::<A, M>(p, &sd, &rr);
+        for j in 0..M {
+            w[o][j] = ws[j] * q[j];
+        }
+    }
+    let mut pm = [0.0; M];
+    let mut pc = [p.p0; M];
+    for k in 0..n {
+        if k > 0 {
+            let st = p.steps[k - 1];
+            let mut pn = [0.0; M];
+            for j in 0..M {
+                pn[j] = A::fma(x[j] - st[0], pc[j], -(st[1] * pm[j])) * st[2];
+            }
+            pm = pc;
+            pc = pn;
+        }
+        for o in 0..r {
+            let a = &mut acc[(o * n + k) * M..(o * n + k + 1) * M];
+            for j in 0..M {
+                a[j] = if FIRST {
+                    w[o][j] * pc[j]
+                } else {
+                    A::fma(w[o][j], pc[j], a[j])
+                };
+            }
+        }
+    }
+}
+
+/// Sum of M lanes (M a multiple of 8): vertical adds into 8 partial sums, then a tree.
+#[inline(always)]
+fn hsum<const M: usize>(t: &[f64; M]) -> f64 {
+    let mut part = [0.0; 8];
+    for c in t.chunks_exact(8) {
+        for j in 0..8 {
+            part[j] += c[j];
+        }
+    }
+    ((part[0] + part[4]) + (part[1] + part[5])) + ((part[2] + part[6]) + (part[3] + part[7]))
+}
+
+/// p_k(x_j), k < N, for 8 points at once into out[k][j].
+#[inline(always)]
+fn laguerre_lanes<A: Arith>(p: &Pass, x: &[f64; 8], out: &mut [[f64; 8]]) {
+    let mut pm = [0.0; 8];
+    let mut pc = [p.p0; 8];
+    out[0] = pc;
+    for (k, st) in p.steps.iter().enumerate() {
+        let mut pn = [0.0; 8];
+        for j in 0..8 {
+            pn[j] = A::fma(x[j] - st[0], pc[j], -(st[1] * pm[j])) * st[2];
+        }
+        pm = pc;
+        pc = pn;
+        out[k + 1] = pc;
+    }
+}
+
+/// One chunk of centre-of-mass points at radial node `ri`: accumulates every output of the pass.
+#[inline(always)]
+fn chunk_body<A: Arith, const M: usize>(
+    p: &Pass,
+    ri: usize,
+    ci: usize,
+    sc: &mut Scratch,
+    acc: &mut [Mat<f64>],
+) {
+    let (n, d) = (p.n, p.d);
+    let r = p.orders.len();
+    let (g, wr) = p.nodes.radial[ri];
+    let lo = ci * CHUNK;
+    let hi = (lo + CHUNK).min(p.nodes.pts.len());
+    let np = hi - lo;
+    let off1 = (0.5 - p.gam) * g;
+    let off2 = -(0.5 + p.gam) * g;
+    // lane arrays of the momentum transfer beta (s.g) s at this |g|, padded to groups of M
+    let na = p.angular.len() / 3;
+    let groups = na.div_ceil(M);
+    let mut vsp = vec![[0.0; M]; groups];
+    let mut vpar = vec![[0.0; M]; groups];
+    let mut ws = vec![[0.0; M]; groups];
+    for i in 0..na {
+        let (sp, spar, w) = (p.angular[i], p.angular[na + i], p.angular[2 * na + i]);
+        let vv = p.beta * g * spar;
+        vsp[i / M][i % M] = vv * sp;
+        vpar[i / M][i % M] = vv * spar;
+        ws[i / M][i % M] = w;
+    }
+    // positions and chi weights
+    for ip in 0..np {
+        let q = p.nodes.pts[lo + ip];
+        let c1 = [q[0], q[1] + off1, q[2]];
+        let c2 = [q[0], q[1] + off2, q[2]];
+        let (c12, c22) = (dot3(&c1, &c1), dot3(&c2, &c2));
+        sc.pos[ip] = [c1[0], c1[1], c1[2], c12, c22];
+        let wpt = p.nodes.wts[lo + ip] * wr;
+        for &ord in &p.orders {
+            let cx2 = if ord == Order::First { c12 } else { c22 };
+            sonine_values(d, cx2 * p.inv_thc, &mut sc.sk);
+            for (m, out) in p.outputs.iter().enumerate() {
+                if out.order == ord {
+                    let chi: f64 = out.coef.iter().zip(&sc.sk).map(|(a, s)| a * s).sum();
+                    sc.w[m * CHUNK + ip] = wpt * chi;
+                }
+            }
+        }
+    }
+    // trial values of each ordering, 8 points at a time: p_k(|c2|^2/theta) (first),
+    // p_k(|c1|^2/theta) (second)
+    let mut vals = [[0.0; 8]; MAX_BASIS];
+    for (o, &ord) in p.orders.iter().enumerate() {
+        let col = if ord == Order::First { 4 } else { 3 };
+        let mut ip0 = 0;
+        while ip0 < np {
+            let x: [f64; 8] =
+                std::array::from_fn(|j| sc.pos[(ip0 + j).min(np - 1)][col] * p.inv_th);
+            laguerre_lanes::<A>(p, &x, &mut vals[..n]);
+            for j in 0..8.min(np - ip0) {
+                let base = o * n * CHUNK + (ip0 + j) * n;
+                for k in 0..n {
+                    sc.v[base + k] = vals[k][j];
+                }
+            }
+            ip0 += 8;
+        }
+    }
+    // gain minus loss of every point
+    let accn = r * n * M;
+    for ip in 0..np {
+        let [x0, x1, x2, c12, c22] = sc.pos[ip];
+        let c1 = [x0, x1, x2];
+        let c2 = [x0, x1 - off1 + off2, x2];
+        let mut ct = [[0.0; 3]; 2];
+        let mut ct2 = [0.0; 2];
+        for (o, &ord) in p.orders.iter().enumerate() {
+            (ct[o], ct2[o]) = if ord == Order::First {
+                (c2, c22)
+            } else {
+                (c1, c12)
+            };
+        }
+        let a = &mut sc.acc[..accn];
+        gain_lanes::<A, M, true>(p, &vsp[0], &vpar[0], &ws[0], &c1, &ct, &ct2, a);
+        for gi in 1..groups {
+            gain_lanes::<A, M, false>(p, &vsp[gi], &vpar[gi], &ws[gi], &c1, &ct, &ct2, a);
+        }
+        for o in 0..r {
+            let zo = &mut sc.z[o * n * CHUNK + ip * n..o * n * CHUNK + (ip + 1) * n];
+            for (k, zk) in zo.iter_mut().enumerate() {
+                let lanes: &[f64; M] = a[(o * n + k) * M..(o * n + k + 1) * M]
+                    .try_into()
+                    .expect("M lanes");
+                *zk = hsum(lanes);
+            }
+        }
+    }
+    for (m, out) in p.outputs.iter().enumerate() {
+        let o = p.orders.iter().position(|&x| x == out.order).unwrap_or(0);
+        let v = &sc.v[o * n * CHUNK..o * n * CHUNK + n * np];
+        for ip in 0..np {
+            let w = sc.w[m * CHUNK + ip];
+            for k in 0..n {
+                sc.vw[ip * n + k] = v[ip * n + k] * w;
+            }
+        }
+        let zm =
+            MatRef::from_column_major_slice(&sc.z[o * n * CHUNK..o * n * CHUNK + n * np], n, np);
+        let vm = MatRef::from_column_major_slice(&sc.vw[..n * np], n, np);
+        matmul(
+            acc[out.target].as_mut(),
+            Accum::Add,
+            zm,
+            vm.transpose(),
+            1.0,
+            Par::Seq,
+        );
+    }
+}
+
+/// The chunk kernel with the lane count M chosen for the pass (all impact nodes of a point in
+/// one group where possible).
+#[inline(always)]
+fn chunk_lanes<A: Arith>(p: &Pass, ri: usize, ci: usize, sc: &mut Scratch, acc: &mut [Mat<f64>]) {
+    match p.lanes {
+        8 => chunk_body::<A, 8>(p, ri, ci, sc, acc),
+        16 => chunk_body::<A, 16>(p, ri, ci, sc, acc),
+        24 => chunk_body::<A, 24>(p, ri, ci, sc, acc),
+        32 => chunk_body::<A, 32>(p, ri, ci, sc, acc),
+        40 => chunk_body::<A, 40>(p, ri, ci, sc, acc),
+        48 => chunk_body::<A, 48>(p, ri, ci, sc, acc),
+        56 => chunk_body::<A, 56>(p, ri, ci, sc, acc),
+        _ => chunk_body::<A, MAX_LANES>(p, ri, ci, sc, acc),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+unsafe fn chunk_avx512(p: &Pass, ri: usize, ci: usize, sc: &mut Scratch, acc: &mut [Mat<f64>]) {
+    chunk_lanes::<Fused>(p, ri, ci, sc, acc)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn chunk_avx2(p: &Pass, ri: usize, ci: usize, sc: &mut Scratch, acc: &mut [Mat<f64>]) {
+    chunk_lanes::<Fused>(p, ri, ci, sc, acc)
+}
+
+/// The widest variant of the chunk kernel this CPU runs (detected at run time).
+fn chunk(p: &Pass, ri: usize, ci: usize, sc: &mut Scratch, acc: &mut [Mat<f64>]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU supports every feature the variant was compiled for.
+            return unsafe { chunk_avx512(p, ri, ci, sc, acc) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: as above.
+            return unsafe { chunk_avx2(p, ri, ci, sc, acc) };
+        }
+    }
+    chunk_lanes::<Plain>(p, ri, ci, sc, acc)
+}
+
+/// Accumulate `outputs` (gain minus loss of their ordering, weighted by their chi) into
+/// `ntargets` matrices. Both orderings share one pass (the same points, test functions at c1 and
+/// c1') when the trial and chi Gaussians have the same scale; otherwise each ordering has its
+/// own centre-of-mass rule.
+fn run(
     spec: &BlockSpec,
-    chi: &[usize],
     ord: &QuadratureOrders,
-    chi_first: bool,
+    kmax: usize,
+    outputs: &[Output],
+    ntargets: usize,
 ) -> Result<Vec<Mat<f64>>> {
     let (d, l, n, th, beta) = (spec.d(), spec.l(), spec.n(), spec.theta(), spec.beta());
     let thc = spec.chi_theta();
-    let (a, b) = if chi_first {
-        (1.0 / thc, 1.0 / th)
+    let mut wanted: Vec<Order> = Vec::new();
+    for o in outputs {
+        if !wanted.contains(&o.order) {
+            wanted.push(o.order);
+        }
+    }
+    let passes: Vec<Vec<Order>> = if wanted.len() == 2 && th == thc {
+        vec![vec![Order::First, Order::Second]]
     } else {
-        (1.0 / th, 1.0 / thc)
+        wanted.iter().map(|&o| vec![o]).collect()
     };
-    let gam = (a - b) / (2.0 * (a + b));
     let rec = RecurrenceTable::new(d, l, n);
-    let nd = nodes(d, a, b, ord)?;
-    let bd = if d == 3 { PI } else { 2.0 };
-    let kmax = chi.iter().copied().max().unwrap_or(0);
-    let inv_th = 1.0 / th;
-    let nchunks = nd.pts.len().div_ceil(CHUNK);
-    let tasks: Vec<(usize, usize)> = (0..nd.radial.len())
-        .flat_map(|r| (0..nchunks).map(move |c| (r, c)))
-        .collect();
-
-    let zero = || vec![Mat::<f64>::zeros(n, n); chi.len()];
-    let partial = tasks
-        .par_iter()
-        .fold(zero, |mut acc, &(r, c)| {
-            let (g, wr) = nd.radial[r];
-            let lo = c * CHUNK;
-            let hi = (lo + CHUNK).min(nd.pts.len());
-            let np = hi - lo;
-            let mut z = vec![0.0; n * np];
-            let mut v = vec![0.0; n * np];
-            let mut vw = vec![0.0; n * np];
-            let mut chiv = vec![0.0; chi.len() * np];
-            let mut sk = vec![0.0; kmax + 1];
-            let off1 = (0.5 - gam) * g;
-            let off2 = -(0.5 + gam) * g;
-            for ip in 0..np {
-                let p = nd.pts[lo + ip];
-                let c1 = [p[0], p[1] + off1, p[2]];
-                let c2 = [p[0], p[1] + off2, p[2]];
-                let (cx, ct) = if chi_first { (c1, c2) } else { (c2, c1) };
-                let ct2 = ct[0] * ct[0] + ct[1] * ct[1] + ct[2] * ct[2];
-                let cx2 = cx[0] * cx[0] + cx[1] * cx[1] + cx[2] * cx[2];
-                sonine_values(d, cx2 / thc, &mut sk);
-                for (j, &k) in chi.iter().enumerate() {
-                    chiv[j * np + ip] = sk[k] * nd.wts[lo + ip] * wr;
-                }
-                let zc = &mut z[ip * n..(ip + 1) * n];
-                // loss: test at c1, kernel integrated over s gives b_d |g|
-                let c12 = c1[0] * c1[0] + c1[1] * c1[1] + c1[2] * c1[2];
-                let sdot = c1[0] * ct[0] + c1[1] * ct[1] + c1[2] * ct[2];
-                let q = zonal(d, l, sdot, c12 * ct2);
-                // trial values p_n'(|ct|^2/theta) into V, loss into Z, interleaved
-                let col = &mut v[ip * n..(ip + 1) * n];
-                rec.accumulate2((ct2 * inv_th, 1.0), col, (c12 * inv_th, -bd * q), zc);
-                // gain: test at c1' = c1 - beta (s.g) s
-                // (argument, weight) of the test function at c1' for every impact node
-                let gain = |&(sp, spar, ws): &(f64, f64, f64)| {
-                    let vv = beta * g * spar;
-                    let e0 = c1[0] - vv * sp;
-                    let e1 = c1[1] - vv * spar;
-                    let e2 = c1[2];
-                    let e2s = e0 * e0 + e1 * e1 + e2 * e2;
-                    let sdot = e0 * ct[0] + e1 * ct[1] + e2 * ct[2];
-                    (e2s * inv_th, ws * zonal(d, l, sdot, e2s * ct2))
-                };
-                let mut groups = nd.angular.chunks_exact(GAIN_GROUP);
-                for grp in groups.by_ref() {
-                    let v: [(f64, f64); GAIN_GROUP] = std::array::from_fn(|j| gain(&grp[j]));
-                    rec.accumulate_many(v.map(|x| x.0), v.map(|x| x.1), zc);
-                }
-                let rest = groups.remainder();
-                let mut quads = rest.chunks_exact(4);
-                for grp in quads.by_ref() {
-                    let v: [(f64, f64); 4] = std::array::from_fn(|j| gain(&grp[j]));
-                    rec.accumulate_many(v.map(|x| x.0), v.map(|x| x.1), zc);
-                }
-                for node in quads.remainder() {
-                    let (x, w) = gain(node);
-                    rec.accumulate(x, w, zc);
-                }
+    let (p0, steps) = rec.steps();
+    let (za, zb): (Vec<f64>, Vec<f64>) = (0..l.max(1))
+        .map(|k| {
+            let kf = k as f64;
+            if d == 3 {
+                ((2.0 * kf + 1.0) / (kf + 1.0), kf / (kf + 1.0))
+            } else {
+                (2.0, 1.0)
             }
-            let zm = MatRef::from_column_major_slice(&z, n, np);
-            for (j, m) in acc.iter_mut().enumerate() {
-                for ip in 0..np {
-                    let w = chiv[j * np + ip];
-                    for k in 0..n {
-                        vw[ip * n + k] = v[ip * n + k] * w;
-                    }
-                }
-                let vm = MatRef::from_column_major_slice(&vw, n, np);
-                matmul(m.as_mut(), Accum::Add, zm, vm.transpose(), 1.0, Par::Seq);
-            }
-            acc
         })
-        .reduce(zero, |mut x, y| {
-            for (a, b) in x.iter_mut().zip(y) {
-                *a += b;
-            }
-            x
-        });
+        .unzip();
+    let mut total: Vec<Mat<f64>> = vec![Mat::zeros(n, n); ntargets];
+    for orders in passes {
+        // Gaussians e^(-a c1^2 - b c2^2): chi's and the trial's scales at their positions
+        let (a, b) = match orders[0] {
+            Order::First => (1.0 / thc, 1.0 / th),
+            Order::Second => (1.0 / th, 1.0 / thc),
+        };
+        let nodes = nodes(d, a, b, ord)?;
+        let bd = if d == 3 { PI } else { 2.0 };
+        let mut ang = nodes.angular.clone();
+        ang.push((0.0, 0.0, -bd));
+        let lanes = ang.len().div_ceil(8).clamp(1, MAX_LANES / 8) * 8;
+        let angular: Vec<f64> = ang
+            .iter()
+            .map(|x| x.0)
+            .chain(ang.iter().map(|x| x.1))
+            .chain(ang.iter().map(|x| x.2))
+            .collect();
+        let pass = Pass {
+            d,
+            l,
+            n,
+            beta,
+            inv_th: 1.0 / th,
+            inv_thc: 1.0 / thc,
+            lanes,
+            gam: (a - b) / (2.0 * (a + b)),
+            kmax,
+            p0,
+            steps: steps.clone(),
+            za: za.clone(),
+            zb: zb.clone(),
+            angular,
+            outputs: outputs
+                .iter()
+                .filter(|o| orders.contains(&o.order))
+                .collect(),
+            orders,
+            nodes,
+        };
+        let nchunks = pass.nodes.pts.len().div_ceil(CHUNK);
+        let tasks: Vec<(usize, usize)> = (0..pass.nodes.radial.len())
+            .flat_map(|r| (0..nchunks).map(move |c| (r, c)))
+            .collect();
+        let init = || (vec![Mat::<f64>::zeros(n, n); ntargets], Scratch::new(&pass));
+        let part = tasks
+            .par_iter()
+            .fold(init, |(mut acc, mut sc), &(r, c)| {
+                chunk(&pass, r, c, &mut sc, &mut acc);
+                (acc, sc)
+            })
+            .map(|(acc, _)| acc)
+            .reduce(
+                || vec![Mat::<f64>::zeros(n, n); ntargets],
+                |mut x, y| {
+                    for (a, b) in x.iter_mut().zip(y) {
+                        *a += b;
+                    }
+                    x
+                },
+            );
+        for (t, m) in total.iter_mut().zip(part) {
+            *t += m;
+        }
+    }
     let df = d as f64;
     let sphere = 2.0 * PI.powf(df / 2.0) / libm::tgamma(df / 2.0);
     let pref = PI.powf(-df)
@@ -247,13 +627,17 @@ fn term(
         * thc.powf(-df / 2.0)
         * libm::tgamma(df / 2.0)
         * sphere;
-    Ok(partial
-        .into_iter()
-        .map(|mut m| {
-            m *= faer::Scale(pref);
-            m
-        })
-        .collect())
+    for m in total.iter_mut() {
+        *m *= faer::Scale(pref);
+    }
+    Ok(total)
+}
+
+/// Unit coefficient vector of Sonine index k (length kmax + 1).
+fn unit(k: usize, kmax: usize) -> Vec<f64> {
+    let mut v = vec![0.0; kmax + 1];
+    v[k] = 1.0;
+    v
 }
 
 impl CollisionEngine for GaussEngine {
@@ -272,19 +656,92 @@ impl CollisionEngine for GaussEngine {
     ) -> Result<(Vec<ComponentMatrices>, Option<QuadratureOrders>)> {
         let kmax = check_chi(chi)?;
         let ord = exact_orders(spec.l(), spec.n(), kmax, self.extra_nodes);
-        let first = term(spec, chi, &ord, true)?;
-        let second = term(spec, chi, &ord, false)?;
+        let outputs: Vec<Output> = chi
+            .iter()
+            .enumerate()
+            .flat_map(|(i, &k)| {
+                [
+                    Output {
+                        order: Order::First,
+                        coef: unit(k, kmax),
+                        target: 2 * i,
+                    },
+                    Output {
+                        order: Order::Second,
+                        coef: unit(k, kmax),
+                        target: 2 * i + 1,
+                    },
+                ]
+            })
+            .collect();
+        let mut mats = run(spec, &ord, kmax, &outputs, 2 * chi.len())?.into_iter();
         let out = chi
             .iter()
-            .zip(first.into_iter().zip(second))
-            .map(|(&k, (f, s))| ComponentMatrices {
+            .map(|&k| ComponentMatrices {
                 k,
-                first: f,
-                second: s,
+                first: mats.next().expect("first"),
+                second: mats.next().expect("second"),
                 first_err: None,
                 second_err: None,
             })
             .collect();
         Ok((out, Some(ord)))
+    }
+
+    fn summed_components(
+        &self,
+        spec: &BlockSpec,
+        chi: &[usize],
+    ) -> Result<(Vec<Mat<f64>>, Option<QuadratureOrders>)> {
+        let kmax = check_chi(chi)?;
+        let ord = exact_orders(spec.l(), spec.n(), kmax, self.extra_nodes);
+        let outputs: Vec<Output> = chi
+            .iter()
+            .enumerate()
+            .flat_map(|(i, &k)| {
+                [Order::First, Order::Second].map(|order| Output {
+                    order,
+                    coef: unit(k, kmax),
+                    target: i,
+                })
+            })
+            .collect();
+        Ok((run(spec, &ord, kmax, &outputs, chi.len())?, Some(ord)))
+    }
+
+    fn first_components(&self, spec: &BlockSpec, chi: &[usize]) -> Result<Vec<Mat<f64>>> {
+        let kmax = check_chi(chi)?;
+        let ord = exact_orders(spec.l(), spec.n(), kmax, self.extra_nodes);
+        let outputs: Vec<Output> = chi
+            .iter()
+            .enumerate()
+            .map(|(i, &k)| Output {
+                order: Order::First,
+                coef: unit(k, kmax),
+                target: i,
+            })
+            .collect();
+        run(spec, &ord, kmax, &outputs, chi.len())
+    }
+
+    fn collision_matrix(
+        &self,
+        spec: &BlockSpec,
+        comps: &[(usize, f64)],
+    ) -> Result<(Mat<f64>, Option<Mat<f64>>, Option<QuadratureOrders>)> {
+        let ks: Vec<usize> = comps.iter().map(|c| c.0).collect();
+        let kmax = check_chi(&ks)?;
+        let mut coef = vec![0.0; kmax + 1];
+        for &(k, a) in comps {
+            coef[k] += a;
+        }
+        let outputs = [Order::First, Order::Second].map(|order| Output {
+            order,
+            coef: coef.clone(),
+            target: 0,
+        });
+        let ord = exact_orders(spec.l(), spec.n(), kmax, self.extra_nodes);
+        let m = run(spec, &ord, kmax, &outputs, 1)?;
+        Ok((m.into_iter().next().expect("one matrix"), None, Some(ord)))
     }
 }

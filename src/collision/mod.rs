@@ -169,6 +169,84 @@ pub trait CollisionEngine: Sync {
         spec: &BlockSpec,
         chi: &[usize],
     ) -> Result<(Vec<ComponentMatrices>, Option<QuadratureOrders>)>;
+
+    /// For each Sonine index in `chi`, first + second (all the beta tabulation reads). The
+    /// default sums [`CollisionEngine::components`]; an engine may compute the sum directly.
+    fn summed_components(
+        &self,
+        spec: &BlockSpec,
+        chi: &[usize],
+    ) -> Result<(Vec<Mat<f64>>, Option<QuadratureOrders>)> {
+        let (mats, ord) = self.components(spec, chi)?;
+        Ok((
+            mats.into_iter().map(|c| &c.first + &c.second).collect(),
+            ord,
+        ))
+    }
+
+    /// For each Sonine index in `chi`, the first ordering <phi, J[M S_k, psi]> only (all the
+    /// HCS collision tensor reads). The default drops the second from
+    /// [`CollisionEngine::components`].
+    fn first_components(&self, spec: &BlockSpec, chi: &[usize]) -> Result<Vec<Mat<f64>>> {
+        Ok(self
+            .components(spec, chi)?
+            .0
+            .into_iter()
+            .map(|c| c.first)
+            .collect())
+    }
+
+    /// The collision part A = sum_k a_k (first_k + second_k) of block `spec` for
+    /// chi = sum_k a_k chi_k (`comps` = (k, a_k)), with its standard errors for a statistical
+    /// engine (errors of the components added in quadrature) and the quadrature orders used.
+    /// The default combines [`CollisionEngine::components`]; an exact engine may weight chi per
+    /// quadrature point and form one matrix instead of one per component.
+    fn collision_matrix(
+        &self,
+        spec: &BlockSpec,
+        comps: &[(usize, f64)],
+    ) -> Result<(Mat<f64>, Option<Mat<f64>>, Option<QuadratureOrders>)> {
+        let ks: Vec<usize> = comps.iter().map(|c| c.0).collect();
+        let (mats, orders) = self.components(spec, &ks)?;
+        let (a, err) = weighted_sum(spec.n(), comps, &mats);
+        Ok((a, err, orders))
+    }
+}
+
+/// sum_k a_k (first_k + second_k) and, when the components carry errors, the standard error of
+/// the sum (errors added in quadrature).
+fn weighted_sum(
+    n: usize,
+    comps: &[(usize, f64)],
+    mats: &[ComponentMatrices],
+) -> (Mat<f64>, Option<Mat<f64>>) {
+    let mut a = Mat::<f64>::zeros(n, n);
+    let mut var: Option<Mat<f64>> = None;
+    for (&(k, coef), m) in comps.iter().zip(mats) {
+        debug_assert_eq!(k, m.k);
+        for j in 0..n {
+            for i in 0..n {
+                a[(i, j)] += coef * (m.first[(i, j)] + m.second[(i, j)]);
+            }
+        }
+        if let (Some(e1), Some(e2)) = (&m.first_err, &m.second_err) {
+            let v = var.get_or_insert_with(|| Mat::zeros(n, n));
+            for j in 0..n {
+                for i in 0..n {
+                    v[(i, j)] += coef * coef * (e1[(i, j)].powi(2) + e2[(i, j)].powi(2));
+                }
+            }
+        }
+    }
+    let err = var.map(|mut v| {
+        for j in 0..n {
+            for i in 0..n {
+                v[(i, j)] = v[(i, j)].sqrt();
+            }
+        }
+        v
+    });
+    (a, err)
 }
 
 /// Refuse a statistical engine where its errors would be lost (`what` names the operation, e.g.
@@ -314,7 +392,6 @@ impl Assembly {
 pub fn assemble(req: &AssemblyRequest, engine: &dyn CollisionEngine) -> Result<Assembly> {
     req.validate()?;
     let comps = req.reference.components();
-    let ks: Vec<usize> = comps.iter().map(|c| c.0).collect();
     let beta = beta(req.alpha);
     // each distinct block once, in the order requested
     let mut wanted: Vec<usize> = Vec::new();
@@ -327,8 +404,7 @@ pub fn assemble(req: &AssemblyRequest, engine: &dyn CollisionEngine) -> Result<A
         .par_iter()
         .map(|&l| {
             let spec = BlockSpec::new(req.d, l, beta, req.theta, req.basis, req.reference.theta)?;
-            let (mats, orders) = engine.components(&spec, &ks)?;
-            combine_block(&spec, &comps, &mats, req.reference.zeta0, orders)
+            combine_block(&spec, &comps, engine, req.reference.zeta0)
         })
         .collect();
     Ok(Assembly {
@@ -355,49 +431,22 @@ pub(crate) fn combine(a: &Mat<f64>, drift: &Mat<f64>, zeta0: f64, l: usize) -> R
     Ok(lambda)
 }
 
-/// Lambda = sum_k a_k (first_k + second_k) + (zeta0/2) D, with errors added in quadrature.
+/// Lambda = A + (zeta0/2) D with the engine's collision part A of block `spec`.
 fn combine_block(
     spec: &BlockSpec,
     comps: &[(usize, f64)],
-    mats: &[ComponentMatrices],
+    engine: &dyn CollisionEngine,
     zeta0: f64,
-    orders: Option<QuadratureOrders>,
 ) -> Result<Block> {
-    let n = spec.n();
-    let mut a = Mat::<f64>::zeros(n, n);
-    let mut var: Option<Mat<f64>> = None;
-    for (&(k, coef), m) in comps.iter().zip(mats) {
-        debug_assert_eq!(k, m.k);
-        for j in 0..n {
-            for i in 0..n {
-                a[(i, j)] += coef * (m.first[(i, j)] + m.second[(i, j)]);
-            }
-        }
-        if let (Some(e1), Some(e2)) = (&m.first_err, &m.second_err) {
-            let v = var.get_or_insert_with(|| Mat::zeros(n, n));
-            for j in 0..n {
-                for i in 0..n {
-                    v[(i, j)] += coef * coef * (e1[(i, j)].powi(2) + e2[(i, j)].powi(2));
-                }
-            }
-        }
-    }
-    let drift = drift_matrix(spec.d(), spec.l(), n)?;
+    let (a, err, orders) = engine.collision_matrix(spec, comps)?;
+    let drift = drift_matrix(spec.d(), spec.l(), spec.n())?;
     let lambda = combine(&a, &drift, zeta0, spec.l())?;
     Ok(Block {
         l: spec.l(),
         collision: a,
         drift,
         lambda,
-        lambda_err: var.map(|v| {
-            let mut e = v;
-            for j in 0..n {
-                for i in 0..n {
-                    e[(i, j)] = e[(i, j)].sqrt();
-                }
-            }
-            e
-        }),
+        lambda_err: err,
         orders,
     })
 }

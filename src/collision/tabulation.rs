@@ -58,11 +58,7 @@ impl BetaTable {
             .par_iter()
             .map(|&beta| {
                 let s = spec.with_beta(beta)?;
-                let (mats, ord) = engine.components(&s, ks)?;
-                Ok((
-                    mats.into_iter().map(|c| &c.first + &c.second).collect(),
-                    ord,
-                ))
+                engine.summed_components(&s, ks)
             })
             .collect();
         let res = res?;

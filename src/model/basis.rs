@@ -23,7 +23,7 @@ use faer::Mat;
 use std::f64::consts::PI;
 
 /// Largest angular momentum supported by the basis and the collision engines.
-pub const MAX_L: usize = 4;
+pub const MAX_L: usize = 12;
 
 /// Largest basis size N (radial functions per block) the engines accept.
 pub const MAX_BASIS: usize = 24;
@@ -236,6 +236,17 @@ impl RecurrenceTable {
             t[n + k] = 1.0 / (kf * (kf + a)).sqrt();
         }
         Self { a, n, t }
+    }
+
+    /// The recurrence as data: p_0 and, for k = 1..N-1, (2k - 1 + a, b_(k-1), 1/b_k) so that
+    /// p_k = ((x - s_k) p_(k-1) - b_(k-1) p_(k-2)) / b_k (for engines that run many recurrences
+    /// side by side).
+    pub fn steps(&self) -> (f64, Vec<[f64; 3]>) {
+        let (t, n) = (&self.t, self.n);
+        let steps = (1..n)
+            .map(|k| [2.0 * (k - 1) as f64 + self.a + 1.0, t[k], t[n + k]])
+            .collect();
+        (t[0], steps)
     }
 
     /// `out[k] += scale p_k(x)`, k < out.len() (<= N).
