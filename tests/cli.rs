@@ -40,7 +40,7 @@ fn spectrum_rejects_bad_input() {
         &["--dim", "1"],
         &["--basis", "0"],
         &["--basis", "100"],
-        &["--blocks", "5"],
+        &["--blocks", "13"],
         &["--theta", "-1"],
         &["--reference", "bogus"],
         &["--no-such-flag"],

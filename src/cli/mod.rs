@@ -10,6 +10,7 @@ mod converge;
 mod format;
 mod hcs;
 mod profile;
+mod modes;
 mod spectrum;
 mod transport;
 
@@ -18,6 +19,7 @@ use clap::{Parser, Subcommand};
 use converge::{run_converge, ConvergeArgs};
 use hcs::{run_hcs, HcsArgs};
 use profile::{run_profile, ProfileArgs};
+use modes::{run_modes, ModesArgs};
 use sonine::error::Result;
 use spectrum::{run_spectrum, SpectrumArgs};
 use transport::{run_transport, TransportArgs};
@@ -48,6 +50,8 @@ enum Command {
     Hcs(HcsArgs),
     /// Steady Navier-Stokes profile of the open vibrated gas (temperature minimum, density maximum) with full-operator or closed-form coefficients.
     Profile(ProfileArgs),
+    /// Hydrodynamic modes at finite wavenumber (Lambda - i k c_z): dispersion relations, critical wavenumbers, Navier-Stokes comparison.
+    Modes(ModesArgs),
 }
 
 /// Print the error as one line and return exit status 2.
@@ -110,6 +114,12 @@ fn main_sonine(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
         ),
         Command::BenchAccuracy(a) => emit(run_bench_accuracy(&a)),
         Command::Profile(a) => emit(run_profile(&a)),
+        Command::Modes(a) => emit(
+            a.common
+                .engine
+                .make(0, true)
+                .and_then(|e| run_modes(&a, e.as_ref())),
+        ),
     }
 }
 

@@ -31,11 +31,21 @@ pub struct SpectrumArgs {
     /// Skip condition numbers (then no eigenvectors are computed at all).
     #[arg(long)]
     no_condition: bool,
+    /// Wavenumber k (units 1/l): eigenvalues of Lambda - i k c_z in the longitudinal (m = 0)
+    /// and shear (m = 1) sectors built from the blocks 0..L given by --blocks (which must be
+    /// 0, 1, ..., L), instead of the separate blocks.
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "matrix")]
+    k: Option<f64>,
 }
 
 #[derive(Serialize)]
 struct BlockOut {
     l: usize,
+    /// With --k: the sector (l runs from `l` to L) and the wavenumber.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    sector: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    k: Option<f64>,
     eigenvalues: Vec<[f64; 2]>,
     #[serde(skip_serializing_if = "Option::is_none")]
     condition: Option<Vec<f64>>,
@@ -84,9 +94,24 @@ pub fn run_spectrum(a: &SpectrumArgs, engine: &dyn CollisionEngine) -> Result<St
         theta: c.theta,
     };
     req.validate()?;
+    if let Some(k) = a.k {
+        sonine::modes::check_k(k)?;
+        let lmax = a.blocks.iter().copied().max().unwrap_or(0);
+        let mut want: Vec<usize> = a.blocks.clone();
+        want.sort_unstable();
+        want.dedup();
+        if lmax < 1 || want != (0..=lmax).collect::<Vec<_>>() {
+            return Err(SonineError::InvalidParameter(
+                "--k needs --blocks 0,1,...,L with L >= 1 (c_z couples l to l +- 1)".into(),
+            ));
+        }
+    }
     let asm = assemble(&req, engine)?;
     let mut out = Vec::new();
-    for b in &asm.blocks {
+    if let Some(k) = a.k {
+        out = finite_k_sectors(a, &asm, k)?;
+    }
+    for b in asm.blocks.iter().filter(|_| a.k.is_none()) {
         let want_vec = a.vectors || !a.no_condition;
         let (values, eig) = if want_vec {
             let e = spectrum::eigen(&b.lambda)?;
@@ -96,6 +121,8 @@ pub fn run_spectrum(a: &SpectrumArgs, engine: &dyn CollisionEngine) -> Result<St
         };
         out.push(BlockOut {
             l: b.l,
+            sector: None,
+            k: None,
             eigenvalues: values.iter().map(|v| [v.re, v.im]).collect(),
             condition: eig.as_ref().and_then(|e| e.condition.clone()),
             hydrodynamic: spectrum::hydrodynamic_modes(b.l, &values, asm.zeta0),
@@ -135,6 +162,89 @@ pub fn run_spectrum(a: &SpectrumArgs, engine: &dyn CollisionEngine) -> Result<St
     Ok(spectrum_table(&report))
 }
 
+/// Eigenvalues of Lambda - i k c_z per sector, with the hydrodynamic branches followed from
+/// k = 0 marked.
+fn finite_k_sectors(
+    a: &SpectrumArgs,
+    asm: &sonine::collision::Assembly,
+    k: f64,
+) -> Result<Vec<BlockOut>> {
+    use sonine::modes::{
+        eigen::eigen_complex, expand, follow, FollowOptions, ModeOperator, Sector,
+    };
+    let lmax = asm.blocks.iter().map(|b| b.l).max().unwrap_or(0);
+    let mut out = Vec::new();
+    for sector in [Sector::Longitudinal, Sector::Shear] {
+        if lmax < sector.m() + 1 {
+            continue;
+        }
+        let op = ModeOperator::new(asm, sector, lmax)?;
+        let h = op.matrix(k)?;
+        let e = eigen_complex(&h)?;
+        let n = e.values.len();
+        let mut idx: Vec<usize> = (0..n).collect();
+        idx.sort_by(|&i, &j| {
+            let (x, y) = (e.values[i], e.values[j]);
+            y.re.partial_cmp(&x.re)
+                .unwrap_or(std::cmp::Ordering::Equal)
+                .then(y.im.partial_cmp(&x.im).unwrap_or(std::cmp::Ordering::Equal))
+        });
+        let values: Vec<faer::c64> = idx.iter().map(|&i| e.values[i]).collect();
+        let cond: Vec<f64> = idx
+            .iter()
+            .map(|&i| {
+                let d: faer::c64 = (0..n)
+                    .map(|r| e.left[(r, i)].conj() * e.right[(r, i)])
+                    .sum();
+                1.0 / d.norm()
+            })
+            .collect();
+        let p = op.pencil();
+        let ex = expand(&p, &op.start_modes()?)?;
+        let f = follow(&p, &ex, &[k], &FollowOptions::default(), None)?;
+        let mut hydro = Vec::new();
+        for (b, x) in f
+            .branches
+            .iter()
+            .zip(f.branches.iter().map(|b| b.values[0]))
+        {
+            let Some(v) = x else { continue };
+            let start = ex.iter().find(|e| e.name == b.name).map(|e| e.lambda0.re);
+            let (i, _) = values
+                .iter()
+                .enumerate()
+                .map(|(i, w)| (i, (w - v).norm()))
+                .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+            hydro.push(HydroMode {
+                mode: b.name.name(),
+                expected: start.unwrap_or(f64::NAN),
+                found: [v.re, v.im],
+                deviation: (v - faer::c64::new(start.unwrap_or(f64::NAN), 0.0)).norm(),
+                index: i,
+                suspect: false,
+            });
+        }
+        let vecs = |m: &faer::Mat<faer::c64>| -> Vec<Vec<[f64; 2]>> {
+            idx.iter()
+                .map(|&j| (0..n).map(|i| [m[(i, j)].re, m[(i, j)].im]).collect())
+                .collect()
+        };
+        out.push(BlockOut {
+            l: sector.m(),
+            sector: Some(sector.name()),
+            k: Some(k),
+            eigenvalues: values.iter().map(|v| [v.re, v.im]).collect(),
+            condition: (!a.no_condition).then_some(cond),
+            hydrodynamic: hydro,
+            right_eigenvectors: a.vectors.then(|| vecs(&e.right)),
+            left_eigenvectors: a.vectors.then(|| vecs(&e.left)),
+            matrix: None,
+            quadrature: None,
+        });
+    }
+    Ok(out)
+}
+
 fn spectrum_table(r: &SpectrumOut) -> String {
     use std::fmt::Write;
     let mut s = String::new();
@@ -144,7 +254,14 @@ fn spectrum_table(r: &SpectrumOut) -> String {
         r.dim, r.alpha, r.basis, r.theta, r.reference, r.a, r.zeta0, r.engine
     );
     for b in &r.blocks {
-        let _ = writeln!(s, "\n## block l = {}", b.l);
+        match (b.sector, b.k) {
+            (Some(sec), Some(k)) => {
+                let _ = writeln!(s, "\n## {sec} sector (l >= {}), k = {k}", b.l);
+            }
+            _ => {
+                let _ = writeln!(s, "\n## block l = {}", b.l);
+            }
+        }
         let _ = writeln!(
             s,
             "{:>4}  {:>22}  {:>14}  {:>12}  mode",
@@ -161,6 +278,9 @@ fn spectrum_table(r: &SpectrumOut) -> String {
                 .iter()
                 .find(|h| h.index == i)
                 .map(|h| {
+                    if h.expected.is_nan() {
+                        return format!("{} (born at an exceptional point)", h.mode);
+                    }
                     format!(
                         "{} (expected {:.10}, deviation {:.3e}){}",
                         h.mode,

@@ -353,6 +353,7 @@ fn laguerre_lanes<A: Arith>(p: &Pass, x: &[f64; 8], out: &mut [[f64; 8]]) {
 
 /// One chunk of centre-of-mass points at radial node `ri`: accumulates every output of the pass.
 #[inline(always)]
+#[allow(clippy::needless_range_loop)] // lane loops index several arrays in step
 fn chunk_body<A: Arith, const M: usize>(
     p: &Pass,
     ri: usize,
@@ -728,7 +729,7 @@ impl CollisionEngine for GaussEngine {
         &self,
         spec: &BlockSpec,
         comps: &[(usize, f64)],
-    ) -> Result<(Mat<f64>, Option<Mat<f64>>, Option<QuadratureOrders>)> {
+    ) -> Result<super::CollisionPart> {
         let ks: Vec<usize> = comps.iter().map(|c| c.0).collect();
         let kmax = check_chi(&ks)?;
         let mut coef = vec![0.0; kmax + 1];

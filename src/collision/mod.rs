@@ -156,6 +156,10 @@ pub enum EngineKind {
     Statistical,
 }
 
+/// The collision part A of a block, its standard errors (statistical engines) and the quadrature
+/// orders used (exact engines).
+pub type CollisionPart = (Mat<f64>, Option<Mat<f64>>, Option<QuadratureOrders>);
+
 /// A collision-integral engine (Gauss, Monte Carlo, ...).
 pub trait CollisionEngine: Sync {
     /// Short name for reports ("gauss", "montecarlo").
@@ -201,11 +205,7 @@ pub trait CollisionEngine: Sync {
     /// engine (errors of the components added in quadrature) and the quadrature orders used.
     /// The default combines [`CollisionEngine::components`]; an exact engine may weight chi per
     /// quadrature point and form one matrix instead of one per component.
-    fn collision_matrix(
-        &self,
-        spec: &BlockSpec,
-        comps: &[(usize, f64)],
-    ) -> Result<(Mat<f64>, Option<Mat<f64>>, Option<QuadratureOrders>)> {
+    fn collision_matrix(&self, spec: &BlockSpec, comps: &[(usize, f64)]) -> Result<CollisionPart> {
         let ks: Vec<usize> = comps.iter().map(|c| c.0).collect();
         let (mats, orders) = self.components(spec, &ks)?;
         let (a, err) = weighted_sum(spec.n(), comps, &mats);

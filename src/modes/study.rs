@@ -238,10 +238,13 @@ fn window(seq: &[(usize, Option<f64>)]) -> Option<(f64, f64, bool, [usize; 2])> 
     best
 }
 
+/// `scale`: magnitude the error bar is made relative to besides the value itself (for a
+/// kinetic - NS difference, which may vanish, the branch's k^2 coefficient).
 fn judge(
     q: ModesQuantity,
     by_n: Vec<(usize, Option<f64>)>,
     by_l: Vec<(usize, Option<f64>)>,
+    scale: Option<f64>,
 ) -> StudiedValue {
     let (wn, wl) = (window(&by_n), window(&by_l));
     if by_n.iter().chain(&by_l).all(|x| x.1.is_none()) {
@@ -258,7 +261,7 @@ fn judge(
     let (status, value, error, reason) = match (wn, wl) {
         (Some(a), Some(b)) => {
             let err = a.1 + b.1;
-            let rel = err / a.0.abs().max(SCALE_FLOOR);
+            let rel = err / a.0.abs().max(scale.unwrap_or(0.0).abs()).max(SCALE_FLOOR);
             let shrinking = a.2 && b.2;
             let status = if rel <= CONVERGED_TOL || (shrinking && rel <= SHRINKING_TOL) {
                 Status::Converged
@@ -342,7 +345,11 @@ pub fn study(req: &ModesStudyRequest, engine: &dyn CollisionEngine) -> Result<Mo
                 .map(|i| (points[i].1, get(i, q)))
                 .collect();
             by_l.push((l1, get(nn - 1, q)));
-            judge(q, by_n, by_l)
+            let scale = match q {
+                ModesQuantity::K2Difference(b) => get(nn - 1, ModesQuantity::K2(b)),
+                _ => None,
+            };
+            judge(q, by_n, by_l, scale)
         })
         .collect();
     Ok(ModesStudy {
