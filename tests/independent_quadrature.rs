@@ -87,12 +87,15 @@ const CASES: &[Case] = &[
     zonal(3, 2, 2, 0.6, 1.5, 2.0, &[0, 1, 2]),
     zonal(2, 0, 3, 0.4, 2.0, 1.5, &[0, 1, 2, 3]),
     zonal(2, 1, 2, 0.9, 1.5, 3.0, &[0, 1, 2]),
-    // l = 3, 4 (add l = 6, 8 here when the engine supports them)
+    // l = 3, 4
     zonal(3, 3, 2, 0.8, 1.0, 1.0, &[0, 2]),
     zonal(3, 4, 2, 0.7, 1.5, 2.0, &[0, 1, 2]),
     zonal(2, 3, 3, 0.8, 1.0, 1.0, &[0, 2]),
     zonal(2, 4, 3, 0.6, 2.0, 1.5, &[0, 1, 2]),
     zonal(2, 4, 2, 0.3, 1.5, 1.0, &[0, 2]),
+    // l = 6, 8 (finite-wavenumber blocks; d = 3 at l > 4 is covered by the added-nodes test)
+    zonal(2, 6, 2, 0.7, 1.0, 1.0, &[0, 2]),
+    zonal(2, 8, 2, 0.9, 1.5, 1.0, &[0, 2]),
     // another m: the block does not depend on it
     Case { d: 3, l: 3, n: 1, alpha: 0.5, theta: 2.0, chi_theta: 1.0, ks: &[0, 2], harmonic: Harmonic::Sectoral },
 ];
