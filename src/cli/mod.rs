@@ -9,8 +9,8 @@ mod converge;
 #[allow(dead_code)] // until every subcommand uses the shared formatters
 mod format;
 mod hcs;
-mod profile;
 mod modes;
+mod profile;
 mod spectrum;
 mod transport;
 
@@ -18,8 +18,8 @@ use bench_accuracy::{run_bench_accuracy, BenchAccuracyArgs};
 use clap::{Parser, Subcommand};
 use converge::{run_converge, ConvergeArgs};
 use hcs::{run_hcs, HcsArgs};
-use profile::{run_profile, ProfileArgs};
 use modes::{run_modes, ModesArgs};
+use profile::{run_profile, ProfileArgs};
 use sonine::error::Result;
 use spectrum::{run_spectrum, SpectrumArgs};
 use transport::{run_transport, TransportArgs};
