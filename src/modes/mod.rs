@@ -11,7 +11,7 @@
 //! with the collision blocks Lambda^(l) of [`crate::collision`] (the same for every m) and the
 //! exact streaming matrix C of [`cz`]. The hydrodynamic branches are the eigenvalues continuously
 //! connected to 0, -zeta0/2 (l = 0) and +zeta0/2 (l = 1) at k = 0; they are followed in k
-//! ([`follow`]), expanded to O(k^2) by perturbation theory ([`perturbation`]) and compared with
+//! ([`follow`](mod@follow)), expanded to O(k^2) by perturbation theory ([`perturbation`]) and compared with
 //! the Navier-Stokes modes built from the same operator's kappa*, mu*, eta* ([`ns`]).
 //! docs/modes.md states the theory, the matching rules and the verdicts.
 
