@@ -11,7 +11,9 @@
 //! `converged` for e <= [`CONVERGED_TOL`] (or e <= [`SHRINKING_TOL`] while both sequences are
 //! still shrinking at their largest size), `asymptotic` for e <= [`ASYMPTOTIC_TOL`], otherwise
 //! `broken_down`; a sequence with fewer than [`WINDOW`] values (a branch lost, no plateau) is
-//! `broken_down`.
+//! `broken_down`, a quantity without a value at any (N, L) is `absent` (the elastic gas has no
+//! critical wavenumber). A kinetic - NS difference is made relative to the branch's k^2
+//! coefficient, since the difference itself may vanish.
 
 use super::cz::Sector;
 use super::follow::FollowOptions;
