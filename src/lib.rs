@@ -16,7 +16,9 @@
 //!   [`verdict`] (the rules that judge a sequence in N: statuses, error bars, breakdowns; on plain
 //!   numbers only), [`transport`] (kappa*, mu*, eta* from the full operator, each with its
 //!   verdict), [`convergence`] (studies in N and theta, the deterministic `--basis auto`),
-//!   [`benchmark`] (run time against error);
+//!   [`benchmark`] (run time against error), [`modes`] (hydrodynamic modes at finite
+//!   wavenumber: the spectrum of Lambda - i k c_z, critical wavenumbers, Navier-Stokes
+//!   comparison);
 //! - applications: [`ode`] (adaptive Runge-Kutta integration, no physics) and [`profile`]
 //!   (steady Navier-Stokes profile of the open vibrated gas, on transport, convergence,
 //!   references and hcs).
@@ -30,6 +32,7 @@ pub mod convergence;
 pub mod error;
 pub mod hcs;
 pub mod model;
+pub mod modes;
 pub mod ode;
 pub mod profile;
 pub mod quadrature;

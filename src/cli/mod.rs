@@ -8,6 +8,7 @@ mod common;
 mod converge;
 mod format;
 mod hcs;
+mod modes;
 mod profile;
 mod spectrum;
 mod transport;
@@ -16,6 +17,7 @@ use bench_accuracy::{run_bench_accuracy, BenchAccuracyArgs};
 use clap::{Parser, Subcommand};
 use converge::{run_converge, ConvergeArgs};
 use hcs::{run_hcs, HcsArgs};
+use modes::{run_modes, ModesArgs};
 use profile::{run_profile, ProfileArgs};
 use sonine::error::Result;
 use spectrum::{run_spectrum, SpectrumArgs};
@@ -47,6 +49,8 @@ enum Command {
     Hcs(HcsArgs),
     /// Steady Navier-Stokes profile of the open vibrated gas (temperature minimum, density maximum) with full-operator or closed-form coefficients.
     Profile(ProfileArgs),
+    /// Hydrodynamic modes at finite wavenumber (Lambda - i k c_z): dispersion relations, critical wavenumbers, Navier-Stokes comparison.
+    Modes(ModesArgs),
 }
 
 /// Print the error as one line and return exit status 2.
@@ -100,6 +104,12 @@ fn main_sonine(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
         Command::Converge(a) => emit(run_converge(&a)),
         Command::BenchAccuracy(a) => emit(run_bench_accuracy(&a)),
         Command::Profile(a) => emit(run_profile(&a)),
+        Command::Modes(a) => emit(
+            a.common
+                .engine
+                .make(0, true)
+                .and_then(|e| run_modes(&a, e.as_ref())),
+        ),
     }
 }
 

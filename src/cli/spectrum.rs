@@ -59,6 +59,11 @@ pub struct SpectrumArgs {
     /// Skip condition numbers (then no eigenvectors are computed at all).
     #[arg(long, conflicts_with = "vectors")]
     pub no_condition: bool,
+    /// Wavenumber k (units 1/l): eigenvalues of Lambda - i k c_z in the longitudinal (m = 0)
+    /// and shear (m = 1) sectors built from the blocks 0..L given by --blocks (which must be
+    /// 0, 1, ..., L), instead of the separate blocks (exact Gauss engine only).
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "matrix")]
+    pub k: Option<f64>,
     /// Machine-readable JSON on stdout instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -82,6 +87,14 @@ pub struct SpectrumArgs {
 #[derive(Serialize)]
 struct BlockOut {
     l: usize,
+    /// With --k: the sector (l runs from `l` to L) and the wavenumber.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    sector: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    k: Option<f64>,
+    /// With --k: the hydrodynamic branches followed continuously from k = 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    branches: Option<Vec<BranchOut>>,
     eigenvalues: Vec<[f64; 2]>,
     /// Standard errors [re, im] of the eigenvalues from the batches (Monte Carlo only).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -102,6 +115,19 @@ struct BlockOut {
     #[serde(skip_serializing_if = "Option::is_none")]
     matrix_err: Option<Vec<Vec<f64>>>,
     quadrature: Option<QuadratureOrders>,
+}
+
+/// A hydrodynamic branch of Lambda - i k c_z at the requested k.
+#[derive(Serialize)]
+struct BranchOut {
+    /// Branch name (density, temperature, momentum, shear, sound+, sound-).
+    name: &'static str,
+    /// Its eigenvalue at k = 0 (null for sound modes born at an exceptional point).
+    expected: Option<f64>,
+    /// The followed eigenvalue [re, im] at k.
+    found: [f64; 2],
+    /// Position in the sorted eigenvalue list.
+    index: usize,
 }
 
 #[derive(Serialize)]
@@ -193,6 +219,23 @@ pub fn run_spectrum(a: &SpectrumArgs) -> Result<String> {
         theta: a.theta,
     };
     req.validate()?;
+    if let Some(k) = a.k {
+        sonine::modes::check_k(k)?;
+        if mc.is_some() {
+            return Err(SonineError::InvalidParameter(
+                "--k needs the exact Gauss engine (finite-k branches of noisy blocks carry no error bars)".into(),
+            ));
+        }
+        let lmax = a.blocks.iter().copied().max().unwrap_or(0);
+        let mut want: Vec<usize> = a.blocks.clone();
+        want.sort_unstable();
+        want.dedup();
+        if lmax < 1 || want != (0..=lmax).collect::<Vec<_>>() {
+            return Err(SonineError::InvalidParameter(
+                "--k needs --blocks 0,1,...,L with L >= 1 (c_z couples l to l +- 1)".into(),
+            ));
+        }
+    }
     // the assembly (batch mean for Monte Carlo) and, per block, eigenvalue errors and modes
     let (asm, stats, engine_name): (Assembly, Option<Vec<_>>, &str) = match &mc {
         None => {
@@ -212,7 +255,10 @@ pub fn run_spectrum(a: &SpectrumArgs) -> Result<String> {
         }
     };
     let mut out = Vec::new();
-    for (k, b) in asm.blocks.iter().enumerate() {
+    if let Some(k) = a.k {
+        out = finite_k_sectors(a, &asm, k)?;
+    }
+    for (k, b) in asm.blocks.iter().enumerate().filter(|_| a.k.is_none()) {
         let want_vec = a.vectors || !a.no_condition;
         let eig = if want_vec {
             Some(spectrum::eigen(&b.lambda)?)
@@ -240,6 +286,9 @@ pub fn run_spectrum(a: &SpectrumArgs) -> Result<String> {
         };
         out.push(BlockOut {
             l: b.l,
+            sector: None,
+            k: None,
+            branches: None,
             eigenvalues: values.iter().map(|v| [v.re, v.im]).collect(),
             eigenvalues_err: errors,
             eigenvalues_err_first_order: first_order,
@@ -281,6 +330,83 @@ pub fn run_spectrum(a: &SpectrumArgs) -> Result<String> {
             .map_err(|e| SonineError::InvalidParameter(e.to_string()));
     }
     Ok(spectrum_table(&report))
+}
+
+/// Eigenvalues of Lambda - i k c_z per sector, with the hydrodynamic branches followed from
+/// k = 0 marked.
+fn finite_k_sectors(a: &SpectrumArgs, asm: &Assembly, k: f64) -> Result<Vec<BlockOut>> {
+    use sonine::modes::{
+        eigen::eigen_complex, expand, follow, FollowOptions, ModeOperator, Sector,
+    };
+    let lmax = asm.blocks.iter().map(|b| b.l).max().unwrap_or(0);
+    let mut out = Vec::new();
+    for sector in [Sector::Longitudinal, Sector::Shear] {
+        if lmax < sector.m() + 1 {
+            continue;
+        }
+        let op = ModeOperator::new(asm, sector, lmax)?;
+        let h = op.matrix(k)?;
+        let e = eigen_complex(&h)?;
+        let n = e.values.len();
+        let mut idx: Vec<usize> = (0..n).collect();
+        idx.sort_by(|&i, &j| {
+            let (x, y) = (e.values[i], e.values[j]);
+            y.re.partial_cmp(&x.re)
+                .unwrap_or(std::cmp::Ordering::Equal)
+                .then(y.im.partial_cmp(&x.im).unwrap_or(std::cmp::Ordering::Equal))
+        });
+        let values: Vec<faer::c64> = idx.iter().map(|&i| e.values[i]).collect();
+        let cond: Vec<f64> = idx
+            .iter()
+            .map(|&i| {
+                let d: faer::c64 = (0..n)
+                    .map(|r| e.left[(r, i)].conj() * e.right[(r, i)])
+                    .sum();
+                1.0 / d.norm()
+            })
+            .collect();
+        let p = op.pencil();
+        let ex = expand(&p, &op.start_modes()?)?;
+        let f = follow(&p, &ex, &[k], &FollowOptions::default(), None)?;
+        let mut branches = Vec::new();
+        for b in &f.branches {
+            let Some(v) = b.values[0] else { continue };
+            let start = ex.iter().find(|e| e.name == b.name).map(|e| e.lambda0.re);
+            let (i, _) = values
+                .iter()
+                .enumerate()
+                .map(|(i, w)| (i, (w - v).norm()))
+                .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+            branches.push(BranchOut {
+                name: b.name.name(),
+                expected: start.filter(|x| x.is_finite()),
+                found: [v.re, v.im],
+                index: i,
+            });
+        }
+        let vecs = |m: &faer::Mat<faer::c64>| -> Vec<Vec<[f64; 2]>> {
+            idx.iter()
+                .map(|&j| (0..n).map(|i| [m[(i, j)].re, m[(i, j)].im]).collect())
+                .collect()
+        };
+        out.push(BlockOut {
+            l: sector.m(),
+            sector: Some(sector.name()),
+            k: Some(k),
+            branches: Some(branches),
+            eigenvalues: values.iter().map(|v| [v.re, v.im]).collect(),
+            eigenvalues_err: None,
+            eigenvalues_err_first_order: None,
+            condition: (!a.no_condition).then_some(cond),
+            hydrodynamic: Vec::new(),
+            right_eigenvectors: a.vectors.then(|| vecs(&e.right)),
+            left_eigenvectors: a.vectors.then(|| vecs(&e.left)),
+            matrix: None,
+            matrix_err: None,
+            quadrature: None,
+        });
+    }
+    Ok(out)
 }
 
 /// Widest line of the human output.
@@ -387,7 +513,14 @@ fn spectrum_table(r: &SpectrumOut) -> String {
         );
     }
     for b in &r.blocks {
-        let _ = writeln!(s, "\n## block l = {}", b.l);
+        match (b.sector, b.k) {
+            (Some(sec), Some(k)) => {
+                let _ = writeln!(s, "\n## {sec} sector (l >= {}), k = {}", b.l, num(k, 6));
+            }
+            _ => {
+                let _ = writeln!(s, "\n## block l = {}", b.l);
+            }
+        }
         let _ = writeln!(
             s,
             "{:>4}  {:>24}  {:>24}  {:>10}  mode",
@@ -405,6 +538,13 @@ fn spectrum_table(r: &SpectrumOut) -> String {
                 .iter()
                 .find(|h| h.index == i)
                 .map(|h| h.mode.as_str())
+                .or_else(|| {
+                    b.branches
+                        .iter()
+                        .flatten()
+                        .find(|h| h.index == i)
+                        .map(|h| h.name)
+                })
                 .unwrap_or("");
             let line = format!(
                 "{i:>4}  {:>24}  {:>24}  {cond:>10}  {mode}",
