@@ -110,11 +110,11 @@ fn spectrum_k_gives_sector_eigenvalues() {
     assert_eq!(blocks[0]["eigenvalues"].as_array().unwrap().len(), 9);
     assert_eq!(blocks[1]["sector"], "shear");
     assert_eq!(blocks[1]["eigenvalues"].as_array().unwrap().len(), 6);
-    let modes: Vec<&str> = blocks[0]["hydrodynamic"]
+    let modes: Vec<&str> = blocks[0]["branches"]
         .as_array()
         .unwrap()
         .iter()
-        .map(|h| h["mode"].as_str().unwrap())
+        .map(|h| h["name"].as_str().unwrap())
         .collect();
     assert!(modes.contains(&"momentum"), "{modes:?}");
 }

@@ -515,7 +515,7 @@ fn spectrum_table(r: &SpectrumOut) -> String {
     for b in &r.blocks {
         match (b.sector, b.k) {
             (Some(sec), Some(k)) => {
-                let _ = writeln!(s, "\n## {sec} sector (l >= {}), k = {}", b.l, num(k, 6));
+                let _ = writeln!(s, "\n## {sec} sector (l >= {}), k = {k}", b.l);
             }
             _ => {
                 let _ = writeln!(s, "\n## block l = {}", b.l);
