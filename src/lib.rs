@@ -14,7 +14,9 @@
 //! - physics built on the blocks: [`hcs`] (self-consistent cooling state), [`spectrum`]
 //!   (eigen-decompositions, hydrodynamic modes), [`references`] (closed forms, on the model only),
 //!   [`transport`] (kappa*, mu*, eta* from the full operator), [`convergence`] (studies in N and
-//!   theta, verdicts), [`benchmark`] (run time against error).
+//!   theta, verdicts), [`benchmark`] (run time against error);
+//! - an independent check: [`dsmc`] (particle simulations of the cooling state and of the
+//!   vibrated gas, on the error type, [`hcs`] and [`references`] only).
 //!
 //! The command line lives outside the library (`src/cli/`, compiled into the binaries only,
 //! behind the default `cli` feature), so `cargo build --lib --no-default-features` builds the
@@ -22,6 +24,7 @@
 pub mod benchmark;
 pub mod collision;
 pub mod convergence;
+pub mod dsmc;
 pub mod error;
 pub mod hcs;
 pub mod model;

@@ -1,0 +1,680 @@
+//! DSMC of the homogeneous cooling state (HCS): velocities only.
+//!
+//! N particles are split into independent cells of about [`HcsConfig::cell_size`] particles
+//! (each a homogeneous system that fits in cache, with its own random stream, simulated on one
+//! thread). In a cell the collisions form a thinned Poisson process: a candidate pair (i, j),
+//! i != j uniform, is accepted with probability |g_ij| / g_max, g_max = f 2 max_k |v_k| >= max |g|
+//! (f >= 1 is [`HcsConfig::majorant`]; the bound is raised whenever a collision makes a particle
+//! faster), and collides at once ([`crate::dsmc::scatter`]). The sequence of accepted collisions
+//! is then exactly that of the N-particle Boltzmann (Kac) master equation, whatever g_max:
+//! there is no time step, a fast particle can collide any number of times in a row, and time is
+//! counted in collisions per particle (C = 2 accepted / N).
+//!
+//! Every `sample_every` collisions per particle the velocities are rescaled to <c^2> = d/2 (the
+//! acceptance |g|/g_max is scale invariant, so the rescaling is exact and the unscaled
+//! temperature, which decays by hundreds of orders of magnitude in a long run, is never
+//! represented) and measured:
+//! - a2 = 4 <c^4>/(d(d+2)) - 1, a3 = 1 + 3 a2 - 8 <c^6>/(d(d+2)(d+4));
+//! - the collision frequency nu = b_d <|c1 - c2|> (units v0/l) from the acceptance:
+//!   E[1_accepted g_max/v0] = |g|/v0 per candidate, so nu = b_d sum_accepted (g_max/v0)/candidates,
+//!   with v0 = sqrt(2T/m) of the moment of each collision (the energy is tracked exactly);
+//! - the cooling rate zeta0 = nu (zeta0/nu), zeta0/nu = -d ln T / dC = -ln(1 - L/E)/C over the
+//!   interval (L the summed collisional loss (1-alpha^2)(s.g)^2/2 in sum v^2, E = sum v^2 at its
+//!   start), which equals nu (1 - alpha^2) <(s.g)^2>_coll / (2d);
+//! - two independent values of zeta0: from the measured a2, a3 through the exact collision
+//!   integral of chi = M (1 + a2 S2 + a3 S3) (`zeta0_sonine`), and from random pairs,
+//!   zeta0 = (1 - alpha^2) B3_d <|c1 - c2|^3>/(2d) (`zeta0_pairs`);
+//! - the scaled speed distribution chi(c) (histogram over shells).
+//!
+//! [`Scheme::Matching`] is the time-stepped alternative kept to show its bias: one random
+//! perfect matching per step, every pair accepted with probability q |g|/g_max, so a particle
+//! collides at most once per step.
+
+use super::stats::{mean_err, tau_int, Blocking, Estimate};
+use super::{b3_d, b_d, check_particles, check_positive, scatter, streams, Stream};
+use crate::error::{check_alpha, check_dim, Result, SonineError};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// How collision pairs are chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub enum Scheme {
+    /// Sequential pair selection (thinned Poisson process, no time step). The default.
+    Sequential,
+    /// One random perfect matching per step, each pair accepted with probability
+    /// `fraction` |g|/g_max (fraction in (0, 1]; the time step is proportional to it). Biased
+    /// for large `fraction` because a particle collides at most once per step.
+    Matching {
+        /// Per-step acceptance factor q in (0, 1].
+        fraction: f64,
+    },
+}
+
+/// Parameters of an HCS run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HcsConfig {
+    /// Dimension (2 or 3).
+    pub d: usize,
+    /// Coefficient of normal restitution in (0, 1].
+    pub alpha: f64,
+    /// Total number of particles (>= 2).
+    pub particles: usize,
+    /// Collisions per particle measured after the burn-in.
+    pub collisions: f64,
+    /// Collisions per particle of burn-in (not measured) from the initial Maxwellian.
+    pub burn_in: f64,
+    /// Random seed.
+    pub seed: u64,
+    /// Target particles per independent cell.
+    pub cell_size: usize,
+    /// Majorant factor f >= 1: g_max = f 2 max |v|. Results do not depend on it.
+    pub majorant: f64,
+    /// Pair selection scheme.
+    pub scheme: Scheme,
+    /// Collisions per particle between measurements (and rescalings).
+    pub sample_every: f64,
+    /// Histogram range 0..hist_max in c = v/v0.
+    pub hist_max: f64,
+    /// Number of histogram bins.
+    pub hist_bins: usize,
+}
+
+impl Default for HcsConfig {
+    fn default() -> Self {
+        HcsConfig {
+            d: 3,
+            alpha: 0.9,
+            particles: 200_000,
+            collisions: 400.0,
+            burn_in: 50.0,
+            seed: 1,
+            cell_size: 50_000,
+            majorant: 1.0,
+            scheme: Scheme::Sequential,
+            sample_every: 1.0,
+            hist_max: 8.0,
+            hist_bins: 80,
+        }
+    }
+}
+
+impl HcsConfig {
+    /// Check every parameter; typed errors for bad input.
+    pub fn validate(&self) -> Result<()> {
+        check_dim(self.d)?;
+        check_alpha(self.alpha)?;
+        check_particles(self.particles)?;
+        check_positive("collisions", self.collisions)?;
+        if !(self.burn_in.is_finite() && self.burn_in >= 0.0) {
+            return Err(SonineError::InvalidParameter(format!(
+                "burn-in must be finite and >= 0, got {}",
+                self.burn_in
+            )));
+        }
+        if self.cell_size < 2 {
+            return Err(SonineError::InvalidParameter(format!(
+                "cell size must be at least 2, got {}",
+                self.cell_size
+            )));
+        }
+        if !(self.majorant.is_finite() && self.majorant >= 1.0) {
+            return Err(SonineError::InvalidParameter(format!(
+                "majorant factor must be finite and >= 1, got {}",
+                self.majorant
+            )));
+        }
+        if let Scheme::Matching { fraction } = self.scheme {
+            if !(fraction.is_finite() && fraction > 0.0 && fraction <= 1.0) {
+                return Err(SonineError::InvalidParameter(format!(
+                    "matching acceptance factor must be in (0, 1], got {fraction}"
+                )));
+            }
+        }
+        check_positive("sample interval", self.sample_every)?;
+        check_positive("histogram range", self.hist_max)?;
+        if self.hist_bins == 0 || self.hist_bins > 100_000 {
+            return Err(SonineError::InvalidParameter(format!(
+                "histogram bins must be in 1..=100000, got {}",
+                self.hist_bins
+            )));
+        }
+        let intervals = (self.collisions + self.burn_in) / self.sample_every;
+        if intervals > 1e7 {
+            return Err(SonineError::InvalidParameter(format!(
+                "(collisions + burn-in)/sample interval = {intervals:e} measurements is too many"
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// One histogram bin of the scaled speed distribution.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct HistBin {
+    /// Lower edge in c = v/v0.
+    pub c_lo: f64,
+    /// Upper edge.
+    pub c_hi: f64,
+    /// Shell average of chi(c): fraction of particles in the shell / shell volume
+    /// (|S|/d)(c_hi^d - c_lo^d).
+    pub chi: f64,
+    /// Block-average standard error (same blocks as a2).
+    pub chi_err: Option<f64>,
+    /// Fraction of particle samples in the bin.
+    pub fraction: f64,
+}
+
+/// Result of an HCS run. Every estimate carries a block-average error bar (block length in
+/// `blocking`); `*_cells` repeat the estimate with the error from independent cells.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HcsRun {
+    /// The parameters.
+    pub config: HcsConfig,
+    /// Number of independent cells.
+    pub cells: usize,
+    /// Smallest number of particles in a cell.
+    pub particles_per_cell: usize,
+    /// Kurtosis coefficient a2.
+    pub a2: Estimate,
+    /// Sixth-moment coefficient a3.
+    pub a3: Estimate,
+    /// Cooling rate zeta0 (units v0/l) from the collision frequency and the energy loss.
+    pub zeta0: Estimate,
+    /// Collision frequency per particle nu = b_d <|c1 - c2|> (units v0/l).
+    pub nu: Estimate,
+    /// zeta0 of chi = M (1 + a2 S2 + a3 S3) with the measured a2, a3 (exact collision integral).
+    pub zeta0_sonine: Estimate,
+    /// zeta0 - zeta0_sonine, block by block.
+    pub zeta0_minus_sonine: Estimate,
+    /// zeta0 = (1 - alpha^2) B3_d <|c1 - c2|^3>/(2d) from random pairs of the snapshots.
+    pub zeta0_pairs: Estimate,
+    /// a2 with the error from the spread of independent cells.
+    pub a2_cells: Estimate,
+    /// a3 with the error from the spread of independent cells.
+    pub a3_cells: Estimate,
+    /// a2 of the first and second half of the measured series (same block length).
+    pub a2_halves: [Estimate; 2],
+    /// How the series of measurements was blocked.
+    pub blocking: Blocking,
+    /// Block length in collisions per particle.
+    pub block_collisions: f64,
+    /// Scaled speed distribution.
+    pub histogram: Vec<HistBin>,
+    /// Fraction of particle samples with c >= hist_max.
+    pub histogram_overflow: f64,
+    /// Burn-in done, collisions per particle.
+    pub burn_in: f64,
+    /// a2 (cell average) after each burn-in interval: the approach to the HCS.
+    pub burn_in_a2: Vec<f64>,
+    /// Measured collisions per particle (after burn-in).
+    pub measured_collisions: f64,
+    /// Accepted collisions, burn-in included.
+    pub accepted: u64,
+    /// Candidate pairs, burn-in included.
+    pub candidates: u64,
+    /// log10 of T(end)/T(start) of the unscaled dynamics (burn-in included).
+    pub log10_temperature_ratio: f64,
+    /// Wall time of the simulation, seconds (not part of the reproducible numbers).
+    pub elapsed_s: f64,
+    /// Accepted collisions per second of wall time (not reproducible).
+    pub collisions_per_second: f64,
+    #[serde(skip)]
+    /// Cell-averaged a2 per measurement.
+    pub a2_series: Vec<f64>,
+}
+
+/// Per-interval output of one cell.
+#[derive(Default)]
+struct CellOut {
+    a2: Vec<f64>,
+    a3: Vec<f64>,
+    zeta0: Vec<f64>,
+    nu: Vec<f64>,
+    zpairs: Vec<f64>,
+    burn_a2: Vec<f64>,
+    /// per measurement: hist_bins counts (flat)
+    hist: Vec<f64>,
+    overflow: f64,
+    accepted: u64,
+    candidates: u64,
+    measured_accepted: u64,
+    ln_t: f64,
+}
+
+struct Cell<const D: usize> {
+    v: [Vec<f64>; D],
+    n: usize,
+    vmax2: f64,
+    rng: Stream,
+    perm: Vec<u32>,
+}
+
+struct Interval {
+    accepted: u64,
+    candidates: u64,
+    nu_sum: f64,
+    loss: f64,
+    e0: f64,
+}
+
+impl<const D: usize> Cell<D> {
+    fn new(n: usize, mut rng: Stream, matching: bool) -> Self {
+        let mut v: [Vec<f64>; D] = std::array::from_fn(|_| Vec::with_capacity(n));
+        let mut buf = Vec::with_capacity(n * D + 1);
+        while buf.len() < n * D {
+            let (a, b) = rng.normal_pair();
+            buf.push(a);
+            buf.push(b);
+        }
+        for i in 0..n {
+            for (k, vk) in v.iter_mut().enumerate() {
+                vk.push(buf[i * D + k]);
+            }
+        }
+        // zero total momentum: collisions conserve it and rescaling keeps it zero
+        for vk in v.iter_mut() {
+            let m = vk.iter().sum::<f64>() / n as f64;
+            vk.iter_mut().for_each(|x| *x -= m);
+        }
+        let perm = if matching {
+            (0..n as u32).collect()
+        } else {
+            Vec::new()
+        };
+        let mut c = Cell {
+            v,
+            n,
+            vmax2: 0.0,
+            rng,
+            perm,
+        };
+        c.snapshot(None, 1.0);
+        c
+    }
+
+    fn energy(&self) -> f64 {
+        let mut e = 0.0;
+        for vk in &self.v {
+            e += vk.iter().map(|x| x * x).sum::<f64>();
+        }
+        e
+    }
+
+    /// Collide and update the majorant bound (shared by both schemes).
+    #[inline(always)]
+    fn collide(&mut self, i: usize, j: usize, g: &[f64; D], g2: f64, beta: f64) -> f64 {
+        let (h, gs2) = scatter::<D>(g, g2, &mut self.rng);
+        let mut s1 = 0.0;
+        let mut s2 = 0.0;
+        for k in 0..D {
+            let a = self.v[k][i] - beta * h[k];
+            let b = self.v[k][j] + beta * h[k];
+            self.v[k][i] = a;
+            self.v[k][j] = b;
+            s1 += a * a;
+            s2 += b * b;
+        }
+        let s = s1.max(s2);
+        if s > self.vmax2 {
+            self.vmax2 = s;
+        }
+        gs2
+    }
+
+    #[inline(always)]
+    fn relative(&self, i: usize, j: usize) -> ([f64; D], f64) {
+        let mut g = [0.0; D];
+        let mut g2 = 0.0;
+        for k in 0..D {
+            g[k] = self.v[k][i] - self.v[k][j];
+            g2 += g[k] * g[k];
+        }
+        (g, g2)
+    }
+
+    /// Sequential pair selection until `target` collisions are accepted.
+    fn interval_sequential(&mut self, target: u64, alpha: f64, majorant: f64) -> Interval {
+        let n = self.n;
+        let beta = 0.5 * (1.0 + alpha);
+        let coef = 0.5 * (1.0 - alpha * alpha);
+        let e0 = self.energy();
+        let mut out = Interval {
+            accepted: 0,
+            candidates: 0,
+            nu_sum: 0.0,
+            loss: 0.0,
+            e0,
+        };
+        let mut vmax2 = self.vmax2;
+        let mut gmax = majorant * 2.0 * vmax2.sqrt();
+        while out.accepted < target {
+            out.candidates += 1;
+            let i = self.rng.index(n);
+            let mut j = self.rng.index(n - 1);
+            if j >= i {
+                j += 1;
+            }
+            let (g, g2) = self.relative(i, j);
+            let u = self.rng.uniform() * gmax;
+            if g2 <= u * u {
+                continue;
+            }
+            out.nu_sum += gmax / (e0 - out.loss).sqrt();
+            let gs2 = self.collide(i, j, &g, g2, beta);
+            out.loss += coef * gs2;
+            out.accepted += 1;
+            if self.vmax2 > vmax2 {
+                vmax2 = self.vmax2;
+                gmax = majorant * 2.0 * vmax2.sqrt();
+            }
+        }
+        out
+    }
+
+    /// Perfect-matching steps until at least `target` collisions are accepted.
+    fn interval_matching(&mut self, target: u64, alpha: f64, majorant: f64, q: f64) -> Interval {
+        let n = self.n;
+        let beta = 0.5 * (1.0 + alpha);
+        let coef = 0.5 * (1.0 - alpha * alpha);
+        let e0 = self.energy();
+        let mut out = Interval {
+            accepted: 0,
+            candidates: 0,
+            nu_sum: 0.0,
+            loss: 0.0,
+            e0,
+        };
+        while out.accepted < target {
+            // the majorant of this step
+            let gmax = majorant * 2.0 * self.vmax2.sqrt();
+            for k in (1..n).rev() {
+                let r = self.rng.index(k + 1);
+                self.perm.swap(k, r);
+            }
+            for p in 0..n / 2 {
+                let i = self.perm[2 * p] as usize;
+                let j = self.perm[2 * p + 1] as usize;
+                out.candidates += 1;
+                let (g, g2) = self.relative(i, j);
+                let u = self.rng.uniform() * gmax / q;
+                if g2 <= u * u {
+                    continue;
+                }
+                out.nu_sum += gmax / (q * (e0 - out.loss).sqrt());
+                let gs2 = self.collide(i, j, &g, g2, beta);
+                out.loss += coef * gs2;
+                out.accepted += 1;
+            }
+        }
+        out
+    }
+
+    /// Measure a2, a3, <|c1 - c2|^3> (pairs k, k + n/2) and the histogram, then rescale to
+    /// <c^2> = d/2 and reset the majorant bound.
+    fn snapshot(&mut self, hist: Option<(&mut [f64], &mut f64)>, width: f64) -> (f64, f64, f64) {
+        let n = self.n;
+        let (mut m2, mut m4, mut m6) = (0.0, 0.0, 0.0);
+        for i in 0..n {
+            let mut c2 = 0.0;
+            for vk in &self.v {
+                c2 += vk[i] * vk[i];
+            }
+            m2 += c2;
+            m4 += c2 * c2;
+            m6 += c2 * c2 * c2;
+        }
+        let nf = n as f64;
+        let df = D as f64;
+        let (m2, m4, m6) = (m2 / nf, m4 / nf, m6 / nf);
+        let a2 = df * m4 / ((df + 2.0) * m2 * m2) - 1.0;
+        let c6 = m6 * (df / (2.0 * m2)).powi(3);
+        let a3 = 1.0 + 3.0 * a2 - 8.0 * c6 / (df * (df + 2.0) * (df + 4.0));
+        let lam = (df / (2.0 * m2)).sqrt();
+        let mut vmax2: f64 = 0.0;
+        for vk in self.v.iter_mut() {
+            vk.iter_mut().for_each(|x| *x *= lam);
+        }
+        let mut hist = hist;
+        for i in 0..n {
+            let mut c2 = 0.0;
+            for vk in &self.v {
+                c2 += vk[i] * vk[i];
+            }
+            vmax2 = vmax2.max(c2);
+            if let Some((h, over)) = hist.as_mut() {
+                let b = (c2.sqrt() / width) as usize;
+                if b < h.len() {
+                    h[b] += 1.0;
+                } else {
+                    **over += 1.0;
+                }
+            }
+        }
+        self.vmax2 = vmax2;
+        let half = n / 2;
+        let mut g3 = 0.0;
+        for k in 0..half {
+            let mut g2 = 0.0;
+            for vk in &self.v {
+                let g = vk[k] - vk[k + half];
+                g2 += g * g;
+            }
+            g3 += g2 * g2.sqrt();
+        }
+        (a2, a3, if half > 0 { g3 / half as f64 } else { 0.0 })
+    }
+}
+
+fn run_cell<const D: usize>(
+    cfg: &HcsConfig,
+    n: usize,
+    rng: Stream,
+    burn: usize,
+    meas: usize,
+) -> CellOut {
+    let matching = matches!(cfg.scheme, Scheme::Matching { .. });
+    let mut cell = Cell::<D>::new(n, rng, matching);
+    let per = ((cfg.sample_every * n as f64 / 2.0).round() as u64).max(1);
+    let width = cfg.hist_max / cfg.hist_bins as f64;
+    let df = D as f64;
+    let zfac = (1.0 - cfg.alpha * cfg.alpha) * b3_d(D) / (2.0 * df);
+    let bins = cfg.hist_bins;
+    let mut out = CellOut {
+        hist: vec![0.0; cfg.hist_bins * meas],
+        ..Default::default()
+    };
+    for step in 0..burn + meas {
+        let iv = match cfg.scheme {
+            Scheme::Sequential => cell.interval_sequential(per, cfg.alpha, cfg.majorant),
+            Scheme::Matching { fraction } => {
+                cell.interval_matching(per, cfg.alpha, cfg.majorant, fraction)
+            }
+        };
+        out.accepted += iv.accepted;
+        out.candidates += iv.candidates;
+        let dln = (-iv.loss / iv.e0).ln_1p();
+        out.ln_t += dln;
+        let measuring = step >= burn;
+        let (a2, a3, g3) = if measuring {
+            let t = step - burn;
+            let h = &mut out.hist[t * bins..(t + 1) * bins];
+            cell.snapshot(Some((h, &mut out.overflow)), width)
+        } else {
+            cell.snapshot(None, width)
+        };
+        if measuring {
+            let cpp = 2.0 * iv.accepted as f64 / n as f64;
+            let nu = b_d(D) * (df * n as f64 / 2.0).sqrt() * iv.nu_sum / iv.candidates as f64;
+            out.a2.push(a2);
+            out.a3.push(a3);
+            out.nu.push(nu);
+            out.zeta0.push(nu * (-dln) / cpp);
+            out.zpairs.push(zfac * g3);
+            out.measured_accepted += iv.accepted;
+        } else {
+            out.burn_a2.push(a2);
+        }
+    }
+    out
+}
+
+/// zeta0 = 2 F_1 / G_1 of chi = M (1 + a2 S2 + a3 S3) with the exact collision tensor
+/// (the energy equation of the Galerkin HCS; reduces to (2.7) to first order in a2).
+fn zeta0_of(t: &crate::hcs::CollisionTensor, a2: f64, a3: f64) -> f64 {
+    let a = [1.0, 0.0, a2, a3];
+    let f = t.collision(&a);
+    let g = t.drift(&a);
+    2.0 * f[1] / g[1]
+}
+
+/// zeta0 (units v0/l) of the distribution M (1 + a2 S2 + a3 S3), exact in a2 and a3.
+pub fn zeta0_sonine(d: usize, alpha: f64, a2: f64, a3: f64) -> Result<f64> {
+    let t = crate::hcs::CollisionTensor::new(d, alpha, 3, 1.0)?;
+    Ok(zeta0_of(&t, a2, a3))
+}
+
+fn average(series: &[&Vec<f64>]) -> Vec<f64> {
+    let n = series[0].len();
+    let k = series.len() as f64;
+    (0..n)
+        .map(|t| series.iter().map(|s| s[t]).sum::<f64>() / k)
+        .collect()
+}
+
+/// Run the HCS simulation (parallel over cells with rayon; the numbers do not depend on the
+/// thread count).
+pub fn run(cfg: &HcsConfig) -> Result<HcsRun> {
+    cfg.validate()?;
+    let cells = (cfg.particles / cfg.cell_size).max(1);
+    let base = cfg.particles / cells;
+    let extra = cfg.particles % cells;
+    let sizes: Vec<usize> = (0..cells).map(|c| base + usize::from(c < extra)).collect();
+    let burn = (cfg.burn_in / cfg.sample_every).round() as usize;
+    let meas = ((cfg.collisions / cfg.sample_every).round() as usize).max(1);
+    let rngs = streams(cfg.seed, cells);
+    let start = std::time::Instant::now();
+    let outs: Vec<CellOut> = sizes
+        .par_iter()
+        .zip(rngs.into_par_iter())
+        .map(|(&n, rng)| {
+            if cfg.d == 3 {
+                run_cell::<3>(cfg, n, rng, burn, meas)
+            } else {
+                run_cell::<2>(cfg, n, rng, burn, meas)
+            }
+        })
+        .collect();
+    let elapsed_s = start.elapsed().as_secs_f64();
+    let tensor = crate::hcs::CollisionTensor::new(cfg.d, cfg.alpha, 3, 1.0)?;
+
+    let pick = |f: &dyn Fn(&CellOut) -> &Vec<f64>| average(&outs.iter().map(f).collect::<Vec<_>>());
+    let a2s = pick(&|o| &o.a2);
+    let a3s = pick(&|o| &o.a3);
+    let zs = pick(&|o| &o.zeta0);
+    let nus = pick(&|o| &o.nu);
+    let zps = pick(&|o| &o.zpairs);
+    let tau = [&a2s, &a3s, &zs]
+        .iter()
+        .map(|s| tau_int(s))
+        .fold(0.5, f64::max);
+    let blocking = Blocking::choose(a2s.len(), tau);
+    let (b2, b3, bz) = (
+        blocking.means(&a2s),
+        blocking.means(&a3s),
+        blocking.means(&zs),
+    );
+    let bzs: Vec<f64> = b2
+        .iter()
+        .zip(&b3)
+        .map(|(&x, &y)| zeta0_of(&tensor, x, y))
+        .collect();
+    let bdiff: Vec<f64> = bz.iter().zip(&bzs).map(|(a, b)| a - b).collect();
+    let half = a2s.len() / 2;
+    let halves = [&a2s[..half], &a2s[half..]].map(|h| {
+        let b = Blocking::choose(h.len(), tau);
+        mean_err(&b.means(h))
+    });
+    let cell_mean = |f: &dyn Fn(&CellOut) -> &Vec<f64>| {
+        let v: Vec<f64> = outs
+            .iter()
+            .map(|o| {
+                let s = f(o);
+                s.iter().sum::<f64>() / s.len() as f64
+            })
+            .collect();
+        mean_err(&v)
+    };
+    // histogram: cell-averaged fraction per measurement and bin, block averaged like a2
+    let width = cfg.hist_max / cfg.hist_bins as f64;
+    let df = cfg.d as f64;
+    let surface = 2.0 * std::f64::consts::PI.powf(df / 2.0) / libm::tgamma(df / 2.0);
+    let histogram = (0..cfg.hist_bins)
+        .map(|b| {
+            let lo = b as f64 * width;
+            let hi = lo + width;
+            let vol = surface / df * (hi.powf(df) - lo.powf(df));
+            let fr: Vec<f64> = (0..meas)
+                .map(|t| {
+                    outs.iter()
+                        .zip(&sizes)
+                        .map(|(o, &n)| o.hist[t * cfg.hist_bins + b] / n as f64)
+                        .sum::<f64>()
+                        / cells as f64
+                })
+                .collect();
+            let e = mean_err(&blocking.means(&fr));
+            HistBin {
+                c_lo: lo,
+                c_hi: hi,
+                chi: e.value / vol,
+                chi_err: e.err.map(|x| x / vol),
+                fraction: e.value,
+            }
+        })
+        .collect();
+    let overflow = outs
+        .iter()
+        .zip(&sizes)
+        .map(|(o, &n)| o.overflow / (n * meas) as f64)
+        .sum::<f64>()
+        / cells as f64;
+    let accepted: u64 = outs.iter().map(|o| o.accepted).sum();
+    let candidates: u64 = outs.iter().map(|o| o.candidates).sum();
+    let measured: u64 = outs.iter().map(|o| o.measured_accepted).sum();
+    let burn_accepted = accepted - measured;
+    let ln_t = outs.iter().map(|o| o.ln_t).sum::<f64>() / cells as f64;
+    let burn_in_a2 = if burn > 0 {
+        pick(&|o| &o.burn_a2)
+    } else {
+        Vec::new()
+    };
+    let pf = cfg.particles as f64;
+    Ok(HcsRun {
+        config: cfg.clone(),
+        cells,
+        particles_per_cell: base,
+        a2: mean_err(&b2),
+        a3: mean_err(&b3),
+        zeta0: mean_err(&bz),
+        nu: mean_err(&blocking.means(&nus)),
+        zeta0_sonine: mean_err(&bzs),
+        zeta0_minus_sonine: mean_err(&bdiff),
+        zeta0_pairs: mean_err(&blocking.means(&zps)),
+        a2_cells: cell_mean(&|o| &o.a2),
+        a3_cells: cell_mean(&|o| &o.a3),
+        a2_halves: halves,
+        blocking,
+        block_collisions: blocking.block_len as f64 * 2.0 * measured as f64 / pf / a2s.len() as f64,
+        histogram,
+        histogram_overflow: overflow,
+        burn_in: 2.0 * burn_accepted as f64 / pf,
+        burn_in_a2,
+        measured_collisions: 2.0 * measured as f64 / pf,
+        accepted,
+        candidates,
+        log10_temperature_ratio: ln_t / std::f64::consts::LN_10,
+        elapsed_s,
+        collisions_per_second: accepted as f64 / elapsed_s.max(1e-9),
+        a2_series: a2s,
+    })
+}
