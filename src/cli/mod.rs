@@ -6,6 +6,7 @@
 mod bench_accuracy;
 mod common;
 mod converge;
+mod dsmc;
 #[allow(dead_code)] // until every subcommand uses the shared formatters
 mod format;
 mod hcs;
@@ -15,6 +16,7 @@ mod transport;
 use bench_accuracy::{run_bench_accuracy, BenchAccuracyArgs};
 use clap::{Parser, Subcommand};
 use converge::{run_converge, ConvergeArgs};
+use dsmc::{run_dsmc, DsmcArgs};
 use hcs::{run_hcs, HcsArgs};
 use sonine::error::Result;
 use spectrum::{run_spectrum, SpectrumArgs};
@@ -44,6 +46,8 @@ enum Command {
     BenchAccuracy(BenchAccuracyArgs),
     /// Self-consistent homogeneous cooling state in K Sonine terms, with the convergence-in-K table.
     Hcs(HcsArgs),
+    /// Particle simulations (DSMC) of the cooling state and of the open vibrated gas.
+    Dsmc(DsmcArgs),
 }
 
 /// Print the error as one line and return exit status 2.
@@ -105,6 +109,7 @@ fn main_sonine(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
                 .and_then(|e| run_converge(&a, e.as_ref())),
         ),
         Command::BenchAccuracy(a) => emit(run_bench_accuracy(&a)),
+        Command::Dsmc(a) => emit(run_dsmc(&a)),
     }
 }
 

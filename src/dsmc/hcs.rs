@@ -10,10 +10,12 @@
 //! there is no time step, a fast particle can collide any number of times in a row, and time is
 //! counted in collisions per particle (C = 2 accepted / N).
 //!
-//! Every `sample_every` collisions per particle the velocities are rescaled to <c^2> = d/2 (the
-//! acceptance |g|/g_max is scale invariant, so the rescaling is exact and the unscaled
-//! temperature, which decays by hundreds of orders of magnitude in a long run, is never
-//! represented) and measured:
+//! Every `sample_every` collisions per particle the velocities are shifted to zero total
+//! momentum and rescaled to <c^2> = d/2 (the dynamics depends only on relative velocities and
+//! the acceptance |g|/g_max is scale invariant, so both are exact; the unscaled temperature,
+//! which decays by hundreds of orders of magnitude in a long run, is never represented, and the
+//! rounding drift of the momentum, which the rescaling would amplify by 1/sqrt(T), is removed)
+//! and measured:
 //! - a2 = 4 <c^4>/(d(d+2)) - 1, a3 = 1 + 3 a2 - 8 <c^6>/(d(d+2)(d+4));
 //! - the collision frequency nu = b_d <|c1 - c2|> (units v0/l) from the acceptance:
 //!   E[1_accepted g_max/v0] = |g|/v0 per candidate, so nu = b_d sum_accepted (g_max/v0)/candidates,
@@ -30,9 +32,13 @@
 //! perfect matching per step, every pair accepted with probability q |g|/g_max, so a particle
 //! collides at most once per step.
 
+// Velocity components are updated in lock-step across several arrays: index loops are clearer.
+#![allow(clippy::needless_range_loop)]
+
 use super::stats::{mean_err, tau_int, Blocking, Estimate};
 use super::{b3_d, b_d, check_particles, check_positive, scatter, streams, Stream};
-use crate::error::{check_alpha, check_dim, Result, SonineError};
+use crate::error::{Result, SonineError};
+use crate::model::{check_alpha, check_dim};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -271,11 +277,6 @@ impl<const D: usize> Cell<D> {
                 vk.push(buf[i * D + k]);
             }
         }
-        // zero total momentum: collisions conserve it and rescaling keeps it zero
-        for vk in v.iter_mut() {
-            let m = vk.iter().sum::<f64>() / n as f64;
-            vk.iter_mut().for_each(|x| *x -= m);
-        }
         let perm = if matching {
             (0..n as u32).collect()
         } else {
@@ -413,6 +414,14 @@ impl<const D: usize> Cell<D> {
     /// <c^2> = d/2 and reset the majorant bound.
     fn snapshot(&mut self, hist: Option<(&mut [f64], &mut f64)>, width: f64) -> (f64, f64, f64) {
         let n = self.n;
+        // Remove the rounding drift of the total momentum before rescaling: the dissipation
+        // does not damp it, so every rescaling (factor > 1) would amplify it by 1/sqrt(T) and a
+        // long run would end with a centre-of-mass velocity dominating the thermal ones. The
+        // collision dynamics depends only on relative velocities, so the shift is exact.
+        for vk in self.v.iter_mut() {
+            let m = vk.iter().sum::<f64>() / n as f64;
+            vk.iter_mut().for_each(|x| *x -= m);
+        }
         let (mut m2, mut m4, mut m6) = (0.0, 0.0, 0.0);
         for i in 0..n {
             let mut c2 = 0.0;

@@ -26,6 +26,9 @@
 //! integrated autocorrelation times, and, as an independent check, the spread between
 //! independent cells or replicas.
 
+// Velocity components are updated in lock-step across several arrays: index loops are clearer.
+#![allow(clippy::needless_range_loop)]
+
 pub mod hcs;
 pub mod stats;
 pub mod vibrated;

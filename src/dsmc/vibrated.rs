@@ -34,9 +34,13 @@
 //! Error bars: jackknife over blocks (chunks of the run merged to at least ten integrated
 //! autocorrelation times of the kinetic energy and the centre of mass), all replicas together.
 
+// Velocity components are updated in lock-step across several arrays: index loops are clearer.
+#![allow(clippy::needless_range_loop)]
+
 use super::stats::{jackknife, tau_int, Estimate, BLOCK_TAUS, MIN_BLOCKS};
 use super::{b_d, check_particles, check_positive, scatter, streams, Stream};
-use crate::error::{check_alpha, check_dim, Result, SonineError};
+use crate::error::{Result, SonineError};
+use crate::model::{check_alpha, check_dim};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -193,6 +197,10 @@ pub const WINDOW_HALVES: [usize; 5] = [3, 4, 5, 6, 7];
 pub struct ProfilePoint {
     /// Bin centre.
     pub z: f64,
+    /// Lower edge of the bin.
+    pub z_lo: f64,
+    /// Upper edge of the bin.
+    pub z_hi: f64,
     /// Number density n sigma^(d-1).
     pub n: f64,
     /// Its error.
@@ -281,6 +289,16 @@ pub struct VibratedRun {
     pub steps: usize,
     /// Wall time, seconds (not reproducible).
     pub elapsed_s: f64,
+}
+
+/// Measurement of one replica: chunk sums, the recorded series (kinetic energy per particle,
+/// mean height), the energy bookkeeping residual and the injected energy.
+struct ReplicaOut {
+    chunks: Vec<Vec<f64>>,
+    kinetic: Vec<f64>,
+    height: Vec<f64>,
+    bookkeeping: f64,
+    injected: f64,
 }
 
 struct Params {
@@ -547,7 +565,7 @@ fn linear_fit(x: &[f64], y: &[f64]) -> Option<(f64, f64)> {
     let my = y.iter().sum::<f64>() / n;
     let sxx: f64 = x.iter().map(|v| (v - mx) * (v - mx)).sum();
     let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
-    if !(sxx > 0.0) {
+    if sxx.is_nan() || sxx <= 0.0 {
         return None;
     }
     let b = sxy / sxx;
@@ -576,7 +594,7 @@ fn poly_fit<const K: usize>(x: &[f64], y: &[f64]) -> Option<[f64; K]> {
     for col in 0..K {
         let piv = (col..K).max_by(|&p, &q| m[p][col].abs().total_cmp(&m[q][col].abs()))?;
         m.swap(col, piv);
-        if !(m[col][col].abs() > 1e-300) {
+        if m[col][col].is_nan() || m[col][col].abs() <= 1e-300 {
             return None;
         }
         for row in 0..K {
@@ -752,7 +770,7 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
     let rec = (meas / 20_000).max(1);
     let p = params(grid.dz);
     let width = HEAD + PER_CELL * grid.cells;
-    let results: Vec<(Vec<Vec<f64>>, Vec<f64>, Vec<f64>, f64, f64)> = gases
+    let results: Vec<ReplicaOut> = gases
         .par_iter_mut()
         .map(|g| {
             g.run(&grid, &p, rest, None, usize::MAX);
@@ -762,7 +780,13 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
             let (ek, zc) = g.run(&grid, &p, meas, Some(&mut sums), rec);
             let de = g.energy() - e0;
             let net = (g.injected - i0) - (g.dissipated - d0);
-            (sums, ek, zc, de - net, g.injected - i0)
+            ReplicaOut {
+                chunks: sums,
+                kinetic: ek,
+                height: zc,
+                bookkeeping: de - net,
+                injected: g.injected - i0,
+            }
         })
         .collect();
     steps_total += rest + meas;
@@ -771,7 +795,7 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
     // blocks: merge chunks to >= BLOCK_TAUS integrated autocorrelation times
     let tau_steps = results
         .iter()
-        .flat_map(|r| [tau_int(&r.1), tau_int(&r.2)])
+        .flat_map(|r| [tau_int(&r.kinetic), tau_int(&r.height)])
         .fold(0.5, f64::max)
         * rec as f64;
     let chunk_steps = meas as f64 / cfg.chunks as f64;
@@ -791,7 +815,7 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
                 (b + 1) * merge
             };
             let mut s = vec![0.0; width];
-            for ch in &r.0[b * merge..hi] {
+            for ch in &r.chunks[b * merge..hi] {
                 s.iter_mut().zip(ch).for_each(|(a, x)| *a += x);
             }
             blocks.push(s);
@@ -854,8 +878,9 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
     let zref = zc_of(imin);
     let nbins = bins.len();
     let dzf = grid.dz;
-    let inj_total: f64 = results.iter().map(|r| r.4).sum();
-    let bookkeeping = results.iter().map(|r| r.3.abs()).sum::<f64>() / inj_total.abs().max(1e-300);
+    let inj_total: f64 = results.iter().map(|r| r.injected).sum();
+    let bookkeeping =
+        results.iter().map(|r| r.bookkeeping.abs()).sum::<f64>() / inj_total.abs().max(1e-300);
 
     let estimator = |s: &Vec<f64>| -> Vec<f64> {
         let norm = norm_of(s);
@@ -946,6 +971,8 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
     let at = |k: usize| est[k];
     let point = |b: usize, base: usize, zscale: f64| ProfilePoint {
         z: 0.5 * (bins[b].0 + bins[b].1) as f64 * grid.dz * zscale,
+        z_lo: bins[b].0 as f64 * grid.dz * zscale,
+        z_hi: bins[b].1 as f64 * grid.dz * zscale,
         n: at(base + b).value,
         n_err: at(base + b).err,
         t: at(base + nbins + b).value,
@@ -1016,4 +1043,48 @@ pub fn run(cfg: &VibratedConfig) -> Result<VibratedRun> {
     } else {
         run_replicas::<2>(cfg)
     }
+}
+
+/// Theoretical mu* (and kappa*) at one (d, alpha) to set next to the measured value.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct MuStarReferences {
+    /// mu* of the full linearised operator (basis N = [`REFERENCE_BASIS`], first-Sonine chi);
+    /// None when the Green-Kubo plateau does not exist.
+    pub full_operator: Option<f64>,
+    /// kappa* of the full operator (same solve).
+    pub kappa_full_operator: Option<f64>,
+    /// Standard first-Sonine mu* (Brey, Dufty, Kim, Santos 1998).
+    pub first_sonine: f64,
+    /// Single-eigenvalue approximation, seed (4.13).
+    pub single_eigenvalue: f64,
+}
+
+/// Basis size of the full-operator reference (the default of `sonine transport`).
+pub const REFERENCE_BASIS: usize = 10;
+
+/// mu* references at (d, alpha): full operator, first Sonine and the seed's (4.13).
+pub fn mu_star_references(d: usize, alpha: f64) -> Result<MuStarReferences> {
+    use crate::collision::gauss::GaussEngine;
+    use crate::model::reference::ReferenceState;
+    use crate::transport::{transport, Quantities};
+    let chi = ReferenceState::first_sonine(d, alpha)?;
+    let q = Quantities {
+        kappa: true,
+        mu: true,
+        eta: false,
+    };
+    let t = transport(
+        &chi,
+        REFERENCE_BASIS,
+        1.0,
+        &q,
+        None,
+        &GaussEngine::default(),
+    )?;
+    Ok(MuStarReferences {
+        full_operator: t.mu.as_ref().and_then(|c| c.value()),
+        kappa_full_operator: t.kappa.as_ref().and_then(|c| c.value()),
+        first_sonine: crate::references::first_sonine(d, alpha)?.mu_star,
+        single_eigenvalue: crate::references::single_eigenvalue(d, alpha)?.mu_star,
+    })
 }

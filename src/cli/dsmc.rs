@@ -1,0 +1,513 @@
+//! `sonine dsmc hcs` and `sonine dsmc vibrated`: the particle simulations of `sonine::dsmc`,
+//! next to the spectral values they check.
+
+use super::format::{num, with_err, NO_VALUE};
+use clap::{Args, Subcommand, ValueEnum};
+use serde::Serialize;
+use sonine::dsmc::hcs::{HcsConfig, HistBin};
+use sonine::dsmc::stats::Estimate;
+use sonine::dsmc::vibrated::{MuStarReferences, ProfilePoint, VibratedConfig, Wall};
+use sonine::error::{Result, SonineError};
+use std::fmt::Write;
+
+/// `sonine dsmc` subcommands.
+#[derive(Subcommand, Debug, Clone)]
+pub enum DsmcCommand {
+    /// Homogeneous cooling state: a2, a3, zeta0, speed distribution, next to the Sonine K-sequence.
+    Hcs(DsmcHcsArgs),
+    /// Open vibrated gas under gravity: profiles, energy balance, mu* at the temperature minimum.
+    Vibrated(DsmcVibratedArgs),
+}
+
+/// Arguments of `dsmc`.
+#[derive(Args, Debug, Clone)]
+pub struct DsmcArgs {
+    #[command(subcommand)]
+    command: DsmcCommand,
+}
+
+/// Arguments of `dsmc hcs`.
+#[derive(Args, Debug, Clone)]
+pub struct DsmcHcsArgs {
+    /// Spatial dimension (2 or 3).
+    #[arg(long, default_value_t = 3)]
+    dim: usize,
+    /// Coefficient of normal restitution, in (0, 1].
+    #[arg(long, default_value_t = 0.9, allow_negative_numbers = true)]
+    alpha: f64,
+    /// Number of particles (split into independent cells of --cell-size).
+    #[arg(long, default_value_t = 200_000)]
+    particles: usize,
+    /// Collisions per particle measured after the burn-in.
+    #[arg(long, default_value_t = 400.0, allow_negative_numbers = true)]
+    collisions: f64,
+    /// Collisions per particle of burn-in from the initial Maxwellian.
+    #[arg(long, default_value_t = 50.0, allow_negative_numbers = true)]
+    burn_in: f64,
+    /// Random seed (same seed, same numbers, whatever the thread count).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Particles per independent cell.
+    #[arg(long, default_value_t = 50_000)]
+    cell_size: usize,
+    /// Majorant factor f >= 1 (g_max = f 2 max|v|); results do not depend on it.
+    #[arg(long, default_value_t = 1.0)]
+    majorant: f64,
+    /// Largest number of Sonine terms of the spectral comparison (K = 2..terms).
+    #[arg(long, default_value_t = 8)]
+    terms: usize,
+    /// JSON output.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Bottom wall of `dsmc vibrated`.
+#[derive(ValueEnum, Debug, Clone, Copy)]
+pub enum WallArg {
+    /// Re-emission from the flux-weighted Maxwellian at T_w.
+    Thermal,
+    /// Sawtooth vibration: v_z' = 2 V_w - v_z.
+    Sawtooth,
+}
+
+/// Arguments of `dsmc vibrated`.
+#[derive(Args, Debug, Clone)]
+pub struct DsmcVibratedArgs {
+    /// Spatial dimension (2 or 3).
+    #[arg(long, default_value_t = 2)]
+    dim: usize,
+    /// Coefficient of normal restitution, in (0, 1].
+    #[arg(long, default_value_t = 0.9, allow_negative_numbers = true)]
+    alpha: f64,
+    /// Column density Nz = N sigma^(d-1)/W^(d-1) (the seed's Fig. 3: 7).
+    #[arg(long, default_value_t = 7.0, allow_negative_numbers = true)]
+    nz: f64,
+    /// Bottom wall.
+    #[arg(long, value_enum, default_value_t = WallArg::Thermal)]
+    wall: WallArg,
+    /// Simulated particles per replica.
+    #[arg(long, default_value_t = 10_000)]
+    particles: usize,
+    /// Independent replicas (run in parallel).
+    #[arg(long, default_value_t = 4)]
+    replicas: usize,
+    /// Measured time, units sqrt(T_w/m)/g.
+    #[arg(long, default_value_t = 200.0, allow_negative_numbers = true)]
+    time: f64,
+    /// Burn-in time (its first half also sets the grid unless --dz and --dt are given).
+    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
+    burn_in: f64,
+    /// Random seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Cell height (default: a quarter of the smallest mean free path).
+    #[arg(long, requires = "dt", allow_negative_numbers = true)]
+    dz: Option<f64>,
+    /// Time step (default: collision probability 0.1 per step for the most colliding particles).
+    #[arg(long, requires = "dz", allow_negative_numbers = true)]
+    dt: Option<f64>,
+    /// JSON output.
+    #[arg(long)]
+    json: bool,
+}
+
+fn est_err(e: &Estimate) -> Option<f64> {
+    e.err
+}
+
+fn pm(e: &Estimate) -> String {
+    match e.err {
+        Some(x) => with_err(e.value, x),
+        None => num(e.value, 6),
+    }
+}
+
+#[derive(Serialize)]
+struct HistOut {
+    c_lo: f64,
+    c_hi: f64,
+    chi: f64,
+    chi_err: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct SpectralOut {
+    first_sonine_a2: f64,
+    by_terms: Vec<sonine::hcs::HcsRow>,
+    verdict: sonine::hcs::HcsVerdict,
+}
+
+#[derive(Serialize)]
+struct DsmcHcsOut {
+    dim: usize,
+    alpha: f64,
+    particles: usize,
+    cells: usize,
+    particles_per_cell: usize,
+    seed: u64,
+    collisions: f64,
+    burn_in: f64,
+    burn_in_a2: Vec<f64>,
+    a2: f64,
+    a2_err: Option<f64>,
+    a3: f64,
+    a3_err: Option<f64>,
+    zeta0: f64,
+    zeta0_err: Option<f64>,
+    nu: f64,
+    nu_err: Option<f64>,
+    zeta0_sonine: f64,
+    zeta0_sonine_err: Option<f64>,
+    zeta0_minus_sonine: f64,
+    zeta0_minus_sonine_err: Option<f64>,
+    zeta0_pairs: f64,
+    zeta0_pairs_err: Option<f64>,
+    a2_err_cells: Option<f64>,
+    a3_err_cells: Option<f64>,
+    a2_halves: [Estimate; 2],
+    block_collisions: f64,
+    tau_int_collisions: f64,
+    blocks: usize,
+    blocks_short: bool,
+    histogram: Vec<HistOut>,
+    histogram_overflow: f64,
+    acceptance: f64,
+    log10_temperature_ratio: f64,
+    collisions_per_second: f64,
+    elapsed_s: f64,
+    spectral: SpectralOut,
+}
+
+fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
+    let cfg = HcsConfig {
+        d: a.dim,
+        alpha: a.alpha,
+        particles: a.particles,
+        collisions: a.collisions,
+        burn_in: a.burn_in,
+        seed: a.seed,
+        cell_size: a.cell_size,
+        majorant: a.majorant,
+        ..Default::default()
+    };
+    cfg.validate()?;
+    let study = sonine::hcs::study(a.dim, a.alpha, a.terms, 1.0)?;
+    let r = sonine::dsmc::hcs::run(&cfg)?;
+    let per = r.block_collisions / r.blocking.block_len as f64;
+    let out = DsmcHcsOut {
+        dim: a.dim,
+        alpha: a.alpha,
+        particles: a.particles,
+        cells: r.cells,
+        particles_per_cell: r.particles_per_cell,
+        seed: a.seed,
+        collisions: r.measured_collisions,
+        burn_in: r.burn_in,
+        burn_in_a2: r.burn_in_a2.clone(),
+        a2: r.a2.value,
+        a2_err: est_err(&r.a2),
+        a3: r.a3.value,
+        a3_err: est_err(&r.a3),
+        zeta0: r.zeta0.value,
+        zeta0_err: est_err(&r.zeta0),
+        nu: r.nu.value,
+        nu_err: est_err(&r.nu),
+        zeta0_sonine: r.zeta0_sonine.value,
+        zeta0_sonine_err: est_err(&r.zeta0_sonine),
+        zeta0_minus_sonine: r.zeta0_minus_sonine.value,
+        zeta0_minus_sonine_err: est_err(&r.zeta0_minus_sonine),
+        zeta0_pairs: r.zeta0_pairs.value,
+        zeta0_pairs_err: est_err(&r.zeta0_pairs),
+        a2_err_cells: r.a2_cells.err,
+        a3_err_cells: r.a3_cells.err,
+        a2_halves: r.a2_halves,
+        block_collisions: r.block_collisions,
+        tau_int_collisions: r.blocking.tau_int * per,
+        blocks: r.blocking.blocks,
+        blocks_short: r.blocking.short,
+        histogram: r
+            .histogram
+            .iter()
+            .map(|b: &HistBin| HistOut {
+                c_lo: b.c_lo,
+                c_hi: b.c_hi,
+                chi: b.chi,
+                chi_err: b.chi_err,
+            })
+            .collect(),
+        histogram_overflow: r.histogram_overflow,
+        acceptance: r.accepted as f64 / r.candidates as f64,
+        log10_temperature_ratio: r.log10_temperature_ratio,
+        collisions_per_second: r.collisions_per_second,
+        elapsed_s: r.elapsed_s,
+        spectral: SpectralOut {
+            first_sonine_a2: sonine::model::reference::a2_first_sonine(a.dim, a.alpha)?,
+            by_terms: study.by_terms,
+            verdict: study.verdict,
+        },
+    };
+    if a.json {
+        return serde_json::to_string_pretty(&out)
+            .map_err(|e| SonineError::InvalidParameter(e.to_string()));
+    }
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# DSMC HCS: d = {}, alpha = {}, {} particles in {} cells, seed {}",
+        out.dim, out.alpha, out.particles, out.cells, out.seed
+    );
+    let _ = writeln!(
+        s,
+        "# burn-in {} and measured {} collisions per particle; blocks of {} collisions per particle (10 tau_int){}",
+        num(out.burn_in, 4),
+        num(out.collisions, 4),
+        num(out.block_collisions, 3),
+        if out.blocks_short { " -- run too short, fewer than 10 blocks of 10 tau_int" } else { "" }
+    );
+    let _ = writeln!(s, "a2            {}", pm(&r.a2));
+    let _ = writeln!(s, "a3            {}", pm(&r.a3));
+    let _ = writeln!(
+        s,
+        "zeta0         {}   (collision frequency x energy loss)",
+        pm(&r.zeta0)
+    );
+    let _ = writeln!(
+        s,
+        "zeta0(a2,a3)  {}   (exact integral of M(1 + a2 S2 + a3 S3))",
+        pm(&r.zeta0_sonine)
+    );
+    let _ = writeln!(
+        s,
+        "zeta0(pairs)  {}   ((1-alpha^2) B3 <|g|^3>/(2d))",
+        pm(&r.zeta0_pairs)
+    );
+    let _ = writeln!(s, "nu            {}", pm(&r.nu));
+    let _ = writeln!(
+        s,
+        "throughput    {} collisions/s ({} s wall); acceptance {}",
+        num(out.collisions_per_second, 3),
+        num(out.elapsed_s, 3),
+        num(out.acceptance, 3)
+    );
+    let _ = writeln!(
+        s,
+        "\n# Sonine K-sequence (self-consistent HCS); first Sonine (2.6) a2 = {}",
+        num(out.spectral.first_sonine_a2, 6)
+    );
+    let _ = writeln!(s, "{:>3}  {:>12}  {:>12}  {:>12}", "K", "a2", "a3", "zeta0");
+    let f = |x: Option<f64>| x.map(|v| num(v, 6)).unwrap_or_else(|| NO_VALUE.into());
+    for row in &out.spectral.by_terms {
+        let _ = writeln!(
+            s,
+            "{:>3}  {:>12}  {:>12}  {:>12}",
+            row.terms,
+            f(row.a2),
+            f(row.a3),
+            f(row.zeta0)
+        );
+    }
+    let _ = writeln!(s, "verdict: {}", out.spectral.verdict.reason);
+    Ok(s)
+}
+
+#[derive(Serialize)]
+struct EnergyOut {
+    injected: f64,
+    injected_err: Option<f64>,
+    dissipated: f64,
+    dissipated_err: Option<f64>,
+    imbalance: f64,
+    imbalance_err: Option<f64>,
+    bookkeeping_residual: f64,
+}
+
+#[derive(Serialize)]
+struct DsmcVibratedOut {
+    dim: usize,
+    alpha: f64,
+    nz: f64,
+    wall: &'static str,
+    particles: usize,
+    replicas: usize,
+    seed: u64,
+    units: &'static str,
+    t0_definition: &'static str,
+    grid: sonine::dsmc::vibrated::Grid,
+    t0: f64,
+    t0_err: Option<f64>,
+    z_m: f64,
+    z_m_err: Option<f64>,
+    t_m: f64,
+    t_m_err: Option<f64>,
+    z_m_scaled: f64,
+    z_m_scaled_err: Option<f64>,
+    t_m_scaled: f64,
+    t_m_scaled_err: Option<f64>,
+    mu_star: f64,
+    mu_star_err: Option<f64>,
+    mu_star_windows: Vec<(usize, Estimate)>,
+    mu_star_regression: Estimate,
+    kappa_star_regression: Estimate,
+    references: MuStarReferences,
+    energy: EnergyOut,
+    dz_over_mfp: f64,
+    collision_prob_max: f64,
+    fraction_above_top: f64,
+    collisions_per_particle: f64,
+    blocking: sonine::dsmc::vibrated::VibratedBlocking,
+    steps: usize,
+    elapsed_s: f64,
+    profile: Vec<ProfilePoint>,
+    profile_raw: Vec<ProfilePoint>,
+    /// Navier-Stokes profile from interior data: needs the `profile` module (not yet available).
+    ns_profile: Option<Vec<ProfilePoint>>,
+}
+
+fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
+    let cfg = VibratedConfig {
+        d: a.dim,
+        alpha: a.alpha,
+        nz: a.nz,
+        wall: match a.wall {
+            WallArg::Thermal => Wall::Thermal,
+            WallArg::Sawtooth => Wall::Sawtooth,
+        },
+        particles: a.particles,
+        replicas: a.replicas,
+        time: a.time,
+        burn_in: a.burn_in,
+        seed: a.seed,
+        dz: a.dz,
+        dt: a.dt,
+        ..Default::default()
+    };
+    cfg.validate()?;
+    let refs = sonine::dsmc::vibrated::mu_star_references(a.dim, a.alpha)?;
+    let r = sonine::dsmc::vibrated::run(&cfg)?;
+    let out = DsmcVibratedOut {
+        dim: a.dim,
+        alpha: a.alpha,
+        nz: a.nz,
+        wall: match a.wall {
+            WallArg::Thermal => "thermal",
+            WallArg::Sawtooth => "sawtooth",
+        },
+        particles: a.particles,
+        replicas: a.replicas,
+        seed: a.seed,
+        units: "profile_raw: m = g = sigma = 1 and T_w = 1 (thermal) or m V_w^2 = 1 (sawtooth); profile: z~ = z m g/T0, n~ = n sigma^(d-1) T0/(m g), T~ = T/T0, q~ = q/(kappa0(T0) m g)",
+        t0_definition: "T0 = measured gas temperature in the lowest cell (the gas at the wall)",
+        grid: r.grid,
+        t0: r.t0.value,
+        t0_err: r.t0.err,
+        z_m: r.z_m.value,
+        z_m_err: r.z_m.err,
+        t_m: r.t_m.value,
+        t_m_err: r.t_m.err,
+        z_m_scaled: r.z_m_scaled.value,
+        z_m_scaled_err: r.z_m_scaled.err,
+        t_m_scaled: r.t_m_scaled.value,
+        t_m_scaled_err: r.t_m_scaled.err,
+        mu_star: r.mu_star.value,
+        mu_star_err: r.mu_star.err,
+        mu_star_windows: r.mu_star_windows.clone(),
+        mu_star_regression: r.mu_star_regression,
+        kappa_star_regression: r.kappa_star_regression,
+        references: refs,
+        energy: EnergyOut {
+            injected: r.power_injected.value,
+            injected_err: r.power_injected.err,
+            dissipated: r.power_dissipated.value,
+            dissipated_err: r.power_dissipated.err,
+            imbalance: r.imbalance.value,
+            imbalance_err: r.imbalance.err,
+            bookkeeping_residual: r.bookkeeping_residual,
+        },
+        dz_over_mfp: r.dz_over_mfp,
+        collision_prob_max: r.collision_prob_max,
+        fraction_above_top: r.fraction_above_top,
+        collisions_per_particle: r.collisions_per_particle,
+        blocking: r.blocking,
+        steps: r.steps,
+        elapsed_s: r.elapsed_s,
+        profile: r.scaled.clone(),
+        profile_raw: r.profile.clone(),
+        ns_profile: None,
+    };
+    if a.json {
+        return serde_json::to_string_pretty(&out)
+            .map_err(|e| SonineError::InvalidParameter(e.to_string()));
+    }
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# DSMC vibrated gas: d = {}, alpha = {}, Nz = {}, {} wall, {} particles x {} replicas",
+        out.dim, out.alpha, out.nz, out.wall, out.particles, out.replicas
+    );
+    let _ = writeln!(
+        s,
+        "# dz = {} (dz/l <= {}), dt = {} (nu dt <= {}), {} cells up to z = {}; blocks of {} time units",
+        num(r.grid.dz, 3),
+        num(out.dz_over_mfp, 2),
+        num(r.grid.dt, 3),
+        num(out.collision_prob_max, 2),
+        r.grid.cells,
+        num(r.grid.z_top, 3),
+        num(r.blocking.block_time, 3)
+    );
+    let _ = writeln!(s, "T0 (gas at wall) {}   [T_w = 1]", pm(&r.t0));
+    let _ = writeln!(s, "z~_m             {}", pm(&r.z_m_scaled));
+    let _ = writeln!(s, "T~_m             {}", pm(&r.t_m_scaled));
+    let _ = writeln!(s, "mu* (q at z_m)   {}", pm(&r.mu_star));
+    let _ = writeln!(
+        s,
+        "mu* (NS line)    {}   kappa* (NS line) {}",
+        pm(&r.mu_star_regression),
+        pm(&r.kappa_star_regression)
+    );
+    let _ = writeln!(
+        s,
+        "mu* theory       full operator {}, first Sonine {}, (4.13) {}",
+        refs.full_operator
+            .map(|v| num(v, 6))
+            .unwrap_or_else(|| NO_VALUE.into()),
+        num(refs.first_sonine, 6),
+        num(refs.single_eigenvalue, 6)
+    );
+    let _ = writeln!(
+        s,
+        "power            injected {}, dissipated {}, imbalance {}",
+        pm(&r.power_injected),
+        pm(&r.power_dissipated),
+        pm(&r.imbalance)
+    );
+    let _ = writeln!(
+        s,
+        "\n{:>10}  {:>22}  {:>22}  {:>22}",
+        "z~", "n~", "T~", "q~"
+    );
+    let stride = (r.scaled.len() / 40).max(1);
+    for p in r.scaled.iter().step_by(stride) {
+        let f = |x: f64, e: Option<f64>| match e {
+            Some(e) => with_err(x, e),
+            None => num(x, 5),
+        };
+        let _ = writeln!(
+            s,
+            "{:>10}  {:>22}  {:>22}  {:>22}",
+            num(p.z, 4),
+            f(p.n, p.n_err),
+            f(p.t, p.t_err),
+            f(p.q, p.q_err)
+        );
+    }
+    Ok(s)
+}
+
+/// Run a `dsmc` subcommand.
+pub fn run_dsmc(a: &DsmcArgs) -> Result<String> {
+    match &a.command {
+        DsmcCommand::Hcs(h) => run_hcs(h),
+        DsmcCommand::Vibrated(v) => run_vibrated(v),
+    }
+}

@@ -1,0 +1,404 @@
+//! DSMC checks: no time-step bias, long-run stability, elastic limits, the cooling rate against
+//! the measured distribution, the self-consistent HCS at alpha = 0.9, reproducibility whatever
+//! the thread count, the barometric equilibrium and the energy balance of the vibrated gas, and
+//! typed errors for bad input. Small systems, a few seconds each.
+
+use sonine::dsmc::hcs::{self, HcsConfig, HcsRun, Scheme};
+use sonine::dsmc::stats::Estimate;
+use sonine::dsmc::vibrated::{self, VibratedConfig, Wall};
+use sonine::SonineError;
+
+fn hcs_run(d: usize, alpha: f64, particles: usize, collisions: f64) -> HcsConfig {
+    HcsConfig {
+        d,
+        alpha,
+        particles,
+        collisions,
+        burn_in: 30.0,
+        ..Default::default()
+    }
+}
+
+fn err(e: &Estimate) -> f64 {
+    e.err.expect("error bar")
+}
+
+/// |a - b| within k combined standard errors of two independent estimates.
+fn agree(a: &Estimate, b: &Estimate, k: f64) -> bool {
+    (a.value - b.value).abs() <= k * (err(a).powi(2) + err(b).powi(2)).sqrt()
+}
+
+fn within(a: &Estimate, want: f64, k: f64) -> bool {
+    (a.value - want).abs() <= k * err(a)
+}
+
+/// Halving the acceptance probability of every candidate (doubling the majorant, the analogue of
+/// halving a time step for the sequential process) leaves a2 at alpha = 0.5, d = 3 unchanged;
+/// the time-stepped perfect-matching scheme at full acceptance is visibly biased by the same
+/// halving, so the comparison has the power to see such a bias.
+#[test]
+fn no_time_step_bias_at_alpha_half() {
+    let base = hcs_run(3, 0.5, 50_000, 200.0);
+    let r1 = hcs::run(&base).unwrap();
+    let r2 = hcs::run(&HcsConfig {
+        majorant: 2.0,
+        seed: 2,
+        ..base.clone()
+    })
+    .unwrap();
+    assert!(
+        agree(&r1.a2, &r2.a2, 3.0),
+        "a2 {:?} vs halved acceptance {:?}",
+        r1.a2,
+        r2.a2
+    );
+    assert!(
+        r2.candidates as f64 / r2.accepted as f64 > 1.8 * r1.candidates as f64 / r1.accepted as f64
+    );
+    let m1 = hcs::run(&HcsConfig {
+        scheme: Scheme::Matching { fraction: 1.0 },
+        ..base.clone()
+    })
+    .unwrap();
+    let m2 = hcs::run(&HcsConfig {
+        scheme: Scheme::Matching { fraction: 0.5 },
+        ..base.clone()
+    })
+    .unwrap();
+    let sep = (m2.a2.value - m1.a2.value) / (err(&m1.a2).powi(2) + err(&m2.a2).powi(2)).sqrt();
+    assert!(sep > 5.0, "matching: {:?} -> {:?}", m1.a2, m2.a2);
+    assert!(m1.a2.value < r1.a2.value - 5.0 * err(&r1.a2));
+}
+
+/// 1000 collisions per particle with a rescaling after every one: the unscaled temperature
+/// drops by more than a hundred orders of magnitude, and the two halves of the series agree.
+#[test]
+fn long_run_is_stable() {
+    let r = hcs::run(&hcs_run(3, 0.5, 10_000, 1000.0)).unwrap();
+    assert!(
+        r.log10_temperature_ratio < -100.0,
+        "{}",
+        r.log10_temperature_ratio
+    );
+    let [h1, h2] = &r.a2_halves;
+    assert!(agree(h1, h2, 3.0), "{h1:?} vs {h2:?}");
+    assert!(r.a2.value.is_finite() && r.a2.value > 0.0);
+}
+
+/// Elastic gas: a2, a3 vanish within 3 error bars and zeta0 = 0 exactly (no energy is lost).
+#[test]
+fn elastic_limit() {
+    for d in [2, 3] {
+        let r = hcs::run(&hcs_run(d, 1.0, 50_000, 100.0)).unwrap();
+        assert!(within(&r.a2, 0.0, 3.0), "d = {d}: a2 {:?}", r.a2);
+        assert!(within(&r.a3, 0.0, 3.0), "d = {d}: a3 {:?}", r.a3);
+        assert_eq!(r.zeta0.value, 0.0);
+        // collision frequency of the Maxwellian: nu = b_d <|c1 - c2|> = sqrt(2 pi) (d = 2),
+        // 2 sqrt(2 pi) (d = 3)
+        let nu = if d == 3 { 2.0 } else { 1.0 } * (2.0 * std::f64::consts::PI).sqrt();
+        assert!(within(&r.nu, nu, 3.0), "d = {d}: nu {:?} vs {nu}", r.nu);
+    }
+}
+
+/// The cooling rate measured from the collisions (frequency times energy loss) agrees with the
+/// value of the measured distribution: from its Sonine coefficients a2, a3 through the exact
+/// collision integral, and from the pair average (1 - alpha^2) B3 <|c1 - c2|^3>/(2d).
+#[test]
+fn cooling_rate_matches_the_distribution() {
+    for (d, alpha) in [(3, 0.5), (2, 0.7)] {
+        let r = hcs::run(&hcs_run(d, alpha, 50_000, 200.0)).unwrap();
+        assert!(
+            within(&r.zeta0_minus_sonine, 0.0, 3.0),
+            "d = {d} alpha = {alpha}: zeta0 {:?}, from a2, a3 {:?}",
+            r.zeta0,
+            r.zeta0_sonine
+        );
+        assert!(
+            agree(&r.zeta0, &r.zeta0_pairs, 3.0),
+            "{:?} vs {:?}",
+            r.zeta0,
+            r.zeta0_pairs
+        );
+        // and the Sonine value follows from the library's formula with these a2, a3
+        let z = hcs::zeta0_sonine(d, alpha, r.a2.value, r.a3.value).unwrap();
+        assert!((z - r.zeta0_sonine.value).abs() < 3.0 * err(&r.zeta0_sonine));
+    }
+}
+
+/// alpha = 0.9, d = 3: a2 and a3 agree with the K = 6 self-consistent HCS within 3 error bars,
+/// with error bars below 3e-4.
+#[test]
+fn alpha_09_agrees_with_the_self_consistent_hcs() {
+    let r = hcs::run(&hcs_run(3, 0.9, 100_000, 250.0)).unwrap();
+    let s = sonine::hcs::solve(3, 0.9, 6, 1.0).unwrap();
+    assert!(
+        err(&r.a2) < 3e-4 && err(&r.a3) < 3e-4,
+        "{:?} {:?}",
+        r.a2,
+        r.a3
+    );
+    assert!(within(&r.a2, s.a[0], 3.0), "a2 {:?} vs {}", r.a2, s.a[0]);
+    assert!(within(&r.a3, s.a[1], 3.0), "a3 {:?} vs {}", r.a3, s.a[1]);
+    assert!(
+        within(&r.zeta0, s.zeta0, 3.0),
+        "zeta0 {:?} vs {}",
+        r.zeta0,
+        s.zeta0
+    );
+    // the histogram is normalised: sum of fractions + overflow = 1
+    let total: f64 = r.histogram.iter().map(|b| b.fraction).sum::<f64>() + r.histogram_overflow;
+    assert!((total - 1.0).abs() < 1e-9);
+}
+
+fn numbers(r: &HcsRun) -> Vec<f64> {
+    let mut v = vec![
+        r.a2.value,
+        r.a3.value,
+        r.zeta0.value,
+        r.nu.value,
+        err(&r.a2),
+    ];
+    v.extend(r.histogram.iter().map(|b| b.chi));
+    v.push(r.accepted as f64);
+    v.push(r.candidates as f64);
+    v
+}
+
+/// Same seed, same numbers: with one and with two threads, HCS and vibrated gas.
+#[test]
+fn same_seed_same_numbers_whatever_the_threads() {
+    let cfg = HcsConfig {
+        cell_size: 5_000,
+        ..hcs_run(2, 0.6, 20_000, 20.0)
+    };
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    let a = pool(1).install(|| hcs::run(&cfg)).unwrap();
+    let b = pool(2).install(|| hcs::run(&cfg)).unwrap();
+    assert_eq!(a.cells, 4);
+    assert_eq!(numbers(&a), numbers(&b));
+    let c = hcs::run(&HcsConfig { seed: 9, ..cfg }).unwrap();
+    assert_ne!(numbers(&a), numbers(&c));
+
+    let v = VibratedConfig {
+        alpha: 0.8,
+        nz: 2.0,
+        particles: 500,
+        replicas: 2,
+        time: 10.0,
+        burn_in: 5.0,
+        ..Default::default()
+    };
+    let x = pool(1).install(|| vibrated::run(&v)).unwrap();
+    let y = pool(2).install(|| vibrated::run(&v)).unwrap();
+    assert_eq!(x.profile, y.profile);
+    assert_eq!(x.mu_star, y.mu_star);
+    assert_eq!(x.power_injected, y.power_injected);
+}
+
+/// Elastic gas on a thermal wall: the equilibrium barometric profile n = Nz e^(-z) (m g/T_w = 1),
+/// T = T_w and q = 0, within the error bars (mean squared normalised residual ~ 1, none beyond
+/// 5 sigma), reached from a uniform initial column.
+#[test]
+fn elastic_thermal_wall_is_barometric() {
+    let nz = 1.5;
+    let r = vibrated::run(&VibratedConfig {
+        alpha: 1.0,
+        nz,
+        particles: 2_000,
+        replicas: 2,
+        time: 300.0,
+        burn_in: 40.0,
+        ..Default::default()
+    })
+    .unwrap();
+    let mut chi2 = [0.0; 3];
+    let mut count = 0;
+    for p in r.profile.iter().filter(|p| p.z < 4.0) {
+        let n_exact = nz * ((-p.z_lo).exp() - (-p.z_hi).exp()) / (p.z_hi - p.z_lo);
+        let res = [
+            (p.n - n_exact) / p.n_err.unwrap(),
+            (p.t - 1.0) / p.t_err.unwrap(),
+            p.q / p.q_err.unwrap(),
+        ];
+        for k in 0..3 {
+            assert!(res[k].abs() < 5.0, "z = {}: residual {k} = {}", p.z, res[k]);
+            chi2[k] += res[k] * res[k];
+        }
+        count += 1;
+    }
+    assert!(count >= 20, "{count} bins");
+    for (k, c) in chi2.iter().enumerate() {
+        let m = c / count as f64;
+        assert!(
+            m < 2.0,
+            "quantity {k}: mean squared residual {m} over {count} bins"
+        );
+    }
+    assert!(within(&r.t0, 1.0, 3.0), "{:?}", r.t0);
+    assert_eq!(r.power_dissipated.value, 0.0);
+}
+
+/// Injected power equals dissipated power within 1% (and within the error bar), for both walls;
+/// the energy bookkeeping is exact up to rounding.
+#[test]
+fn vibrated_energy_balance() {
+    for wall in [Wall::Thermal, Wall::Sawtooth] {
+        let r = vibrated::run(&VibratedConfig {
+            d: 2,
+            alpha: 0.8,
+            nz: 3.0,
+            wall,
+            particles: 2_000,
+            replicas: 2,
+            time: 100.0,
+            burn_in: 50.0,
+            ..Default::default()
+        })
+        .unwrap();
+        assert!(
+            r.imbalance.value.abs() < 0.01,
+            "{wall:?}: {:?}",
+            r.imbalance
+        );
+        assert!(
+            within(&r.imbalance, 0.0, 3.0),
+            "{wall:?}: {:?}",
+            r.imbalance
+        );
+        assert!(r.bookkeeping_residual < 1e-9, "{}", r.bookkeeping_residual);
+        assert!(r.power_injected.value > 0.0);
+        assert!(r.dz_over_mfp <= 0.3 && r.collision_prob_max <= 0.12);
+    }
+}
+
+#[test]
+fn bad_input_is_a_typed_error() {
+    let bad = |c: HcsConfig| hcs::run(&c).unwrap_err();
+    assert!(matches!(
+        bad(HcsConfig {
+            particles: 1,
+            ..Default::default()
+        }),
+        SonineError::InvalidParameter(_)
+    ));
+    for alpha in [0.0, 1.5, -0.2, f64::NAN] {
+        assert!(matches!(
+            bad(HcsConfig {
+                alpha,
+                ..Default::default()
+            }),
+            SonineError::InvalidAlpha(_)
+        ));
+    }
+    assert!(matches!(
+        bad(HcsConfig {
+            d: 4,
+            ..Default::default()
+        }),
+        SonineError::InvalidDimension(4)
+    ));
+    let vbad = |c: VibratedConfig| vibrated::run(&c).unwrap_err();
+    for nz in [0.0, -1.0, f64::INFINITY] {
+        assert!(matches!(
+            vbad(VibratedConfig {
+                nz,
+                ..Default::default()
+            }),
+            SonineError::InvalidParameter(_)
+        ));
+    }
+    assert!(matches!(
+        vbad(VibratedConfig {
+            particles: 1,
+            ..Default::default()
+        }),
+        SonineError::InvalidParameter(_)
+    ));
+    assert!(matches!(
+        vbad(VibratedConfig {
+            alpha: 1.01,
+            ..Default::default()
+        }),
+        SonineError::InvalidAlpha(_)
+    ));
+}
+
+/// The command line reports bad input as one `error:` line with exit status 2.
+#[test]
+fn cli_bad_input_is_one_line() {
+    let bin = env!("CARGO_BIN_EXE_sonine");
+    for args in [
+        vec!["dsmc", "hcs", "--particles", "1"],
+        vec!["dsmc", "hcs", "--alpha", "1.5"],
+        vec!["dsmc", "hcs", "--alpha", "0"],
+        vec!["dsmc", "vibrated", "--nz", "0"],
+        vec!["dsmc", "vibrated", "--nz", "-1"],
+        vec!["dsmc", "vibrated", "--particles", "1"],
+        vec!["dsmc", "vibrated", "--dz", "0.01"],
+        vec!["dsmc", "vibrated", "--wall", "bumpy"],
+    ] {
+        let out = std::process::Command::new(bin)
+            .args(&args)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert!(
+            err.starts_with("error: ") && err.trim_end().lines().count() == 1,
+            "{args:?}: {err}"
+        );
+        assert!(out.stdout.is_empty());
+    }
+}
+
+/// A small CLI run gives the documented JSON keys, and the same seed the same numbers.
+#[test]
+fn cli_hcs_json_keys_and_reproducible() {
+    let bin = env!("CARGO_BIN_EXE_sonine");
+    let args = [
+        "dsmc",
+        "hcs",
+        "--dim",
+        "2",
+        "--alpha",
+        "0.8",
+        "--particles",
+        "4000",
+        "--collisions",
+        "40",
+        "--burn-in",
+        "10",
+        "--terms",
+        "4",
+        "--json",
+    ];
+    let run = || {
+        let out = std::process::Command::new(bin).args(args).output().unwrap();
+        assert!(out.status.success());
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v
+    };
+    let (a, b) = (run(), run());
+    for k in [
+        "a2",
+        "a2_err",
+        "a3",
+        "a3_err",
+        "zeta0",
+        "zeta0_err",
+        "histogram",
+        "collisions_per_second",
+        "burn_in",
+    ] {
+        assert!(a.get(k).is_some(), "missing {k}");
+    }
+    assert_eq!(a["spectral"]["by_terms"].as_array().unwrap().len(), 3);
+    for k in ["a2", "a3", "zeta0", "histogram"] {
+        assert_eq!(a[k], b[k]);
+    }
+}
