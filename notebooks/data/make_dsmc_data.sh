@@ -17,3 +17,5 @@ for d in 2 3; do
     done
   done
 done
+# grid check: the d = 2, alpha = 0.9, Nz = 7 run with dz and dt halved from the automatic values
+$B dsmc vibrated --dim 2 --alpha 0.9 --nz 7 --particles 4000 --replicas 4 --time 150 --burn-in 80 --seed 1 --dz 0.00327 --dt 0.001175 --json > $D/vib_d2_a0.9_nz7_half_dz_dt.json
