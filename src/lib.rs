@@ -22,6 +22,8 @@
 //! - applications: [`ode`] (adaptive Runge-Kutta integration, no physics) and [`profile`]
 //!   (steady Navier-Stokes profile of the open vibrated gas, on transport, convergence,
 //!   references and hcs).
+//! - an independent check: [`dsmc`] (particle simulations of the cooling state and of the
+//!   vibrated gas; the comparison values come from [`hcs`], [`references`] and [`profile`]).
 //!
 //! The command line lives outside the library (`src/cli/`, compiled into the binaries only,
 //! behind the default `cli` feature), so `cargo build --lib --no-default-features` builds the
@@ -29,6 +31,7 @@
 pub mod benchmark;
 pub mod collision;
 pub mod convergence;
+pub mod dsmc;
 pub mod error;
 pub mod hcs;
 pub mod model;

@@ -6,6 +6,7 @@
 mod bench_accuracy;
 mod common;
 mod converge;
+mod dsmc;
 mod format;
 mod hcs;
 mod modes;
@@ -16,6 +17,7 @@ mod transport;
 use bench_accuracy::{run_bench_accuracy, BenchAccuracyArgs};
 use clap::{Parser, Subcommand};
 use converge::{run_converge, ConvergeArgs};
+use dsmc::{run_dsmc, DsmcArgs};
 use hcs::{run_hcs, HcsArgs};
 use modes::{run_modes, ModesArgs};
 use profile::{run_profile, ProfileArgs};
@@ -51,6 +53,8 @@ enum Command {
     Profile(ProfileArgs),
     /// Hydrodynamic modes at finite wavenumber (Lambda - i k c_z): dispersion relations, critical wavenumbers, Navier-Stokes comparison.
     Modes(ModesArgs),
+    /// Particle simulations (DSMC) of the cooling state and of the open vibrated gas.
+    Dsmc(DsmcArgs),
 }
 
 /// Print the error as one line and return exit status 2.
@@ -110,6 +114,7 @@ fn main_sonine(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
                 .make(0, true)
                 .and_then(|e| run_modes(&a, e.as_ref())),
         ),
+        Command::Dsmc(a) => emit(run_dsmc(&a)),
     }
 }
 
