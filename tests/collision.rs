@@ -339,3 +339,30 @@ fn repeated_blocks_assembled_once() {
     let ls: Vec<usize> = a.blocks.iter().map(|b| b.l).collect();
     assert_eq!(ls, vec![0, 1]);
 }
+
+/// The Gauss assembly is bit-reproducible: the same block from a 1-thread and a 2-thread pool,
+/// and twice in a row, has identical bits (fixed task groups summed in order, no fold/reduce).
+#[test]
+fn gauss_assembly_is_bit_reproducible_for_any_thread_count() {
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| asm(3, 0.7, &[0, 1, 2], 8, 1.0, 0))
+    };
+    let (a, b, c) = (run(1), run(2), run(2));
+    for l in 0..3 {
+        let (x, y, z) = (
+            &a.block(l).unwrap().lambda,
+            &b.block(l).unwrap().lambda,
+            &c.block(l).unwrap().lambda,
+        );
+        for i in 0..8 {
+            for j in 0..8 {
+                assert_eq!(x[(i, j)].to_bits(), y[(i, j)].to_bits(), "l={l} ({i},{j})");
+                assert_eq!(y[(i, j)].to_bits(), z[(i, j)].to_bits(), "l={l} ({i},{j})");
+            }
+        }
+    }
+}

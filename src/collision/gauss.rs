@@ -131,6 +131,9 @@ fn nodes(d: usize, a: f64, b: f64, ord: &QuadratureOrders) -> Result<Nodes> {
 }
 
 const CHUNK: usize = 2048;
+/// Number of task groups the quadrature points are split into (fixed, so that the order of the
+/// floating-point sums is the same for any number of threads).
+const GROUPS: usize = 64;
 
 /// Which of the two orderings of J a matrix belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -600,29 +603,33 @@ fn run(
         let tasks: Vec<(usize, usize)> = (0..pass.nodes.radial.len())
             .flat_map(|r| (0..nchunks).map(move |c| (r, c)))
             .collect();
-        let init = || (vec![Mat::<f64>::zeros(n, n); ntargets], Scratch::new(&pass));
-        let part = tasks
-            .par_iter()
-            .fold(init, |(mut acc, mut sc), &(r, c)| {
-                chunk(&pass, r, c, &mut sc, &mut acc);
-                (acc, sc)
+        // Fixed groups of consecutive tasks, each summed sequentially with its own scratch, then
+        // the group sums added in order: the result does not depend on the thread count or on
+        // rayon's scheduling (a fold/reduce would add partial sums in a run-dependent order).
+        let group = tasks.len().div_ceil(GROUPS).max(1);
+        let parts: Vec<Vec<Mat<f64>>> = tasks
+            .par_chunks(group)
+            .map(|g| {
+                let mut acc = vec![Mat::<f64>::zeros(n, n); ntargets];
+                let mut sc = Scratch::new(&pass);
+                for &(r, c) in g {
+                    chunk(&pass, r, c, &mut sc, &mut acc);
+                }
+                acc
             })
-            .map(|(acc, _)| acc)
-            .reduce(
-                || vec![Mat::<f64>::zeros(n, n); ntargets],
-                |mut x, y| {
-                    for (a, b) in x.iter_mut().zip(y) {
-                        *a += b;
-                    }
-                    x
-                },
-            );
+            .collect();
+        let mut part = vec![Mat::<f64>::zeros(n, n); ntargets];
+        for p in parts {
+            for (a, b) in part.iter_mut().zip(p) {
+                *a += b;
+            }
+        }
         for (t, m) in total.iter_mut().zip(part) {
             *t += m;
         }
     }
     let df = d as f64;
-    let sphere = 2.0 * PI.powf(df / 2.0) / libm::tgamma(df / 2.0);
+    let sphere = crate::model::basis::sphere_area(d);
     let pref = PI.powf(-df)
         * th.powf(-df / 2.0 - l as f64)
         * thc.powf(-df / 2.0)
