@@ -402,3 +402,60 @@ fn cli_hcs_json_keys_and_reproducible() {
         assert_eq!(a[k], b[k]);
     }
 }
+
+/// The Navier-Stokes comparison started inside the gas reproduces a Navier-Stokes profile it is
+/// given as "simulated" data: the wall profile of `sonine::profile` binned like a simulation,
+/// restarted from two mean free paths above the wall, agrees with itself above that height.
+#[test]
+fn navier_stokes_from_interior_reproduces_a_navier_stokes_profile() {
+    use sonine::dsmc::vibrated::{navier_stokes_from_interior, MuStarReferences, ProfilePoint};
+    use sonine::profile::{solve, Boundary, Parameters};
+    let (d, alpha, kappa, mu) = (2, 0.9, 1.0701633, 0.1795397);
+    let zeta0 = sonine::model::reference::zeta0_first_sonine(d, alpha).unwrap();
+    let par = Parameters::new(d, kappa, mu, zeta0).unwrap();
+    let sol = solve(&par, &Boundary::Wall { nz: 7.0 }, Some(3.0)).unwrap();
+    let dz = 0.01;
+    let bins: Vec<ProfilePoint> = (0..300)
+        .map(|i| {
+            let z = (i as f64 + 0.5) * dz;
+            let p = sol.at(z).unwrap();
+            ProfilePoint {
+                z,
+                z_lo: z - dz / 2.0,
+                z_hi: z + dz / 2.0,
+                n: p.density,
+                n_err: None,
+                t: p.temperature,
+                t_err: None,
+                q: p.heat_flux,
+                q_err: None,
+            }
+        })
+        .collect();
+    let refs = MuStarReferences {
+        full_operator: Some(mu),
+        full_operator_err: None,
+        kappa_full_operator: Some(kappa),
+        first_sonine: 0.0,
+        single_eigenvalue: 0.0,
+    };
+    let ns = navier_stokes_from_interior(d, alpha, &bins, &refs).unwrap();
+    // the start is the first bin with two mean free paths (int n dz >= 2) of gas below its top
+    let below: f64 = bins
+        .iter()
+        .filter(|b| b.z <= ns.z_start)
+        .map(|b| b.n * dz)
+        .sum();
+    let last = bins.iter().find(|b| b.z == ns.z_start).unwrap().n * dz;
+    assert!(
+        below >= 2.0 && below - last < 2.0,
+        "start {} with {below}",
+        ns.z_start
+    );
+    assert!(ns.profile.len() > 100);
+    for p in &ns.profile {
+        let w = sol.at(p.z).unwrap();
+        assert!((p.temperature - w.temperature).abs() < 1e-7 * w.temperature.max(1e-3));
+        assert!((p.density - w.density).abs() < 1e-7 * w.density.max(1e-3));
+    }
+}

@@ -359,8 +359,9 @@ struct DsmcVibratedOut {
     elapsed_s: f64,
     profile: Vec<ProfilePoint>,
     profile_raw: Vec<ProfilePoint>,
-    /// Navier-Stokes profile from interior data: needs the `profile` module (not yet available).
-    ns_profile: Option<Vec<ProfilePoint>>,
+    /// Navier-Stokes profile started from the simulated n~, T~ above the wall's boundary layer
+    /// (null when there is no certified full-operator kappa*, mu* or the solve fails).
+    ns_profile: Option<sonine::dsmc::vibrated::NsComparison>,
 }
 
 fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
@@ -432,7 +433,10 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
         elapsed_s: r.elapsed_s,
         profile: r.scaled.clone(),
         profile_raw: r.profile.clone(),
-        ns_profile: None,
+        ns_profile: sonine::dsmc::vibrated::navier_stokes_from_interior(
+            a.dim, a.alpha, &r.scaled, &refs,
+        )
+        .ok(),
     };
     if a.json {
         return serde_json::to_string_pretty(&out)

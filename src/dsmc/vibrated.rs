@@ -1076,3 +1076,87 @@ pub fn mu_star_references(d: usize, alpha: f64) -> Result<MuStarReferences> {
         single_eigenvalue: crate::references::single_eigenvalue(d, alpha)?.mu_star,
     })
 }
+
+/// The Navier-Stokes profile started from the simulated gas above the wall's boundary layer.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct NsComparison {
+    /// Starting height z~ (scaled units of the simulated profile): the first bin centre with at
+    /// least [`NS_START_MEAN_FREE_PATHS`] local mean free paths of gas below it,
+    /// int_0^z n~ dz~ >= that number (the local mean free path in z~ units is 1/n~).
+    pub z_start: f64,
+    /// Simulated T~ there.
+    pub temperature_start: f64,
+    /// Simulated n~ there.
+    pub density_start: f64,
+    /// kappa* and mu* used (the full operator's certified values).
+    pub kappa_star: f64,
+    /// mu* used.
+    pub mu_star: f64,
+    /// zeta0 used, (2.7) with the first-Sonine a2.
+    pub zeta0: f64,
+    /// The Navier-Stokes profile from z_start up to the top of the simulated profile.
+    pub profile: Vec<crate::profile::Point>,
+}
+
+/// Mean free paths of gas below the starting height of [`navier_stokes_from_interior`].
+pub const NS_START_MEAN_FREE_PATHS: f64 = 2.0;
+
+/// Solve the steady Navier-Stokes profile (see [`crate::profile`]) from the simulated n~, T~ at
+/// a height above the wall's Knudsen layer (`Boundary::Interior`, q~ -> 0 above), with the
+/// full-operator kappa*, mu* of `refs` and zeta0 from (2.7), on the simulated profile's bin
+/// centres above that height. `scaled` is the simulated profile in scaled units.
+///
+/// Errors: no full-operator value in `refs`, a profile without enough gas, or a failed solve.
+pub fn navier_stokes_from_interior(
+    d: usize,
+    alpha: f64,
+    scaled: &[ProfilePoint],
+    refs: &MuStarReferences,
+) -> Result<NsComparison> {
+    use crate::profile::{solve, Boundary, Parameters};
+    let (Some(kappa), Some(mu)) = (refs.kappa_full_operator, refs.full_operator) else {
+        return Err(SonineError::InvalidParameter(
+            "no certified full-operator kappa*, mu* for the Navier-Stokes comparison".into(),
+        ));
+    };
+    let mut below = 0.0;
+    let mut start = None;
+    for p in scaled {
+        below += p.n * (p.z_hi - p.z_lo);
+        if below >= NS_START_MEAN_FREE_PATHS && p.n > 0.0 && p.t > 0.0 {
+            start = Some(*p);
+            break;
+        }
+    }
+    let s = start.ok_or_else(|| {
+        SonineError::InvalidParameter(
+            "simulated profile has too little gas for a start above the boundary layer".into(),
+        )
+    })?;
+    let zeta0 = crate::model::reference::zeta0_first_sonine(d, alpha)?;
+    let par = Parameters::new(d, kappa, mu, zeta0)?;
+    let top = scaled.last().map(|p| p.z).unwrap_or(s.z);
+    let sol = solve(
+        &par,
+        &Boundary::Interior {
+            z: s.z,
+            temperature: s.t,
+            density: s.n,
+        },
+        Some(top),
+    )?;
+    let profile = scaled
+        .iter()
+        .filter(|p| p.z >= s.z)
+        .map(|p| sol.at(p.z))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(NsComparison {
+        z_start: s.z,
+        temperature_start: s.t,
+        density_start: s.n,
+        kappa_star: kappa,
+        mu_star: mu,
+        zeta0,
+        profile,
+    })
+}
