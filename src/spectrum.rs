@@ -68,14 +68,14 @@ pub fn eigenvalues(a: &Mat<f64>) -> Result<Vec<c64>> {
     Ok(idx.into_iter().map(|i| v[i]).collect())
 }
 
-/// Full decomposition with left and right eigenvectors from one call
-/// (`faer::linalg::evd::evd_cplx`), so left and right vectors are paired by construction.
-pub fn eigen(a: &Mat<f64>) -> Result<Eigen> {
+/// Eigenvalues (unsorted) and left and right eigenvectors of a complex matrix from one call of
+/// `faer::linalg::evd::evd_cplx` (sequential, for use inside rayon tasks), so the left and right
+/// vectors are paired by construction. The input must be square and finite.
+pub fn evd_left_right(a: &Mat<c64>) -> Result<(Vec<c64>, Mat<c64>, Mat<c64>)> {
     use faer::dyn_stack::{MemBuffer, MemStack};
     use faer::linalg::evd;
-    check_finite(a)?;
     let n = a.nrows();
-    let ac = Mat::<c64>::from_fn(n, n, |i, j| c64::new(a[(i, j)], 0.0));
+    let ac = a;
     let mut s = faer::diag::Diag::<c64>::zeros(n);
     let mut ul = Mat::<c64>::zeros(n, n);
     let mut ur = Mat::<c64>::zeros(n, n);
@@ -98,7 +98,16 @@ pub fn eigen(a: &Mat<f64>) -> Result<Eigen> {
         Default::default(),
     )
     .map_err(|e| SonineError::LinearAlgebra(format!("eigen-decomposition: {e:?}")))?;
-    let vals: Vec<c64> = (0..n).map(|i| s[i]).collect();
+    Ok(((0..n).map(|i| s[i]).collect(), ul, ur))
+}
+
+/// Full decomposition with left and right eigenvectors from one call
+/// (`faer::linalg::evd::evd_cplx`), so left and right vectors are paired by construction.
+pub fn eigen(a: &Mat<f64>) -> Result<Eigen> {
+    check_finite(a)?;
+    let n = a.nrows();
+    let ac = Mat::<c64>::from_fn(n, n, |i, j| c64::new(a[(i, j)], 0.0));
+    let (vals, ul, ur) = evd_left_right(&ac)?;
     let idx = order(&vals);
     let mut right = Mat::<c64>::zeros(n, n);
     let mut left = Mat::<c64>::zeros(n, n);

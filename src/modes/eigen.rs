@@ -24,8 +24,6 @@ fn finite(a: &Mat<c64>) -> bool {
 
 /// Full decomposition of a square complex matrix (left and right vectors from one call).
 pub fn eigen_complex(a: &Mat<c64>) -> Result<ComplexEigen> {
-    use faer::dyn_stack::{MemBuffer, MemStack};
-    use faer::linalg::evd;
     if a.nrows() != a.ncols() {
         return Err(SonineError::InvalidParameter(
             "eigen-decomposition needs a square matrix".into(),
@@ -37,28 +35,7 @@ pub fn eigen_complex(a: &Mat<c64>) -> Result<ComplexEigen> {
         ));
     }
     let n = a.nrows();
-    let mut s = faer::diag::Diag::<c64>::zeros(n);
-    let mut ul = Mat::<c64>::zeros(n, n);
-    let mut ur = Mat::<c64>::zeros(n, n);
-    let par = faer::Par::Seq;
-    let scratch = evd::evd_scratch::<c64>(
-        n,
-        evd::ComputeEigenvectors::Yes,
-        evd::ComputeEigenvectors::Yes,
-        par,
-        Default::default(),
-    );
-    let mut buf = MemBuffer::new(scratch);
-    evd::evd_cplx(
-        a.as_ref(),
-        s.as_mut(),
-        Some(ul.as_mut()),
-        Some(ur.as_mut()),
-        par,
-        MemStack::new(&mut buf),
-        Default::default(),
-    )
-    .map_err(|e| SonineError::LinearAlgebra(format!("eigen-decomposition: {e:?}")))?;
+    let (sv, mut ul, mut ur) = crate::spectrum::evd_left_right(a)?;
     for j in 0..n {
         for m in [&mut ur, &mut ul] {
             let nr = (0..n).map(|r| m[(r, j)].norm_sqr()).sum::<f64>().sqrt();
@@ -69,7 +46,7 @@ pub fn eigen_complex(a: &Mat<c64>) -> Result<ComplexEigen> {
             }
         }
     }
-    let values: Vec<c64> = (0..n).map(|i| s[i]).collect();
+    let values = sv;
     if values
         .iter()
         .any(|v| !(v.re.is_finite() && v.im.is_finite()))
