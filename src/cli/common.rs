@@ -88,9 +88,11 @@ pub fn parse_reference(spec: &str, d: usize, alpha: f64) -> Result<ReferenceStat
         .state(d, alpha)
 }
 
-/// Parse an alpha specification: `0.8`, `0.5,0.7,0.9` or `0.1:1.0:0.05` (stop included).
-pub fn parse_alphas(s: &str) -> Result<Vec<f64>> {
-    let bad = || SonineError::InvalidParameter(format!("cannot parse alpha `{s}`"));
+/// Parse a grid specification: a number, a comma list or `start:stop:step` (stop included, at
+/// most `max_points` points; values rounded to 1e-12 so that 0.1 steps land on decimals).
+/// `what` names the option in errors.
+pub fn parse_grid(s: &str, what: &str, max_points: usize) -> Result<Vec<f64>> {
+    let bad = || SonineError::InvalidParameter(format!("cannot parse {what} `{s}`"));
     let num = |t: &str| t.trim().parse::<f64>().map_err(|_| bad());
     let v: Vec<f64> = if s.contains(':') {
         let p: Vec<&str> = s.split(':').collect();
@@ -101,27 +103,32 @@ pub fn parse_alphas(s: &str) -> Result<Vec<f64>> {
         let ok = h > 0.0 && h.is_finite() && b >= a && a.is_finite() && b.is_finite();
         if !ok {
             return Err(SonineError::InvalidParameter(format!(
-                "alpha range `{s}` needs start <= stop and step > 0"
+                "{what} range `{s}` needs start <= stop and step > 0"
             )));
         }
         let n = ((b - a) / h + 1e-9).floor() as usize;
-        if n > 100_000 {
-            return Err(SonineError::InvalidParameter(
-                "alpha range has too many points".into(),
-            ));
+        if n >= max_points {
+            return Err(SonineError::InvalidParameter(format!(
+                "{what} range has too many points (at most {max_points})"
+            )));
         }
         (0..=n)
-            .map(|i| a + i as f64 * h)
-            .map(|x| (x * 1e12).round() / 1e12)
+            .map(|i| ((a + i as f64 * h) * 1e12).round() / 1e12)
             .collect()
     } else {
         s.split(',').map(num).collect::<Result<_>>()?
     };
-    for &a in &v {
-        sonine::model::check_alpha(a)?;
-    }
     if v.is_empty() {
         return Err(bad());
+    }
+    Ok(v)
+}
+
+/// Parse an alpha specification: `0.8`, `0.5,0.7,0.9` or `0.1:1.0:0.05` (stop included).
+pub fn parse_alphas(s: &str) -> Result<Vec<f64>> {
+    let v = parse_grid(s, "alpha", 100_001)?;
+    for &a in &v {
+        sonine::model::check_alpha(a)?;
     }
     Ok(v)
 }

@@ -39,34 +39,7 @@ pub struct ModesArgs {
 
 /// Parse `k0:k1:dk` or a comma list into non-negative wavenumbers.
 pub fn parse_ks(s: &str) -> Result<Vec<f64>> {
-    let bad = || SonineError::InvalidParameter(format!("cannot parse --k `{s}`"));
-    let num = |t: &str| t.trim().parse::<f64>().map_err(|_| bad());
-    let v: Vec<f64> = if s.contains(':') {
-        let p: Vec<&str> = s.split(':').collect();
-        if p.len() != 3 {
-            return Err(bad());
-        }
-        let (a, b, h) = (num(p[0])?, num(p[1])?, num(p[2])?);
-        if !(h > 0.0 && h.is_finite() && a.is_finite() && b.is_finite() && b >= a) {
-            return Err(SonineError::InvalidParameter(format!(
-                "wavenumber range `{s}` needs start <= stop and step > 0"
-            )));
-        }
-        let n = ((b - a) / h + 1e-9).floor() as usize;
-        if n > 10_000 {
-            return Err(SonineError::InvalidParameter(
-                "wavenumber range has too many points (at most 10001)".into(),
-            ));
-        }
-        (0..=n)
-            .map(|i| ((a + i as f64 * h) * 1e12).round() / 1e12)
-            .collect()
-    } else {
-        s.split(',').map(num).collect::<Result<_>>()?
-    };
-    if v.is_empty() {
-        return Err(bad());
-    }
+    let v = super::common::parse_grid(s, "--k", 10_001)?;
     for &k in &v {
         modes::check_k(k)?;
     }
