@@ -1,4 +1,4 @@
-//! Criterion benches: exact Gauss assembly of the l = 0, 1, 2 blocks (issue 2).
+//! Criterion benches: exact Gauss assembly of the l = 0, 1, 2 blocks.
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use sonine::collision::{assemble, gauss::GaussEngine, AssemblyRequest};
 use std::time::Duration;

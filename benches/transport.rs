@@ -1,4 +1,4 @@
-//! Criterion benches for the issue-5 targets: kappa*, mu*, eta* at one alpha (N = 12, d = 3),
+//! Criterion benches for the transport run-time targets: kappa*, mu*, eta* at one alpha (N = 12, d = 3),
 //! an alpha sweep of 50 values (N = 12, d = 3; tabulated in beta and assembled per alpha), and
 //! one N = 24 calculation.
 use criterion::{criterion_group, criterion_main, Criterion};

@@ -1,4 +1,4 @@
-//! Convergence studies and `--basis auto` (issue 5; docs/theory.md section 8).
+//! Convergence studies and `--basis auto` (docs/theory.md section 8).
 
 use sonine::collision::gauss::GaussEngine;
 use sonine::collision::montecarlo::MonteCarloEngine;

@@ -1,6 +1,6 @@
 //! Stress: extreme alpha, both dimensions, wide basis scales, N up to the maximum supported.
 //! Every case must give finite values with finite error bars or a breakdown verdict: no NaN,
-//! no panic, no error (issue 5; docs/theory.md section 8).
+//! no panic, no error (docs/theory.md section 8).
 
 use sonine::collision::gauss::GaussEngine;
 use sonine::convergence::{study, Status, StudyRequest};

@@ -1,4 +1,4 @@
-//! Transport coefficients from the full operator (issue 3; docs/theory.md sections 6-8).
+//! Transport coefficients from the full operator (docs/theory.md sections 6-8).
 
 use sonine::collision::gauss::GaussEngine;
 use sonine::collision::montecarlo::MonteCarloEngine;

@@ -102,7 +102,7 @@ fn reference_table_matches_anchors() {
     }
 }
 
-/// The sweep of the issue: no trusted value outside its error bar of the converged value.
+/// The alpha/N sweep: no trusted value outside its error bar of the converged value.
 #[test]
 fn no_trusted_value_outside_its_error_bar() {
     let t = table();

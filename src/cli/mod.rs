@@ -30,7 +30,7 @@ use transport::{run_transport, TransportArgs};
 #[command(
     name = "sonine",
     version,
-    about = "Linearized inelastic Boltzmann equation around the HCS: spectrum and transport coefficients"
+    about = "Linearized inelastic Boltzmann equation around the HCS: spectrum, transport coefficients, vibrated-gas profiles, finite-k modes and DSMC"
 )]
 pub struct Cli {
     #[command(subcommand)]
