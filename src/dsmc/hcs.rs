@@ -36,8 +36,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::stats::{mean_err, tau_int, Blocking, Estimate};
-use super::{b3_d, b_d, check_particles, check_positive, scatter, streams, Stream};
+use super::{b3_d, check_particles, check_positive, scatter, streams, Stream};
 use crate::error::{Result, SonineError};
+use crate::model::basis::kernel_hemisphere;
 use crate::model::{check_alpha, check_dim};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -336,7 +337,7 @@ impl<const D: usize> Cell<D> {
     /// Sequential pair selection until `target` collisions are accepted.
     fn interval_sequential(&mut self, target: u64, alpha: f64, majorant: f64) -> Interval {
         let n = self.n;
-        let beta = 0.5 * (1.0 + alpha);
+        let beta = crate::model::beta(alpha);
         let coef = 0.5 * (1.0 - alpha * alpha);
         let e0 = self.energy();
         let mut out = Interval {
@@ -375,7 +376,7 @@ impl<const D: usize> Cell<D> {
     /// Perfect-matching steps until at least `target` collisions are accepted.
     fn interval_matching(&mut self, target: u64, alpha: f64, majorant: f64, q: f64) -> Interval {
         let n = self.n;
-        let beta = 0.5 * (1.0 + alpha);
+        let beta = crate::model::beta(alpha);
         let coef = 0.5 * (1.0 - alpha * alpha);
         let e0 = self.energy();
         let mut out = Interval {
@@ -513,7 +514,8 @@ fn run_cell<const D: usize>(
         };
         if measuring {
             let cpp = 2.0 * iv.accepted as f64 / n as f64;
-            let nu = b_d(D) * (df * n as f64 / 2.0).sqrt() * iv.nu_sum / iv.candidates as f64;
+            let nu = kernel_hemisphere(D) * (df * n as f64 / 2.0).sqrt() * iv.nu_sum
+                / iv.candidates as f64;
             out.a2.push(a2);
             out.a3.push(a3);
             out.nu.push(nu);
@@ -616,7 +618,7 @@ pub fn run(cfg: &HcsConfig) -> Result<HcsRun> {
     // histogram: cell-averaged fraction per measurement and bin, block averaged like a2
     let width = cfg.hist_max / cfg.hist_bins as f64;
     let df = cfg.d as f64;
-    let surface = 2.0 * std::f64::consts::PI.powf(df / 2.0) / libm::tgamma(df / 2.0);
+    let surface = crate::model::basis::sphere_area(cfg.d);
     let histogram = (0..cfg.hist_bins)
         .map(|b| {
             let lo = b as f64 * width;

@@ -36,16 +36,6 @@ pub mod vibrated;
 use rand_xoshiro::rand_core::{RngCore, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-/// Hemisphere integral b_d = int ds Theta(s.g)(s.g)/|g| of the hard-sphere kernel: pi (d = 3),
-/// 2 (d = 2). Dimensionless.
-pub fn b_d(d: usize) -> f64 {
-    if d == 3 {
-        std::f64::consts::PI
-    } else {
-        2.0
-    }
-}
-
 /// Hemisphere integral B3_d = int ds Theta(s.g)(s.g)^3/|g|^3: pi/2 (d = 3), 4/3 (d = 2).
 /// With it the cooling rate of any isotropic distribution is
 /// zeta0 = (1 - alpha^2) B3_d <|c1 - c2|^3> / (2d) (scaled units v0/l).
@@ -198,7 +188,7 @@ mod tests {
                 (m - want).abs() < 4.0 * err,
                 "d = {d}: {m} vs {want} +- {err}"
             );
-            assert!((m - b3_d(d) / b_d(d)).abs() < 4.0 * err);
+            assert!((m - b3_d(d) / crate::model::basis::kernel_hemisphere(d)).abs() < 4.0 * err);
         }
     }
 

@@ -38,8 +38,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::stats::{jackknife, tau_int, Estimate, BLOCK_TAUS, MIN_BLOCKS};
-use super::{b_d, check_particles, check_positive, scatter, streams, Stream};
+use super::{check_particles, check_positive, scatter, streams, Stream};
 use crate::error::{Result, SonineError};
+use crate::model::basis::kernel_hemisphere;
 use crate::model::{check_alpha, check_dim};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -678,7 +679,7 @@ fn cell_values(s: &[f64], c0: usize, c1: usize, d: usize, norm: f64, dz: f64) ->
 fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
     let n = cfg.particles;
     let kt0 = crate::references::kappa_tilde_0(D)?;
-    let rate_per_dz = cfg.nz * b_d(D) / n as f64;
+    let rate_per_dz = cfg.nz * kernel_hemisphere(D) / n as f64;
     let params = |dz: f64| Params {
         beta: 0.5 * (1.0 + cfg.alpha),
         coef: 0.25 * (1.0 - cfg.alpha * cfg.alpha),
@@ -708,7 +709,7 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
         let cells0 = ((20.0 / dz0).ceil() as usize).clamp(1, cfg.max_cells);
         let dt0 = cfg
             .dt
-            .unwrap_or(cfg.collision_prob / (4.0 * b_d(D) * cfg.nz));
+            .unwrap_or(cfg.collision_prob / (4.0 * kernel_hemisphere(D) * cfg.nz));
         let g0 = Grid {
             dz: dz0,
             cells: cells0,
