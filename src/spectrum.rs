@@ -47,7 +47,9 @@ fn check_finite(a: &Mat<f64>) -> Result<()> {
     Ok(())
 }
 
-fn order(values: &[c64]) -> Vec<usize> {
+/// Indices that sort eigenvalues by decreasing real part, then decreasing imaginary part (the
+/// order of every printed spectrum).
+pub fn order(values: &[c64]) -> Vec<usize> {
     let mut idx: Vec<usize> = (0..values.len()).collect();
     idx.sort_by(|&a, &b| {
         let (x, y) = (values[a], values[b]);

@@ -348,13 +348,7 @@ fn finite_k_sectors(a: &SpectrumArgs, asm: &Assembly, k: f64) -> Result<Vec<Bloc
         let h = op.matrix(k)?;
         let e = eigen_complex(&h)?;
         let n = e.values.len();
-        let mut idx: Vec<usize> = (0..n).collect();
-        idx.sort_by(|&i, &j| {
-            let (x, y) = (e.values[i], e.values[j]);
-            y.re.partial_cmp(&x.re)
-                .unwrap_or(std::cmp::Ordering::Equal)
-                .then(y.im.partial_cmp(&x.im).unwrap_or(std::cmp::Ordering::Equal))
-        });
+        let idx = spectrum::order(&e.values);
         let values: Vec<faer::c64> = idx.iter().map(|&i| e.values[i]).collect();
         let cond: Vec<f64> = idx
             .iter()
