@@ -38,6 +38,7 @@ use crate::model::reference::ReferenceState;
 use crate::model::{check_alpha, check_dim};
 use crate::ode::{self, Options, Termination, Trajectory};
 use crate::references::kappa_tilde_0;
+use crate::transport::ReferenceSpec;
 use serde::Serialize;
 
 /// Relative and absolute tolerance of both integrations.
@@ -811,58 +812,6 @@ impl CoefficientSource {
     }
 }
 
-/// Reference homogeneous cooling state: where zeta0 comes from (and, for the full operator,
-/// what the operator is linearised around).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum Reference {
-    /// First Sonine: a2 from (2.6), zeta0 from (2.7).
-    Sonine1,
-    /// Self-consistent HCS with K Sonine terms ([`crate::hcs::solve`], theta = 1).
-    Hcs {
-        /// Number of Sonine terms K.
-        terms: usize,
-    },
-}
-
-impl Reference {
-    /// Parse `sonine1` or `hcs:K`.
-    ///
-    /// Errors: [`SonineError::InvalidParameter`] for anything else.
-    pub fn parse(s: &str) -> Result<Self> {
-        let s = s.trim();
-        if s == "sonine1" {
-            return Ok(Reference::Sonine1);
-        }
-        if let Some(k) = s.strip_prefix("hcs:") {
-            if let Ok(terms) = k.trim().parse::<usize>() {
-                return Ok(Reference::Hcs { terms });
-            }
-        }
-        Err(SonineError::InvalidParameter(format!(
-            "unknown reference `{s}` (use sonine1 or hcs:K)"
-        )))
-    }
-
-    /// `sonine1` or `hcs:K`.
-    pub fn name(&self) -> String {
-        match self {
-            Reference::Sonine1 => "sonine1".into(),
-            Reference::Hcs { terms } => format!("hcs:{terms}"),
-        }
-    }
-
-    /// The reference state at (d, alpha).
-    ///
-    /// Errors: invalid d, alpha, K, or a failed HCS solution.
-    pub fn state(&self, d: usize, alpha: f64) -> Result<ReferenceState> {
-        match *self {
-            Reference::Sonine1 => ReferenceState::first_sonine(d, alpha),
-            Reference::Hcs { terms } => crate::hcs::self_consistent_reference(d, alpha, terms, 1.0),
-        }
-    }
-}
-
 /// A coefficient value with its error bar (None: a closed form, no error bar).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Estimate {
@@ -890,7 +839,7 @@ pub struct Coefficients {
     /// Where kappa* and mu* come from.
     pub source: CoefficientSource,
     /// Where zeta0 comes from.
-    pub reference: Reference,
+    pub reference: ReferenceSpec,
     /// kappa*.
     pub kappa_star: Estimate,
     /// mu*.
@@ -945,7 +894,7 @@ pub fn coefficients(
     d: usize,
     alpha: f64,
     source: CoefficientSource,
-    reference: Reference,
+    reference: ReferenceSpec,
 ) -> Result<Coefficients> {
     check_dim(d)?;
     check_alpha(alpha)?;
@@ -990,7 +939,7 @@ pub struct Request {
     /// Source of kappa*, mu*.
     pub source: CoefficientSource,
     /// Source of zeta0.
-    pub reference: Reference,
+    pub reference: ReferenceSpec,
     /// Top of the printed profile (None: [`Solution::default_top`]).
     pub height: Option<f64>,
     /// Number of profile points.

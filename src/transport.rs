@@ -968,7 +968,7 @@ impl std::str::FromStr for ReferenceSpec {
             return Ok(ReferenceSpec::FirstSonine);
         }
         if let Some(k) = s.strip_prefix("hcs:") {
-            let terms: usize = k.parse().map_err(|_| {
+            let terms: usize = k.trim().parse().map_err(|_| {
                 SonineError::InvalidParameter(format!("reference `{s}`: K must be an integer"))
             })?;
             return Ok(ReferenceSpec::Hcs { terms });

@@ -8,9 +8,9 @@
 use sonine::model::reference::zeta0_first_sonine;
 use sonine::ode::{self, Options, Termination, A, B, BHAT, C};
 use sonine::profile::{
-    self, compute, solve, solve_with_tolerance, Boundary, CoefficientSource, Parameters, Reference,
-    Request,
+    self, compute, solve, solve_with_tolerance, Boundary, CoefficientSource, Parameters, Request,
 };
+use sonine::transport::ReferenceSpec;
 use sonine::SonineError;
 use std::process::Command;
 
@@ -181,7 +181,7 @@ fn elastic_limit_is_the_isothermal_barometric_profile() {
             alpha: 1.0,
             boundary: wall(),
             source,
-            reference: Reference::Sonine1,
+            reference: ReferenceSpec::FirstSonine,
             height: Some(12.0),
             points: 61,
         })
@@ -326,7 +326,7 @@ fn worked_example_with_printed_and_with_own_full_operator_coefficients() {
         alpha: 0.9,
         boundary: wall(),
         source: CoefficientSource::Full,
-        reference: Reference::Sonine1,
+        reference: ReferenceSpec::FirstSonine,
         height: None,
         points: 101,
     };
@@ -454,7 +454,7 @@ fn self_consistent_reference_changes_zeta0_and_the_profile() {
         alpha: 0.9,
         boundary: wall(),
         source: CoefficientSource::Full,
-        reference: Reference::Hcs { terms: 6 },
+        reference: ReferenceSpec::Hcs { terms: 6 },
         height: None,
         points: 11,
     };
@@ -463,8 +463,8 @@ fn self_consistent_reference_changes_zeta0_and_the_profile() {
     assert_eq!(r.coefficients.zeta0, h.zeta0);
     let z = r.summary.z_min.unwrap();
     assert!((z - 0.3686).abs() > 1e-5 && (z - 0.3686).abs() < 1e-2);
-    assert_eq!(Reference::parse("hcs:6").unwrap(), req.reference);
-    assert!(Reference::parse("hcs:x").is_err() && Reference::parse("bogus").is_err());
+    assert_eq!("hcs:6".parse::<ReferenceSpec>().unwrap(), req.reference);
+    assert!("hcs:x".parse::<ReferenceSpec>().is_err() && "bogus".parse::<ReferenceSpec>().is_err());
 }
 
 #[test]
@@ -508,7 +508,7 @@ fn bad_input_gives_typed_errors() {
         alpha,
         boundary: wall(),
         source,
-        reference: Reference::Sonine1,
+        reference: ReferenceSpec::FirstSonine,
         height: None,
         points: 11,
     };

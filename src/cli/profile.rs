@@ -5,7 +5,8 @@ use super::format::{csv_num, num, with_err, NO_VALUE};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 use sonine::error::{Result, SonineError};
-use sonine::profile::{self, Boundary, CoefficientSource, Point, Reference, Request};
+use sonine::profile::{self, Boundary, CoefficientSource, Point, Request};
+use sonine::transport::ReferenceSpec;
 
 /// Source of kappa* and mu* on the command line.
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -151,7 +152,7 @@ pub fn run_profile(a: &ProfileArgs) -> Result<String> {
         alpha: a.alpha,
         boundary,
         source: a.coefficients.into(),
-        reference: Reference::parse(&a.reference)?,
+        reference: a.reference.parse::<ReferenceSpec>()?,
         height: a.height,
         points: a.points,
     };
@@ -168,7 +169,7 @@ pub fn run_profile(a: &ProfileArgs) -> Result<String> {
         boundary,
         column_mass: r.solution.column_mass,
         coefficients: c.source.name(),
-        reference: c.reference.name(),
+        reference: c.reference.to_string(),
         kappa_star: c.kappa_star.value,
         kappa_star_err: c.kappa_star.error,
         kappa_status: c.kappa_star.status.clone(),
