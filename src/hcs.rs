@@ -10,7 +10,9 @@
 use crate::collision::{gauss::GaussEngine, BlockSpec, CollisionEngine};
 use crate::error::Result;
 use crate::model::basis::{check_theta, drift_matrix};
-use crate::model::reference::{a2_first_sonine, sonine_to_basis, ReferenceKind, ReferenceState};
+use crate::model::reference::{
+    a2_first_sonine, sonine_to_basis, ReferenceKind, ReferenceSpec, ReferenceState,
+};
 use crate::model::{check_alpha, check_dim};
 
 /// The projected collision tensor T_j[(i, k)] = <phi_i, J[chi_j, chi_k]> of the Sonine
@@ -415,4 +417,15 @@ pub fn study(d: usize, alpha: f64, k: usize, theta: f64) -> Result<HcsStudy> {
         by_terms: rows,
         verdict,
     })
+}
+
+/// The reference state a [`ReferenceSpec`] names at (d, alpha): the seed's first-Sonine chi, or
+/// the self-consistent HCS with K Sonine terms at theta = 1 ([`self_consistent_reference`]).
+///
+/// Errors: invalid d or alpha; failures of the HCS solution.
+pub fn reference_state(spec: &ReferenceSpec, d: usize, alpha: f64) -> Result<ReferenceState> {
+    match *spec {
+        ReferenceSpec::FirstSonine => ReferenceState::first_sonine(d, alpha),
+        ReferenceSpec::Hcs { terms } => self_consistent_reference(d, alpha, terms, 1.0),
+    }
 }

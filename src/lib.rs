@@ -7,7 +7,8 @@
 //! refer to the seed paper, J. J. Brey and M. J. Ruiz-Montero, "Heat flux in a granular gas".
 //!
 //! Layers, each depending only on the ones above it in this list:
-//! - numerics and the model: [`error`] (typed errors), [`quadrature`] (Gauss rules),
+//! - numerics and the model: [`error`] (typed errors), [`estimate`] (a value with its error
+//!   bar), [`quadrature`] (Gauss rules),
 //!   [`model`] (dimension, restitution, the reference state chi, the Laguerre-Burnett basis with
 //!   its constants, zonal harmonics and drift matrix);
 //! - collision engines: [`collision`] (block assembly: exact Gauss, Monte Carlo, beta tabulation);
@@ -16,23 +17,29 @@
 //!   [`verdict`] (the rules that judge a sequence in N: statuses, error bars, breakdowns; on plain
 //!   numbers only), [`transport`] (kappa*, mu*, eta* from the full operator, each with its
 //!   verdict), [`convergence`] (studies in N and theta, the deterministic `--basis auto`),
-//!   [`benchmark`] (run time against error), [`modes`] (hydrodynamic modes at finite
+//!   [`coefficients`] (the one home of certified kappa*, mu* for (d, alpha, reference), which
+//!   profile and dsmc take),
+//!   [`modes`] (hydrodynamic modes at finite
 //!   wavenumber: the spectrum of Lambda - i k c_z, critical wavenumbers, Navier-Stokes
 //!   comparison);
 //! - applications: [`ode`] (adaptive Runge-Kutta integration, no physics) and [`profile`]
-//!   (steady Navier-Stokes profile of the open vibrated gas, on transport, convergence,
-//!   references and hcs).
+//!   (steady Navier-Stokes profile of the open vibrated gas, on coefficients).
 //! - an independent check: [`dsmc`] (particle simulations of the cooling state and of the
-//!   vibrated gas; the comparison values come from [`hcs`], [`references`] and [`profile`]).
+//!   vibrated gas; the comparison values come from [`hcs`], [`references`] and [`coefficients`]).
 //!
-//! The command line lives outside the library (`src/cli/`, compiled into the binaries only,
-//! behind the default `cli` feature), so `cargo build --lib --no-default-features` builds the
-//! library without clap, indicatif or serde_json.
-pub mod benchmark;
+//! The command line is the `cli` module (`src/cli/`, behind the default `cli` feature; the two
+//! binaries are thin entry points over it). No physics module uses it, and
+//! `cargo build --lib --no-default-features` builds the library without clap, indicatif,
+//! serde_json or csv. Wall-clock timing lives there too (`cli::benchmark`): the library does
+//! physics, not timing.
+#[cfg(feature = "cli")]
+pub mod cli;
+pub mod coefficients;
 pub mod collision;
 pub mod convergence;
 pub mod dsmc;
 pub mod error;
+pub mod estimate;
 pub mod hcs;
 pub mod model;
 pub mod modes;
@@ -45,3 +52,7 @@ pub mod transport;
 pub mod verdict;
 
 pub use error::{Result, SonineError};
+
+// The command line (src/cli/) names the library `sonine::`, as an outside crate would.
+#[cfg(feature = "cli")]
+extern crate self as sonine;

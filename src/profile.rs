@@ -33,12 +33,12 @@
 //! The result is checked against a second, independent integration of the equations in z
 //! (T, q, n and the quadratures int n dz, int n^2 T^(3/2) dz), see [`Checks`].
 
+use crate::coefficients::{coefficients, CoefficientSource, Coefficients};
 use crate::error::{Result, SonineError};
-use crate::model::reference::ReferenceState;
-use crate::model::{check_alpha, check_dim};
+use crate::model::check_dim;
+use crate::model::reference::ReferenceSpec;
 use crate::ode::{self, Options, Termination, Trajectory};
 use crate::references::kappa_tilde_0;
-use crate::transport::ReferenceSpec;
 use serde::Serialize;
 
 /// Relative and absolute tolerance of both integrations.
@@ -773,160 +773,6 @@ impl ErrorBars {
     }
 }
 
-/// Source of kappa* and mu*.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum CoefficientSource {
-    /// Full linearised operator: the value of the convergence study in the basis size, with its
-    /// error bar.
-    Full,
-    /// Standard first Sonine ([`crate::references::first_sonine`]).
-    FirstSonine,
-    /// Modified first Sonine ([`crate::references::modified_sonine`]).
-    ModifiedSonine,
-    /// The seed's single-eigenvalue (4.12)-(4.13) ([`crate::references::single_eigenvalue`]).
-    SingleEigenvalue,
-    /// Mean-free-path theory (3.24) ([`crate::references::mean_free_path`]).
-    MeanFreePath,
-}
-
-impl CoefficientSource {
-    /// Every source, in a fixed order.
-    pub const ALL: [CoefficientSource; 5] = [
-        CoefficientSource::Full,
-        CoefficientSource::FirstSonine,
-        CoefficientSource::ModifiedSonine,
-        CoefficientSource::SingleEigenvalue,
-        CoefficientSource::MeanFreePath,
-    ];
-
-    /// Name used on the command line and in output.
-    pub fn name(&self) -> &'static str {
-        match self {
-            CoefficientSource::Full => "full",
-            CoefficientSource::FirstSonine => "first_sonine",
-            CoefficientSource::ModifiedSonine => "modified_sonine",
-            CoefficientSource::SingleEigenvalue => "single_eigenvalue",
-            CoefficientSource::MeanFreePath => "mean_free_path",
-        }
-    }
-}
-
-/// A coefficient value with its error bar (None: a closed form, no error bar).
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Estimate {
-    /// Value.
-    pub value: f64,
-    /// Absolute error bar.
-    pub error: Option<f64>,
-    /// Verdict of the convergence study (full operator only).
-    pub status: Option<String>,
-}
-
-impl Estimate {
-    fn exact(value: f64) -> Self {
-        Self {
-            value,
-            error: None,
-            status: None,
-        }
-    }
-}
-
-/// kappa*, mu* and zeta0 for a profile.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Coefficients {
-    /// Where kappa* and mu* come from.
-    pub source: CoefficientSource,
-    /// Where zeta0 comes from.
-    pub reference: ReferenceSpec,
-    /// kappa*.
-    pub kappa_star: Estimate,
-    /// mu*.
-    pub mu_star: Estimate,
-    /// zeta0 of the reference state.
-    pub zeta0: f64,
-}
-
-/// The full-operator kappa* and mu* around `reference` (the convergence study of
-/// [`crate::convergence::auto`], l = 1 block only). The one place that asks the transport layer
-/// for certified values.
-///
-/// Errors: [`SonineError::NoCertifiedValue`] when the study gives no value with an error bar
-/// (broken down); assembly errors.
-pub fn full_operator(reference: &ReferenceState) -> Result<(Estimate, Estimate)> {
-    use crate::convergence::{auto, AutoOptions, Quantity};
-    let q = crate::transport::Quantities {
-        kappa: true,
-        mu: true,
-        eta: false,
-    };
-    let engine = crate::collision::gauss::GaussEngine::default();
-    let study = auto(reference, &q, &AutoOptions::default(), &engine)?;
-    let get = |which: Quantity| -> Result<Estimate> {
-        let v = study.verdict(which).ok_or_else(|| {
-            SonineError::NoCertifiedValue(format!("no verdict for {}", which.name()))
-        })?;
-        match (v.value, v.error) {
-            (Some(value), Some(error)) => Ok(Estimate {
-                value,
-                error: Some(error),
-                status: Some(v.status.to_string()),
-            }),
-            _ => Err(SonineError::NoCertifiedValue(format!(
-                "full-operator {}* at d = {}, alpha = {}: {} ({})",
-                which.name(),
-                reference.d,
-                reference.alpha,
-                v.status,
-                v.reason
-            ))),
-        }
-    };
-    Ok((get(Quantity::Kappa)?, get(Quantity::Mu)?))
-}
-
-/// kappa*, mu* from `source` and zeta0 from `reference` at (d, alpha).
-///
-/// Errors: invalid d or alpha; [`SonineError::NoCertifiedValue`] for a full-operator value
-/// without certification; failures of the HCS solution.
-pub fn coefficients(
-    d: usize,
-    alpha: f64,
-    source: CoefficientSource,
-    reference: ReferenceSpec,
-) -> Result<Coefficients> {
-    check_dim(d)?;
-    check_alpha(alpha)?;
-    let state = reference.state(d, alpha)?;
-    let (kappa_star, mu_star) = match source {
-        CoefficientSource::Full => full_operator(&state)?,
-        CoefficientSource::FirstSonine => {
-            let r = crate::references::first_sonine(d, alpha)?;
-            (Estimate::exact(r.kappa_star), Estimate::exact(r.mu_star))
-        }
-        CoefficientSource::ModifiedSonine => {
-            let r = crate::references::modified_sonine(d, alpha)?;
-            (Estimate::exact(r.kappa_star), Estimate::exact(r.mu_star))
-        }
-        CoefficientSource::SingleEigenvalue => {
-            let r = crate::references::single_eigenvalue(d, alpha)?;
-            (Estimate::exact(r.kappa_star), Estimate::exact(r.mu_star))
-        }
-        CoefficientSource::MeanFreePath => {
-            let r = crate::references::mean_free_path(d, alpha)?;
-            (Estimate::exact(r.kappa_star), Estimate::exact(r.mu_star))
-        }
-    };
-    Ok(Coefficients {
-        source,
-        reference,
-        kappa_star,
-        mu_star,
-        zeta0: state.zeta0,
-    })
-}
-
 /// What to compute.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Request {
@@ -1031,8 +877,8 @@ pub fn compute(req: &Request) -> Result<Report> {
     let coefficients = coefficients(req.d, req.alpha, req.source, req.reference)?;
     let parameters = Parameters::new(
         req.d,
-        coefficients.kappa_star.value,
-        coefficients.mu_star.value,
+        coefficients.kappa_star.estimate.value,
+        coefficients.mu_star.estimate.value,
         coefficients.zeta0,
     )?;
     let solution = solve(&parameters, &req.boundary, req.height)?;
@@ -1042,8 +888,8 @@ pub fn compute(req: &Request) -> Result<Report> {
     let errors = propagate(
         &parameters,
         &req.boundary,
-        coefficients.kappa_star.error,
-        coefficients.mu_star.error,
+        coefficients.kappa_star.estimate.error,
+        coefficients.mu_star.estimate.error,
     );
     Ok(Report {
         coefficients,

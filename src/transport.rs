@@ -28,6 +28,7 @@ use crate::collision::EngineKind;
 use crate::collision::{assemble, require_exact, Assembly, AssemblyRequest, CollisionEngine};
 use crate::error::{Result, SonineError};
 use crate::model::basis::{radial_norm, sphere_area, RecurrenceTable};
+pub use crate::model::reference::ReferenceSpec;
 use crate::model::reference::ReferenceState;
 use crate::references::{eta_tilde_0, kappa_tilde_0};
 use crate::spectrum::{self, Eigen};
@@ -922,61 +923,6 @@ pub fn sweep(
             certify(&asm, r, q, curve_s)
         })
         .collect()
-}
-
-/// Which reference state chi to linearise around: the seed's first-Sonine chi, or the
-/// self-consistent homogeneous cooling state with K Sonine terms ([`crate::hcs`]).
-/// Written `sonine1` or `hcs:K`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ReferenceSpec {
-    /// chi = M (1 + a2 S_2) with the seed's first-Sonine a2 (2.6).
-    FirstSonine,
-    /// The self-consistent HCS with Sonine coefficients a_2..a_K (scale theta = 1).
-    Hcs {
-        /// Number of Sonine terms K.
-        terms: usize,
-    },
-}
-
-impl ReferenceSpec {
-    /// The reference state at (d, alpha).
-    pub fn state(&self, d: usize, alpha: f64) -> Result<ReferenceState> {
-        match *self {
-            ReferenceSpec::FirstSonine => ReferenceState::first_sonine(d, alpha),
-            ReferenceSpec::Hcs { terms } => {
-                crate::hcs::self_consistent_reference(d, alpha, terms, 1.0)
-            }
-        }
-    }
-}
-
-impl std::fmt::Display for ReferenceSpec {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ReferenceSpec::FirstSonine => f.write_str("sonine1"),
-            ReferenceSpec::Hcs { terms } => write!(f, "hcs:{terms}"),
-        }
-    }
-}
-
-impl std::str::FromStr for ReferenceSpec {
-    type Err = SonineError;
-    fn from_str(spec: &str) -> Result<Self> {
-        let s = spec.trim();
-        if s == "sonine1" {
-            return Ok(ReferenceSpec::FirstSonine);
-        }
-        if let Some(k) = s.strip_prefix("hcs:") {
-            let terms: usize = k.trim().parse().map_err(|_| {
-                SonineError::InvalidParameter(format!("reference `{s}`: K must be an integer"))
-            })?;
-            return Ok(ReferenceSpec::Hcs { terms });
-        }
-        Err(SonineError::InvalidParameter(format!(
-            "unknown reference `{s}` (use sonine1 or hcs:K)"
-        )))
-    }
 }
 
 impl std::str::FromStr for Quantities {

@@ -131,3 +131,27 @@ fn the_scanner_sees_imports() {
     assert!(g["hcs"].contains("collision"));
     assert!(g["transport"].contains("spectrum"));
 }
+
+#[test]
+fn applications_stand_on_the_coefficients_not_on_each_other() {
+    // profile and dsmc take certified coefficients from `coefficients`; the simulator does not
+    // depend on the Navier-Stokes profile module, and no library module uses the command line
+    let g = graph();
+    assert!(g["profile"].contains("coefficients"));
+    assert!(g["dsmc"].contains("coefficients"));
+    assert!(
+        !g["profile"].contains("dsmc"),
+        "profile must not use dsmc: {:?}",
+        g["profile"]
+    );
+    for (m, deps) in &g {
+        assert!(
+            !deps.contains("cli"),
+            "library module {m} uses the command line"
+        );
+    }
+    assert!(
+        !g.contains_key("benchmark"),
+        "wall-clock timing belongs to the CLI"
+    );
+}

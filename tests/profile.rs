@@ -5,12 +5,11 @@
 //! the library's own full-operator coefficients, next to first Sonine; interior boundary data;
 //! error propagation; typed errors and one-line CLI errors.
 
+use sonine::coefficients::CoefficientSource;
 use sonine::model::reference::zeta0_first_sonine;
+use sonine::model::reference::ReferenceSpec;
 use sonine::ode::{self, Options, Termination, A, B, BHAT, C};
-use sonine::profile::{
-    self, compute, solve, solve_with_tolerance, Boundary, CoefficientSource, Parameters, Request,
-};
-use sonine::transport::ReferenceSpec;
+use sonine::profile::{self, compute, solve, solve_with_tolerance, Boundary, Parameters, Request};
 use sonine::SonineError;
 use std::process::Command;
 
@@ -333,11 +332,11 @@ fn worked_example_with_printed_and_with_own_full_operator_coefficients() {
     let full = compute(&req).unwrap();
     let (k, mu) = (&full.coefficients.kappa_star, &full.coefficients.mu_star);
     assert!(
-        (k.value - 1.0701633).abs() <= k.error.unwrap() + 0.5e-7,
+        (k.estimate.value - 1.0701633).abs() <= k.estimate.error.unwrap() + 0.5e-7,
         "{k:?}"
     );
     assert!(
-        (mu.value - 0.1795397).abs() <= mu.error.unwrap() + 0.5e-7,
+        (mu.estimate.value - 0.1795397).abs() <= mu.estimate.error.unwrap() + 0.5e-7,
         "{mu:?}"
     );
     let (fs, fe) = (&full.summary, &full.errors);

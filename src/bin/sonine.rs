@@ -1,7 +1,6 @@
-//! `sonine`: the main command line (subcommands spectrum, transport, hcs, converge, bench-accuracy, profile).
-#[path = "../cli/mod.rs"]
-mod cli;
+//! `sonine`: the main command line, a thin entry point over the library's `cli` module
+//! (subcommands spectrum, transport, converge, bench-accuracy, hcs, profile, modes, dsmc).
 
 fn main() {
-    std::process::exit(cli::main(std::env::args_os()));
+    std::process::exit(sonine::cli::main_sonine(std::env::args_os()));
 }

@@ -50,8 +50,8 @@ pub struct BenchAccuracyArgs {
 #[derive(Serialize)]
 struct BenchOut {
     parameters: BenchParams,
-    references: Vec<sonine::benchmark::AccuracyReference>,
-    rows: Vec<sonine::benchmark::AccuracyRow>,
+    references: Vec<super::benchmark::AccuracyReference>,
+    rows: Vec<super::benchmark::AccuracyRow>,
 }
 
 #[derive(Serialize)]
@@ -102,7 +102,7 @@ pub fn run_bench_accuracy(a: &BenchAccuracyArgs) -> Result<String> {
             "need --batches >= 2 and every --samples >= 2 x batches".into(),
         ));
     }
-    let opts = sonine::benchmark::AccuracyOptions {
+    let opts = super::benchmark::AccuracyOptions {
         dims: a.dims.clone(),
         alphas: a.alphas.clone(),
         gauss_basis: a.gauss_basis.clone(),
@@ -113,7 +113,7 @@ pub fn run_bench_accuracy(a: &BenchAccuracyArgs) -> Result<String> {
         seed: a.seed,
         reference: sonine::convergence::AutoOptions {
             max_basis: a.reference_max_basis,
-            ..sonine::benchmark::AccuracyOptions::default().reference
+            ..super::benchmark::AccuracyOptions::default().reference
         },
     };
     let n = a.dims.len()
@@ -121,7 +121,7 @@ pub fn run_bench_accuracy(a: &BenchAccuracyArgs) -> Result<String> {
         * (a.gauss_basis.len() * a.gauss_thetas.len() + a.mc_basis.len() * a.samples.len());
     let pb = progress(n, a.quiet, "bench-accuracy");
     let t0 = std::time::Instant::now();
-    let (refs, rows) = sonine::benchmark::run(&opts, &|| pb.inc(1))?;
+    let (refs, rows) = super::benchmark::run(&opts, &|| pb.inc(1))?;
     let wall = t0.elapsed().as_secs_f64();
     pb.finish_and_clear();
     if let Some(p) = &a.csv {
@@ -163,9 +163,9 @@ fn small(x: Option<f64>) -> String {
 /// The human tables: references, Gauss rows, Monte Carlo rows (one line per quantity), each
 /// within 100 columns.
 fn tables(
-    opts: &sonine::benchmark::AccuracyOptions,
-    refs: &[sonine::benchmark::AccuracyReference],
-    rows: &[sonine::benchmark::AccuracyRow],
+    opts: &super::benchmark::AccuracyOptions,
+    refs: &[super::benchmark::AccuracyReference],
+    rows: &[super::benchmark::AccuracyRow],
 ) -> String {
     use std::fmt::Write;
     let mut s = String::new();
@@ -271,7 +271,7 @@ fn tables(
 
 /// CSV with one line per row: shortest round-trip numbers, empty fields for values that do not
 /// apply or do not exist.
-fn csv(rows: &[sonine::benchmark::AccuracyRow]) -> String {
+fn csv(rows: &[super::benchmark::AccuracyRow]) -> String {
     let mut s = String::from(
         "d,alpha,engine,n,theta,quadrature_order,samples,wall_time_s,kappa,mu,eta,err_kappa,err_mu,err_eta,err_gauss_kappa,err_gauss_mu,err_gauss_eta,est_err_kappa,est_err_mu,est_err_eta\n",
     );

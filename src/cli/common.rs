@@ -84,8 +84,11 @@ impl EngineArgs {
 
 /// Parse `sonine1` / `hcs:K` into a reference state.
 pub fn parse_reference(spec: &str, d: usize, alpha: f64) -> Result<ReferenceState> {
-    spec.parse::<sonine::transport::ReferenceSpec>()?
-        .state(d, alpha)
+    sonine::hcs::reference_state(
+        &spec.parse::<sonine::model::reference::ReferenceSpec>()?,
+        d,
+        alpha,
+    )
 }
 
 /// Parse a grid specification: a number, a comma list or `start:stop:step` (stop included, at
@@ -192,8 +195,8 @@ pub fn quantities(s: &str) -> Result<sonine::transport::Quantities> {
     s.parse()
 }
 
-/// clap value parser of `--reference`: the library's [`sonine::transport::ReferenceSpec`].
-pub fn reference_spec(s: &str) -> Result<sonine::transport::ReferenceSpec> {
+/// clap value parser of `--reference`: the library's [`sonine::model::reference::ReferenceSpec`].
+pub fn reference_spec(s: &str) -> Result<sonine::model::reference::ReferenceSpec> {
     s.parse()
 }
 

@@ -7,7 +7,8 @@ use serde::Serialize;
 use sonine::collision::gauss::GaussEngine;
 use sonine::convergence::{Quantity, Row};
 use sonine::error::Result;
-use sonine::transport::{Quantities, ReferenceSpec};
+use sonine::model::reference::ReferenceSpec;
+use sonine::transport::Quantities;
 
 /// Arguments of `converge` (exact Gauss blocks only: a study compares basis sizes of one
 /// assembly, which a statistical engine would share its samples across).
@@ -52,7 +53,7 @@ struct ConvergeOut {
 }
 
 pub fn run_converge(a: &ConvergeArgs) -> Result<String> {
-    let refs = a.reference.state(a.dim, a.alpha)?;
+    let refs = sonine::hcs::reference_state(&a.reference, a.dim, a.alpha)?;
     let q = a.quantities;
     let req = sonine::convergence::StudyRequest {
         reference: refs,

@@ -1,9 +1,12 @@
-//! Command-line front end of the `sonine` and `spectrum` binaries. It lives outside the library
-//! (each binary includes this directory with `#[path]`): parsing with clap, one file per
-//! subcommand calling the library, shared formatting in [`format`]. Every failure is one line on
-//! stderr and exit status 2.
+//! Command-line front end of the `sonine` and `spectrum` binaries, compiled once into the library
+//! behind the `cli` feature (the binaries in `src/bin/` are thin entry points): parsing with clap,
+//! one file per subcommand calling the library, shared formatting in [`format`], and wall-clock
+//! timing ([`benchmark`], the only place that reads a clock). Nothing in the library's physics
+//! modules depends on this module. Every failure is one line on stderr and exit status 2.
+#![allow(missing_docs)]
 
 mod bench_accuracy;
+pub mod benchmark;
 mod common;
 mod converge;
 mod dsmc;
@@ -95,7 +98,7 @@ fn emit(r: Result<String>) -> i32 {
 }
 
 /// Entry point of the `sonine` binary; returns the process exit status.
-fn main_sonine(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
+pub fn main_sonine(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
     let cli: Cli = match parse_or_exit(args) {
         Ok(c) => c,
         Err(code) => return code,
@@ -131,21 +134,11 @@ struct SpectrumCli {
 }
 
 /// Entry point of the `spectrum` binary; returns the process exit status.
-fn main_spectrum(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
+pub fn main_spectrum(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
     let cli: SpectrumCli = match parse_or_exit(args) {
         Ok(c) => c,
         Err(code) => return code,
     };
     faer::set_global_parallelism(faer::Par::Seq);
     emit(run_spectrum(&cli.args))
-}
-
-/// Entry point of both binaries (`CARGO_BIN_NAME` tells which is running); returns the process
-/// exit status.
-pub fn main(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
-    if env!("CARGO_BIN_NAME") == "spectrum" {
-        main_spectrum(args)
-    } else {
-        main_sonine(args)
-    }
 }

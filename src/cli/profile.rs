@@ -4,9 +4,10 @@
 use super::format::{csv_num, num, with_err, NO_VALUE};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
+use sonine::coefficients::CoefficientSource;
 use sonine::error::{Result, SonineError};
-use sonine::profile::{self, Boundary, CoefficientSource, Point, Request};
-use sonine::transport::ReferenceSpec;
+use sonine::model::reference::ReferenceSpec;
+use sonine::profile::{self, Boundary, Point, Request};
 
 /// Source of kappa* and mu* on the command line.
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -170,12 +171,12 @@ pub fn run_profile(a: &ProfileArgs) -> Result<String> {
         column_mass: r.solution.column_mass,
         coefficients: c.source.name(),
         reference: c.reference.to_string(),
-        kappa_star: c.kappa_star.value,
-        kappa_star_err: c.kappa_star.error,
-        kappa_status: c.kappa_star.status.clone(),
-        mu_star: c.mu_star.value,
-        mu_star_err: c.mu_star.error,
-        mu_status: c.mu_star.status.clone(),
+        kappa_star: c.kappa_star.estimate.value,
+        kappa_star_err: c.kappa_star.estimate.error,
+        kappa_status: c.kappa_star.status.map(|s| s.to_string()),
+        mu_star: c.mu_star.estimate.value,
+        mu_star_err: c.mu_star.estimate.error,
+        mu_status: c.mu_star.status.map(|s| s.to_string()),
         zeta0: c.zeta0,
         q_bottom: s.q_bottom,
         q_bottom_err: e.q_bottom,

@@ -222,7 +222,7 @@ pub fn run_transport(a: &TransportArgs) -> Result<String> {
     let refs: Vec<ReferenceState> = a
         .alpha
         .par_iter()
-        .map(|&al| a.reference.state(a.dim, al))
+        .map(|&al| sonine::hcs::reference_state(&a.reference, a.dim, al))
         .collect::<Result<_>>()?;
     let engine = a.engine.make(0, false)?;
     let rows: Vec<TransportRow> = match a.basis {

@@ -1050,7 +1050,7 @@ pub fn run(cfg: &VibratedConfig) -> Result<VibratedRun> {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct MuStarReferences {
     /// mu* of the full linearised operator (the certified value of the default convergence
-    /// study around first-Sonine chi, [`crate::profile::full_operator`]); None when the study
+    /// study around first-Sonine chi, [`crate::coefficients::full_operator`]); None when the study
     /// gives no value.
     pub full_operator: Option<f64>,
     /// Error bar of `full_operator`.
@@ -1068,11 +1068,11 @@ pub struct MuStarReferences {
 pub fn mu_star_references(d: usize, alpha: f64) -> Result<MuStarReferences> {
     use crate::model::reference::ReferenceState;
     let chi = ReferenceState::first_sonine(d, alpha)?;
-    let full = crate::profile::full_operator(&chi).ok();
+    let full = crate::coefficients::full_operator(&chi).ok();
     Ok(MuStarReferences {
-        full_operator: full.as_ref().map(|(_, m)| m.value),
-        full_operator_err: full.as_ref().and_then(|(_, m)| m.error),
-        kappa_full_operator: full.as_ref().map(|(k, _)| k.value),
+        full_operator: full.as_ref().map(|(_, m)| m.estimate.value),
+        full_operator_err: full.as_ref().and_then(|(_, m)| m.estimate.error),
+        kappa_full_operator: full.as_ref().map(|(k, _)| k.estimate.value),
         first_sonine: crate::references::first_sonine(d, alpha)?.mu_star,
         single_eigenvalue: crate::references::single_eigenvalue(d, alpha)?.mu_star,
     })

@@ -5,7 +5,7 @@
 //! zeta0 from (2.7).
 
 use super::{check_alpha, check_dim};
-use crate::error::Result;
+use crate::error::{Result, SonineError};
 
 /// First-Sonine kurtosis coefficient a2(alpha), seed eq. (2.6). Dimensionless.
 pub fn a2_first_sonine(d: usize, alpha: f64) -> Result<f64> {
@@ -219,5 +219,49 @@ impl ReferenceState {
         let g = th.powf(-df / 2.0) * std::f64::consts::PI.powf(-df / 2.0);
         // c d/dc [e^(-x) S(x)] = 2x e^(-x) (S'(x) - S(x))
         (g * sum, g * 2.0 * x * (dsum - sum))
+    }
+}
+
+/// Which reference state chi to linearise around: the seed's first-Sonine chi, or the
+/// self-consistent homogeneous cooling state with K Sonine terms. Written `sonine1` or `hcs:K`.
+/// This is the specification only; `crate::hcs::reference_state` turns it into the state (the
+/// HCS needs the collision engines, which stand on this layer).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReferenceSpec {
+    /// chi = M (1 + a2 S_2) with the seed's first-Sonine a2 (2.6).
+    FirstSonine,
+    /// The self-consistent HCS with Sonine coefficients a_2..a_K (scale theta = 1).
+    Hcs {
+        /// Number of Sonine terms K.
+        terms: usize,
+    },
+}
+
+impl std::fmt::Display for ReferenceSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ReferenceSpec::FirstSonine => f.write_str("sonine1"),
+            ReferenceSpec::Hcs { terms } => write!(f, "hcs:{terms}"),
+        }
+    }
+}
+
+impl std::str::FromStr for ReferenceSpec {
+    type Err = SonineError;
+    fn from_str(spec: &str) -> Result<Self> {
+        let s = spec.trim();
+        if s == "sonine1" {
+            return Ok(ReferenceSpec::FirstSonine);
+        }
+        if let Some(k) = s.strip_prefix("hcs:") {
+            let terms: usize = k.trim().parse().map_err(|_| {
+                SonineError::InvalidParameter(format!("reference `{s}`: K must be an integer"))
+            })?;
+            return Ok(ReferenceSpec::Hcs { terms });
+        }
+        Err(SonineError::InvalidParameter(format!(
+            "unknown reference `{s}` (use sonine1 or hcs:K)"
+        )))
     }
 }

@@ -1,20 +1,20 @@
 //! Run time against error: Gauss and Monte Carlo engines against a high-accuracy Gauss
 //! reference.
 //!
-//! For each (d, alpha) the reference is the `--basis auto` estimate of [`crate::convergence::auto`]
+//! For each (d, alpha) the reference is the `--basis auto` estimate of [`sonine::convergence::auto`]
 //! (value and error bar). Each Gauss row is a calculation at basis size N with the exact node
 //! counts of docs/theory.md section 5; its error against the reference is the truncation error in N.
 //! Each Monte Carlo row uses the same N with S samples split into batches; its error is reported
 //! both against the exact Gauss value at the same N (the pure sampling error) and against the
 //! reference, together with the engine's own error estimate (batch standard error).
 
-use crate::collision::gauss::{exact_orders, GaussEngine};
-use crate::collision::montecarlo::MonteCarloEngine;
-use crate::collision::CollisionEngine;
-use crate::convergence::{auto, AutoOptions, Quantity};
-use crate::error::Result;
-use crate::model::reference::ReferenceState;
-use crate::transport::{raw, transport_batches, Quantities};
+use sonine::collision::gauss::{exact_orders, GaussEngine};
+use sonine::collision::montecarlo::MonteCarloEngine;
+use sonine::collision::CollisionEngine;
+use sonine::convergence::{auto, AutoOptions, Quantity};
+use sonine::error::Result;
+use sonine::model::reference::ReferenceState;
+use sonine::transport::{raw, transport_batches, Quantities};
 use std::time::Instant;
 
 /// One row of the run-time-against-error table.
