@@ -1,13 +1,23 @@
 //! `sonine dsmc hcs` and `sonine dsmc vibrated`: the particle simulations of `sonine::dsmc`,
-//! next to the spectral values they check.
+//! next to the spectral values they check. The vibrated gas is also compared with the steady
+//! Navier-Stokes profile of `sonine::profile` started inside the simulated gas: this module
+//! composes the two, so that the simulator does not depend on the profile solver.
+//!
+//! Every run carries a `verdict` (`ok`, `flags`): a statistic without its error bar, too few
+//! blocks, no interior temperature minimum, a missing reference or comparison is listed there,
+//! never reported silently.
 
 use super::format::{num, with_err, NO_VALUE};
 use clap::{Args, Subcommand, ValueEnum};
 use serde::Serialize;
 use sonine::dsmc::hcs::{HcsConfig, HistBin};
-use sonine::dsmc::stats::Estimate;
-use sonine::dsmc::vibrated::{MuStarReferences, ProfilePoint, VibratedConfig, Wall};
+use sonine::dsmc::stats::Verdict;
+use sonine::dsmc::vibrated::{
+    interior_start, MuStarReferences, ProfilePoint, VibratedConfig, Wall,
+};
 use sonine::error::{Result, SonineError};
+use sonine::estimate::Estimate;
+use sonine::profile::{solve, Boundary, Parameters, Point};
 use std::fmt::Write;
 
 /// `sonine dsmc` subcommands.
@@ -112,11 +122,11 @@ pub struct DsmcVibratedArgs {
 }
 
 fn est_err(e: &Estimate) -> Option<f64> {
-    e.err
+    e.error
 }
 
 fn pm(e: &Estimate) -> String {
-    match e.err {
+    match e.error {
         Some(x) => with_err(e.value, x),
         None => num(e.value, 6),
     }
@@ -175,6 +185,8 @@ struct DsmcHcsOut {
     log10_temperature_ratio: f64,
     collisions_per_second: f64,
     elapsed_s: f64,
+    /// Flags of the simulation's own numbers (`ok` when there is none).
+    verdict: Verdict,
     spectral: SpectralOut,
 }
 
@@ -218,8 +230,8 @@ fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
         zeta0_minus_sonine_err: est_err(&r.zeta0_minus_sonine),
         zeta0_pairs: r.zeta0_pairs.value,
         zeta0_pairs_err: est_err(&r.zeta0_pairs),
-        a2_err_cells: r.a2_cells.err,
-        a3_err_cells: r.a3_cells.err,
+        a2_err_cells: r.a2_cells.error,
+        a3_err_cells: r.a3_cells.error,
         a2_halves: r.a2_halves,
         block_collisions: r.block_collisions,
         tau_int_collisions: r.blocking.tau_int * per,
@@ -240,6 +252,7 @@ fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
         log10_temperature_ratio: r.log10_temperature_ratio,
         collisions_per_second: r.collisions_per_second,
         elapsed_s: r.elapsed_s,
+        verdict: r.verdict.clone(),
         spectral: SpectralOut {
             first_sonine_a2: sonine::model::reference::a2_first_sonine(a.dim, a.alpha)?,
             by_terms: study.by_terms,
@@ -289,6 +302,7 @@ fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
         num(out.elapsed_s, 3),
         num(out.acceptance, 3)
     );
+    write_verdict(&mut s, &out.verdict);
     let _ = writeln!(
         s,
         "\n# Sonine K-sequence (self-consistent HCS); first Sonine (2.6) a2 = {}",
@@ -308,6 +322,85 @@ fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
     }
     let _ = writeln!(s, "verdict: {}", out.spectral.verdict.reason);
     Ok(s)
+}
+
+/// "simulation verdict: ok" or one line per flag.
+fn write_verdict(s: &mut String, v: &Verdict) {
+    if v.ok {
+        let _ = writeln!(s, "simulation verdict: ok (every statistic has its error bar)");
+    } else {
+        for f in &v.flags {
+            let _ = writeln!(s, "simulation verdict: FLAGGED: {f}");
+        }
+    }
+}
+
+/// The Navier-Stokes profile started from the simulated gas above the wall's boundary layer.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct NsComparison {
+    /// Starting height z~ (scaled units of the simulated profile): the first bin centre with at
+    /// least [`sonine::dsmc::vibrated::NS_START_MEAN_FREE_PATHS`] local mean free paths of gas
+    /// below it ([`interior_start`]).
+    pub z_start: f64,
+    /// Simulated T~ there.
+    pub temperature_start: f64,
+    /// Simulated n~ there.
+    pub density_start: f64,
+    /// kappa* and mu* used (the full operator's certified values).
+    pub kappa_star: f64,
+    /// mu* used.
+    pub mu_star: f64,
+    /// zeta0 used, (2.7) with the first-Sonine a2.
+    pub zeta0: f64,
+    /// The Navier-Stokes profile from z_start up to the top of the simulated profile, at the
+    /// simulated bin centres.
+    pub profile: Vec<Point>,
+}
+
+/// Solve the steady Navier-Stokes profile (`sonine::profile`) from the simulated n~, T~ at a
+/// height above the wall's Knudsen layer ([`interior_start`]; `Boundary::Interior`, q~ -> 0
+/// above), with the full-operator kappa*, mu* of `refs` and zeta0 from (2.7), on the simulated
+/// profile's bin centres above that height. `scaled` is the simulated profile in scaled units.
+///
+/// Errors: no full-operator value in `refs`, a profile without enough gas, or a failed solve.
+pub fn navier_stokes_from_interior(
+    d: usize,
+    alpha: f64,
+    scaled: &[ProfilePoint],
+    refs: &MuStarReferences,
+) -> Result<NsComparison> {
+    let (Some(kappa), Some(mu)) = (refs.kappa_full_operator, refs.full_operator) else {
+        return Err(SonineError::InvalidParameter(
+            "no certified full-operator kappa*, mu* for the Navier-Stokes comparison".into(),
+        ));
+    };
+    let s = interior_start(scaled)?;
+    let zeta0 = sonine::model::reference::zeta0_first_sonine(d, alpha)?;
+    let par = Parameters::new(d, kappa, mu, zeta0)?;
+    let top = scaled.last().map(|p| p.z).unwrap_or(s.z);
+    let sol = solve(
+        &par,
+        &Boundary::Interior {
+            z: s.z,
+            temperature: s.temperature,
+            density: s.density,
+        },
+        Some(top),
+    )?;
+    let profile = scaled
+        .iter()
+        .filter(|p| p.z >= s.z)
+        .map(|p| sol.at(p.z))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(NsComparison {
+        z_start: s.z,
+        temperature_start: s.temperature,
+        density_start: s.density,
+        kappa_star: kappa,
+        mu_star: mu,
+        zeta0,
+        profile,
+    })
 }
 
 #[derive(Serialize)]
@@ -360,8 +453,13 @@ struct DsmcVibratedOut {
     profile: Vec<ProfilePoint>,
     profile_raw: Vec<ProfilePoint>,
     /// Navier-Stokes profile started from the simulated n~, T~ above the wall's boundary layer
-    /// (null when there is no certified full-operator kappa*, mu* or the solve fails).
-    ns_profile: Option<sonine::dsmc::vibrated::NsComparison>,
+    /// (null when there is no certified full-operator kappa*, mu* or the solve fails; the
+    /// reason is then a flag of the verdict).
+    ns_profile: Option<NsComparison>,
+    /// Why there is no temperature minimum (null when it was found inside its fit window).
+    minimum_issue: Option<sonine::dsmc::vibrated::MinimumIssue>,
+    /// Flags of the simulation's own numbers and of the comparison (`ok` when there is none).
+    verdict: Verdict,
 }
 
 fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
@@ -385,6 +483,17 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
     cfg.validate()?;
     let refs = sonine::dsmc::vibrated::mu_star_references(a.dim, a.alpha)?;
     let r = sonine::dsmc::vibrated::run(&cfg)?;
+    let mut verdict = r.verdict.clone();
+    if refs.full_operator.is_none() {
+        verdict.flag("no certified full-operator mu* to compare with");
+    }
+    let ns_profile = match navier_stokes_from_interior(a.dim, a.alpha, &r.scaled, &refs) {
+        Ok(ns) => Some(ns),
+        Err(e) => {
+            verdict.flag(format!("no Navier-Stokes comparison: {e}"));
+            None
+        }
+    };
     let out = DsmcVibratedOut {
         dim: a.dim,
         alpha: a.alpha,
@@ -400,28 +509,28 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
         t0_definition: "T0 = measured gas temperature in the lowest cell (the gas at the wall)",
         grid: r.grid,
         t0: r.t0.value,
-        t0_err: r.t0.err,
+        t0_err: r.t0.error,
         z_m: r.z_m.value,
-        z_m_err: r.z_m.err,
+        z_m_err: r.z_m.error,
         t_m: r.t_m.value,
-        t_m_err: r.t_m.err,
+        t_m_err: r.t_m.error,
         z_m_scaled: r.z_m_scaled.value,
-        z_m_scaled_err: r.z_m_scaled.err,
+        z_m_scaled_err: r.z_m_scaled.error,
         t_m_scaled: r.t_m_scaled.value,
-        t_m_scaled_err: r.t_m_scaled.err,
+        t_m_scaled_err: r.t_m_scaled.error,
         mu_star: r.mu_star.value,
-        mu_star_err: r.mu_star.err,
+        mu_star_err: r.mu_star.error,
         mu_star_windows: r.mu_star_windows.clone(),
         mu_star_regression: r.mu_star_regression,
         kappa_star_regression: r.kappa_star_regression,
         references: refs,
         energy: EnergyOut {
             injected: r.power_injected.value,
-            injected_err: r.power_injected.err,
+            injected_err: r.power_injected.error,
             dissipated: r.power_dissipated.value,
-            dissipated_err: r.power_dissipated.err,
+            dissipated_err: r.power_dissipated.error,
             imbalance: r.imbalance.value,
-            imbalance_err: r.imbalance.err,
+            imbalance_err: r.imbalance.error,
             bookkeeping_residual: r.bookkeeping_residual,
         },
         dz_over_mfp: r.dz_over_mfp,
@@ -433,10 +542,9 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
         elapsed_s: r.elapsed_s,
         profile: r.scaled.clone(),
         profile_raw: r.profile.clone(),
-        ns_profile: sonine::dsmc::vibrated::navier_stokes_from_interior(
-            a.dim, a.alpha, &r.scaled, &refs,
-        )
-        .ok(),
+        ns_profile,
+        minimum_issue: r.minimum_issue,
+        verdict,
     };
     if a.json {
         return serde_json::to_string_pretty(&out)
@@ -485,6 +593,7 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
         pm(&r.power_dissipated),
         pm(&r.imbalance)
     );
+    write_verdict(&mut s, &out.verdict);
     let _ = writeln!(
         s,
         "\n{:>10}  {:>22}  {:>22}  {:>22}",

@@ -5,7 +5,7 @@
 //! thread). In a cell the collisions form a thinned Poisson process: a candidate pair (i, j),
 //! i != j uniform, is accepted with probability |g_ij| / g_max, g_max = f 2 max_k |v_k| >= max |g|
 //! (f >= 1 is [`HcsConfig::majorant`]; the bound is raised whenever a collision makes a particle
-//! faster), and collides at once ([`crate::dsmc::scatter`]). The sequence of accepted collisions
+//! faster), and collides at once (the kernel of [`crate::dsmc::pair`]). The sequence of accepted collisions
 //! is then exactly that of the N-particle Boltzmann (Kac) master equation, whatever g_max:
 //! there is no time step, a fast particle can collide any number of times in a row, and time is
 //! counted in collisions per particle (C = 2 accepted / N).
@@ -35,9 +35,11 @@
 // Velocity components are updated in lock-step across several arrays: index loops are clearer.
 #![allow(clippy::needless_range_loop)]
 
-use super::stats::{mean_err, tau_int, Blocking, Estimate};
-use super::{b3_d, check_particles, check_positive, scatter, streams, Stream};
+use super::pair::{pick, try_collide};
+use super::stats::{mean_err, tau_int, Blocking, Verdict};
+use super::{b3_d, check_particles, check_positive, streams, Stream};
 use crate::error::{Result, SonineError};
+use crate::estimate::Estimate;
 use crate::model::basis::kernel_hemisphere;
 use crate::model::{check_alpha, check_dim};
 use rayon::prelude::*;
@@ -145,6 +147,13 @@ impl HcsConfig {
                 self.hist_bins
             )));
         }
+        let measurements = (self.collisions / self.sample_every).round();
+        if measurements < 2.0 {
+            return Err(SonineError::InvalidParameter(format!(
+                "collisions/sample interval = {} gives {measurements} measurement(s): at least 2 are needed for an error bar",
+                self.collisions / self.sample_every
+            )));
+        }
         let intervals = (self.collisions + self.burn_in) / self.sample_every;
         if intervals > 1e7 {
             return Err(SonineError::InvalidParameter(format!(
@@ -221,6 +230,8 @@ pub struct HcsRun {
     pub candidates: u64,
     /// log10 of T(end)/T(start) of the unscaled dynamics (burn-in included).
     pub log10_temperature_ratio: f64,
+    /// Flags: an estimate without an error bar, too few blocks of ten autocorrelation times.
+    pub verdict: Verdict,
     /// Wall time of the simulation, seconds (not part of the reproducible numbers).
     pub elapsed_s: f64,
     /// Accepted collisions per second of wall time (not reproducible).
@@ -302,38 +313,6 @@ impl<const D: usize> Cell<D> {
         e
     }
 
-    /// Collide and update the majorant bound (shared by both schemes).
-    #[inline(always)]
-    fn collide(&mut self, i: usize, j: usize, g: &[f64; D], g2: f64, beta: f64) -> f64 {
-        let (h, gs2) = scatter::<D>(g, g2, &mut self.rng);
-        let mut s1 = 0.0;
-        let mut s2 = 0.0;
-        for k in 0..D {
-            let a = self.v[k][i] - beta * h[k];
-            let b = self.v[k][j] + beta * h[k];
-            self.v[k][i] = a;
-            self.v[k][j] = b;
-            s1 += a * a;
-            s2 += b * b;
-        }
-        let s = s1.max(s2);
-        if s > self.vmax2 {
-            self.vmax2 = s;
-        }
-        gs2
-    }
-
-    #[inline(always)]
-    fn relative(&self, i: usize, j: usize) -> ([f64; D], f64) {
-        let mut g = [0.0; D];
-        let mut g2 = 0.0;
-        for k in 0..D {
-            g[k] = self.v[k][i] - self.v[k][j];
-            g2 += g[k] * g[k];
-        }
-        (g, g2)
-    }
-
     /// Sequential pair selection until `target` collisions are accepted.
     fn interval_sequential(&mut self, target: u64, alpha: f64, majorant: f64) -> Interval {
         let n = self.n;
@@ -351,25 +330,19 @@ impl<const D: usize> Cell<D> {
         let mut gmax = majorant * 2.0 * vmax2.sqrt();
         while out.accepted < target {
             out.candidates += 1;
-            let i = self.rng.index(n);
-            let mut j = self.rng.index(n - 1);
-            if j >= i {
-                j += 1;
-            }
-            let (g, g2) = self.relative(i, j);
-            let u = self.rng.uniform() * gmax;
-            if g2 <= u * u {
+            let (i, j) = pick(0, n, &mut self.rng);
+            let Some(c) = try_collide(&mut self.v, i, j, gmax, beta, &mut self.rng) else {
                 continue;
-            }
+            };
             out.nu_sum += gmax / (e0 - out.loss).sqrt();
-            let gs2 = self.collide(i, j, &g, g2, beta);
-            out.loss += coef * gs2;
+            out.loss += coef * c.gs2;
             out.accepted += 1;
-            if self.vmax2 > vmax2 {
-                vmax2 = self.vmax2;
+            if c.speed2 > vmax2 {
+                vmax2 = c.speed2;
                 gmax = majorant * 2.0 * vmax2.sqrt();
             }
         }
+        self.vmax2 = vmax2;
         out
     }
 
@@ -397,15 +370,14 @@ impl<const D: usize> Cell<D> {
                 let i = self.perm[2 * p] as usize;
                 let j = self.perm[2 * p + 1] as usize;
                 out.candidates += 1;
-                let (g, g2) = self.relative(i, j);
-                let u = self.rng.uniform() * gmax / q;
-                if g2 <= u * u {
+                let Some(c) = try_collide(&mut self.v, i, j, gmax / q, beta, &mut self.rng)
+                else {
                     continue;
-                }
+                };
                 out.nu_sum += gmax / (q * (e0 - out.loss).sqrt());
-                let gs2 = self.collide(i, j, &g, g2, beta);
-                out.loss += coef * gs2;
+                out.loss += coef * c.gs2;
                 out.accepted += 1;
+                self.vmax2 = self.vmax2.max(c.speed2);
             }
         }
         out
@@ -619,7 +591,7 @@ pub fn run(cfg: &HcsConfig) -> Result<HcsRun> {
     let width = cfg.hist_max / cfg.hist_bins as f64;
     let df = cfg.d as f64;
     let surface = crate::model::basis::sphere_area(cfg.d);
-    let histogram = (0..cfg.hist_bins)
+    let histogram: Vec<HistBin> = (0..cfg.hist_bins)
         .map(|b| {
             let lo = b as f64 * width;
             let hi = lo + width;
@@ -638,7 +610,7 @@ pub fn run(cfg: &HcsConfig) -> Result<HcsRun> {
                 c_lo: lo,
                 c_hi: hi,
                 chi: e.value / vol,
-                chi_err: e.err.map(|x| x / vol),
+                chi_err: e.error.map(|x| x / vol),
                 fraction: e.value,
             }
         })
@@ -660,17 +632,56 @@ pub fn run(cfg: &HcsConfig) -> Result<HcsRun> {
         Vec::new()
     };
     let pf = cfg.particles as f64;
+    let (a2, a3, zeta0, nu) = (
+        mean_err(&b2),
+        mean_err(&b3),
+        mean_err(&bz),
+        mean_err(&blocking.means(&nus)),
+    );
+    let (zeta0_sonine, zeta0_minus_sonine, zeta0_pairs) = (
+        mean_err(&bzs),
+        mean_err(&bdiff),
+        mean_err(&blocking.means(&zps)),
+    );
+    let mut verdict = Verdict::new();
+    for (name, e) in [
+        ("a2", &a2),
+        ("a3", &a3),
+        ("zeta0", &zeta0),
+        ("nu", &nu),
+        ("zeta0_sonine", &zeta0_sonine),
+        ("zeta0_minus_sonine", &zeta0_minus_sonine),
+        ("zeta0_pairs", &zeta0_pairs),
+    ] {
+        verdict.require_bar(name, e);
+    }
+    if blocking.short {
+        verdict.flag(format!(
+            "run too short: {} blocks of {} measurements, fewer than {} blocks of {} integrated autocorrelation times",
+            blocking.blocks,
+            blocking.block_len,
+            super::stats::MIN_BLOCKS,
+            super::stats::BLOCK_TAUS
+        ));
+    }
+    let unbarred = histogram
+        .iter()
+        .filter(|b| b.fraction > 0.0 && b.chi_err.is_none())
+        .count();
+    if unbarred > 0 {
+        verdict.flag(format!("{unbarred} histogram bins have no error bar"));
+    }
     Ok(HcsRun {
         config: cfg.clone(),
         cells,
         particles_per_cell: base,
-        a2: mean_err(&b2),
-        a3: mean_err(&b3),
-        zeta0: mean_err(&bz),
-        nu: mean_err(&blocking.means(&nus)),
-        zeta0_sonine: mean_err(&bzs),
-        zeta0_minus_sonine: mean_err(&bdiff),
-        zeta0_pairs: mean_err(&blocking.means(&zps)),
+        a2,
+        a3,
+        zeta0,
+        nu,
+        zeta0_sonine,
+        zeta0_minus_sonine,
+        zeta0_pairs,
         a2_cells: cell_mean(&|o| &o.a2),
         a3_cells: cell_mean(&|o| &o.a3),
         a2_halves: halves,
@@ -684,6 +695,7 @@ pub fn run(cfg: &HcsConfig) -> Result<HcsRun> {
         accepted,
         candidates,
         log10_temperature_ratio: ln_t / std::f64::consts::LN_10,
+        verdict,
         elapsed_s,
         collisions_per_second: accepted as f64 / elapsed_s.max(1e-9),
         a2_series: a2s,

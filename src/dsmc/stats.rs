@@ -9,6 +9,7 @@
 //! sqrt(var(block means) / n_blocks), is the error bar of the mean. At least [`MIN_BLOCKS`]
 //! blocks are kept; a run too short for that is flagged.
 
+use crate::estimate::Estimate;
 use serde::Serialize;
 
 /// Fewest blocks an error bar is computed from.
@@ -83,26 +84,64 @@ impl Blocking {
     }
 }
 
-/// A mean with its standard error.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct Estimate {
-    /// Mean.
-    pub value: f64,
-    /// Standard error of the mean (None with fewer than two samples).
-    pub err: Option<f64>,
-}
-
-/// Mean and standard error sqrt(var / n) of independent samples (block means, runs).
+/// Mean and standard error sqrt(var / n) of independent samples (block means, runs); no error
+/// bar (`error: None`) with fewer than two samples or a non-finite spread.
 pub fn mean_err(x: &[f64]) -> Estimate {
     let n = x.len();
     let m = x.iter().sum::<f64>() / n.max(1) as f64;
     let err = if n >= 2 {
         let v = x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (n - 1) as f64;
-        Some((v / n as f64).sqrt())
+        Some((v / n as f64).sqrt()).filter(|e| e.is_finite())
     } else {
         None
     };
-    Estimate { value: m, err }
+    Estimate {
+        value: m,
+        error: err,
+    }
+}
+
+/// What a simulation says about its own numbers: `ok` when there is no flag, and one sentence
+/// per problem otherwise (a statistic without an error bar, too few blocks of ten
+/// autocorrelation times, a quantity that could not be measured). A number without its bar is
+/// never reported silently: it is listed here.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Verdict {
+    /// True when `flags` is empty.
+    pub ok: bool,
+    /// The problems found, one sentence each.
+    pub flags: Vec<String>,
+}
+
+impl Default for Verdict {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Verdict {
+    /// No flag yet.
+    pub fn new() -> Self {
+        Verdict {
+            ok: true,
+            flags: Vec::new(),
+        }
+    }
+
+    /// Add a flag.
+    pub fn flag(&mut self, reason: impl Into<String>) {
+        self.ok = false;
+        self.flags.push(reason.into());
+    }
+
+    /// Flag `name` when its value is not finite or it has no error bar.
+    pub fn require_bar(&mut self, name: &str, e: &Estimate) {
+        if !e.value.is_finite() {
+            self.flag(format!("{name} could not be measured (not a number)"));
+        } else if e.error.is_none() {
+            self.flag(format!("{name} has no error bar"));
+        }
+    }
 }
 
 /// Jackknife over blocks: `f` maps summed block data to estimates; returns, for every output
@@ -120,7 +159,7 @@ pub fn jackknife<T: Clone>(
     if nb < 2 {
         return full
             .into_iter()
-            .map(|value| Estimate { value, err: None })
+            .map(Estimate::exact)
             .collect();
     }
     let loo: Vec<Vec<f64>> = blocks.iter().map(|b| f(&sub(total, b))).collect();
@@ -132,7 +171,7 @@ pub fn jackknife<T: Clone>(
             let err = ((nb - 1) as f64 / nb as f64 * s).sqrt();
             Estimate {
                 value: full[k],
-                err: if err.is_finite() { Some(err) } else { None },
+                error: Some(err).filter(|e| e.is_finite()),
             }
         })
         .collect()
@@ -164,7 +203,7 @@ mod tests {
         let e = mean_err(&b.means(&x));
         let var = 1.0 / (1.0 - r * r);
         let exact = (var * 2.0 * exact_tau / n as f64).sqrt();
-        let got = e.err.unwrap();
+        let got = e.error.unwrap();
         assert!((got - exact).abs() < 0.15 * exact, "{got} vs {exact}");
     }
 
@@ -179,6 +218,6 @@ mod tests {
         });
         let e = mean_err(&xs);
         assert!((j[0].value - e.value).abs() < 1e-14);
-        assert!((j[0].err.unwrap() - e.err.unwrap()).abs() < 1e-14);
+        assert!((j[0].error.unwrap() - e.error.unwrap()).abs() < 1e-14);
     }
 }

@@ -1,0 +1,767 @@
+//! Typed estimators of the vibrated gas: cell sums, the profiles n(z), T(z), q_z(z), the
+//! temperature minimum and mu* there, the energy balance, and their jackknife error bars.
+//!
+//! Cell sums over the measured steps (per cell: count, sum v_z, sum |v|^2, sum v_z^2,
+//! sum |v|^2 v_z, collisions) give, over a range of cells with N_c particle-steps,
+//! u = <v_z>, T = (<|v|^2> - u^2)/d and
+//! q_z = (n/2) (<|v|^2 v_z> - u <|v|^2> - 2 u <v_z^2> + 2 u^3) = n <(m/2)|V|^2 V_z> (V = v - u),
+//! with n sigma^(d-1) = (Nz/(N steps)) N_c/(cell height) ([`Sums::values`]).
+//!
+//! The temperature minimum: the coldest cell above the two lowest among the cells holding at
+//! least 1% of the densest cell's gas ([`coldest_cell`]; a coldest cell at the edge of that
+//! range means T has no interior minimum, which is reported, never fitted), then a least-squares
+//! cubic in z fitted to T over that cell and [`super::FIT_HALF`] cells on each side, whose
+//! minimum must lie inside the fitted cells ([`fit_minimum`]). mu* = q_z(z_m)/(kappa~0 v0(T_m))
+//! (m = g = sigma = 1, v0 = sqrt(2T)).
+//!
+//! Error bars: every estimate is a function of the summed data; the jackknife over blocks
+//! ([`crate::dsmc::stats::jackknife`]) recomputes all of them with one block left out at a
+//! time. [`Observables`] names every estimate, for plain values and for estimates with bars
+//! alike, so no estimate is read back by its position in a vector.
+
+use super::{Grid, VibratedBlocking};
+use crate::dsmc::stats::{jackknife, tau_int, BLOCK_TAUS, MIN_BLOCKS};
+use crate::estimate::Estimate;
+use serde::Serialize;
+
+/// Sums of one cell over the recorded steps.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(super) struct CellSums {
+    /// Particle-steps in the cell.
+    pub count: f64,
+    /// Sum of v_z.
+    pub vz: f64,
+    /// Sum of |v|^2.
+    pub v2: f64,
+    /// Sum of v_z^2.
+    pub vz2: f64,
+    /// Sum of |v|^2 v_z.
+    pub v2vz: f64,
+    /// Collisions in the cell.
+    pub collisions: f64,
+}
+
+/// Additive data of a stretch of the run: the cell sums and the totals of the replica.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(super) struct Sums {
+    /// Steps recorded.
+    pub steps: f64,
+    /// Kinetic energy injected at the wall.
+    pub injected: f64,
+    /// Kinetic energy lost in collisions.
+    pub dissipated: f64,
+    /// Particle-steps above the grid top.
+    pub above_top: f64,
+    /// Per cell.
+    pub cells: Vec<CellSums>,
+}
+
+/// n sigma^(d-1), T and q_z of a range of cells.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct CellValues {
+    pub n: f64,
+    pub t: f64,
+    pub q: f64,
+}
+
+impl Sums {
+    /// Zero sums over `cells` cells.
+    pub fn new(cells: usize) -> Self {
+        Sums {
+            cells: vec![CellSums::default(); cells],
+            ..Default::default()
+        }
+    }
+
+    /// self += other.
+    pub fn add(&mut self, o: &Sums) {
+        self.steps += o.steps;
+        self.injected += o.injected;
+        self.dissipated += o.dissipated;
+        self.above_top += o.above_top;
+        for (a, b) in self.cells.iter_mut().zip(&o.cells) {
+            a.count += b.count;
+            a.vz += b.vz;
+            a.v2 += b.v2;
+            a.vz2 += b.vz2;
+            a.v2vz += b.v2vz;
+            a.collisions += b.collisions;
+        }
+    }
+
+    /// self - other (a block removed from the total).
+    pub fn minus(&self, o: &Sums) -> Sums {
+        let cell = |a: &CellSums, b: &CellSums| CellSums {
+            count: a.count - b.count,
+            vz: a.vz - b.vz,
+            v2: a.v2 - b.v2,
+            vz2: a.vz2 - b.vz2,
+            v2vz: a.v2vz - b.v2vz,
+            collisions: a.collisions - b.collisions,
+        };
+        Sums {
+            steps: self.steps - o.steps,
+            injected: self.injected - o.injected,
+            dissipated: self.dissipated - o.dissipated,
+            above_top: self.above_top - o.above_top,
+            cells: self.cells.iter().zip(&o.cells).map(|(a, b)| cell(a, b)).collect(),
+        }
+    }
+
+    /// Normalisation of the density: n sigma^(d-1) = norm (particle-steps)/(height), with
+    /// norm = Nz/(N steps).
+    pub fn density_norm(&self, nz: f64, particles: usize) -> f64 {
+        nz / (self.steps * particles as f64)
+    }
+
+    /// n, T, q_z of the cells c0..c1 merged (module docs); T and q are NaN with fewer than two
+    /// particle-steps.
+    pub fn values(&self, c0: usize, c1: usize, d: usize, norm: f64, dz: f64) -> CellValues {
+        let mut m = [0.0; 5];
+        for c in &self.cells[c0..c1] {
+            for (mk, x) in m.iter_mut().zip([c.count, c.vz, c.v2, c.vz2, c.v2vz]) {
+                *mk += x;
+            }
+        }
+        let cnt = m[0];
+        let n = norm * cnt / (dz * (c1 - c0) as f64);
+        if cnt < 2.0 {
+            return CellValues {
+                n,
+                t: f64::NAN,
+                q: f64::NAN,
+            };
+        }
+        let u = m[1] / cnt;
+        let v2 = m[2] / cnt;
+        let vz2 = m[3] / cnt;
+        let v2vz = m[4] / cnt;
+        let t = (v2 - u * u) / d as f64;
+        let q = 0.5 * n * (v2vz - u * v2 - 2.0 * u * vz2 + 2.0 * u * u * u);
+        CellValues { n, t, q }
+    }
+}
+
+/// Why no temperature minimum (and so no mu*) was measured.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum MinimumIssue {
+    /// No cell above the two lowest holds at least 1% of the densest cell's gas.
+    NoGas,
+    /// The coldest cell is the lowest or the highest of the cells searched: T has no interior
+    /// minimum (it rises from the wall, or still falls where the gas ends).
+    AtEdge {
+        /// Centre of the coldest cell.
+        z: f64,
+    },
+    /// The least-squares cubic is singular (too few cells, or degenerate data).
+    SingularFit,
+    /// The cubic has no minimum: T' = 0 has no real root with T'' > 0.
+    NoStationaryPoint,
+    /// The minimum of the cubic lies outside the cells it was fitted over.
+    OutsideWindow {
+        /// Height of the cubic's minimum.
+        z: f64,
+        /// Lowest fitted cell centre.
+        lo: f64,
+        /// Highest fitted cell centre.
+        hi: f64,
+    },
+}
+
+impl MinimumIssue {
+    /// One sentence for a verdict.
+    pub fn describe(&self) -> String {
+        match self {
+            MinimumIssue::NoGas => {
+                "no temperature minimum: no cell above the two lowest holds 1% of the densest cell's gas".into()
+            }
+            MinimumIssue::AtEdge { z } => format!(
+                "no interior temperature minimum: the coldest cell (z = {z:.4}) is at the edge of the gas"
+            ),
+            MinimumIssue::SingularFit => {
+                "no temperature minimum: the cubic fit of T is singular".into()
+            }
+            MinimumIssue::NoStationaryPoint => {
+                "no temperature minimum: the cubic fit of T has no minimum".into()
+            }
+            MinimumIssue::OutsideWindow { z, lo, hi } => format!(
+                "no temperature minimum: the cubic fit's minimum z = {z:.4} lies outside the fitted cells [{lo:.4}, {hi:.4}]"
+            ),
+        }
+    }
+}
+
+/// The temperature minimum of a fit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Minimum {
+    /// Height z_m.
+    pub z: f64,
+    /// T(z_m).
+    pub t: f64,
+    /// q_z(z_m).
+    pub q: f64,
+}
+
+/// The coldest cell c in 2..top among those with at least 1% of the largest count and a finite
+/// T. Errors: [`MinimumIssue::NoGas`] when there is none, [`MinimumIssue::AtEdge`] when it is the
+/// first or last such cell (no interior minimum).
+pub(super) fn coldest_cell(
+    counts: &[f64],
+    t: &[f64],
+    top: usize,
+    dz: f64,
+) -> Result<usize, MinimumIssue> {
+    let cmax = counts.iter().cloned().fold(0.0, f64::max);
+    let usable: Vec<usize> = (2..top.min(counts.len()))
+        .filter(|&c| counts[c] >= 0.01 * cmax && t[c].is_finite())
+        .collect();
+    let mut imin: Option<usize> = None;
+    for &c in &usable {
+        match imin {
+            None => imin = Some(c),
+            Some(m) if t[c] < t[m] => imin = Some(c),
+            _ => {}
+        }
+    }
+    let m = imin.ok_or(MinimumIssue::NoGas)?;
+    if Some(&m) == usable.first() || Some(&m) == usable.last() {
+        return Err(MinimumIssue::AtEdge {
+            z: (m as f64 + 0.5) * dz,
+        });
+    }
+    Ok(m)
+}
+
+/// Least-squares line y = a + b x.
+pub(super) fn linear_fit(x: &[f64], y: &[f64]) -> Option<(f64, f64)> {
+    if x.len() < 2 {
+        return None;
+    }
+    let n = x.len() as f64;
+    let mx = x.iter().sum::<f64>() / n;
+    let my = y.iter().sum::<f64>() / n;
+    let sxx: f64 = x.iter().map(|v| (v - mx) * (v - mx)).sum();
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    if sxx.is_nan() || sxx <= 0.0 {
+        return None;
+    }
+    let b = sxy / sxx;
+    Some((my - b * mx, b))
+}
+
+/// Least-squares polynomial y = sum_k c_k x^k, k < K (x centred by the caller), by Gaussian
+/// elimination with partial pivoting on the normal equations.
+fn poly_fit<const K: usize>(x: &[f64], y: &[f64]) -> Option<[f64; K]> {
+    if x.len() < K {
+        return None;
+    }
+    let mut m = [[0.0; 9]; K];
+    for (&xi, &yi) in x.iter().zip(y) {
+        let mut p = [1.0; K];
+        for k in 1..K {
+            p[k] = p[k - 1] * xi;
+        }
+        for i in 0..K {
+            for j in 0..K {
+                m[i][j] += p[i] * p[j];
+            }
+            m[i][K] += p[i] * yi;
+        }
+    }
+    for col in 0..K {
+        let piv = (col..K).max_by(|&p, &q| m[p][col].abs().total_cmp(&m[q][col].abs()))?;
+        m.swap(col, piv);
+        if m[col][col].is_nan() || m[col][col].abs() <= 1e-300 {
+            return None;
+        }
+        for row in 0..K {
+            if row != col {
+                let f = m[row][col] / m[col][col];
+                for k in col..=K {
+                    m[row][k] -= f * m[col][k];
+                }
+            }
+        }
+    }
+    Some(std::array::from_fn(|k| m[k][K] / m[k][k]))
+}
+
+fn poly_eval<const K: usize>(c: &[f64; K], x: f64) -> f64 {
+    c.iter().rev().fold(0.0, |acc, ck| acc * x + ck)
+}
+
+/// Temperature minimum from cubic fits over the cells at heights `zs` (fitted in x = z - centre):
+/// the root of T'(x) = 0 nearest to the centre with T'' > 0, T there, and q from a cubic fit of
+/// ln q (of q when some q <= 0).
+///
+/// Errors: a singular fit, no root with T'' > 0, or a root outside [min zs, max zs] (the fit
+/// says nothing beyond the cells it was fitted over).
+pub(super) fn fit_minimum(
+    centre: f64,
+    zs: &[f64],
+    ts: &[f64],
+    qs: &[f64],
+) -> Result<Minimum, MinimumIssue> {
+    let xs: Vec<f64> = zs.iter().map(|z| z - centre).collect();
+    let ct = poly_fit::<4>(&xs, ts).ok_or(MinimumIssue::SingularFit)?;
+    // T'(x) = c1 + 2 c2 x + 3 c3 x^2
+    let (a, b, c) = (3.0 * ct[3], 2.0 * ct[2], ct[1]);
+    let roots: Vec<f64> = if a.abs() < 1e-14 * b.abs().max(1e-300) {
+        vec![-c / b]
+    } else {
+        let disc = b * b - 4.0 * a * c;
+        if disc < 0.0 {
+            return Err(MinimumIssue::NoStationaryPoint);
+        }
+        let r = disc.sqrt();
+        let q = -0.5 * (b + b.signum() * r);
+        vec![q / a, c / q]
+    };
+    let x = roots
+        .into_iter()
+        .filter(|&x| x.is_finite() && b + 2.0 * a * x > 0.0)
+        .min_by(|p, q| p.abs().total_cmp(&q.abs()))
+        .ok_or(MinimumIssue::NoStationaryPoint)?;
+    let lo = xs.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    if !(lo..=hi).contains(&x) {
+        return Err(MinimumIssue::OutsideWindow {
+            z: centre + x,
+            lo: centre + lo,
+            hi: centre + hi,
+        });
+    }
+    let positive = qs.iter().all(|&q| q > 0.0);
+    let ly: Vec<f64> = qs
+        .iter()
+        .map(|&q| if positive { q.ln() } else { q })
+        .collect();
+    let cq = poly_fit::<4>(&xs, &ly).ok_or(MinimumIssue::SingularFit)?;
+    let qf = poly_eval(&cq, x);
+    Ok(Minimum {
+        z: centre + x,
+        t: poly_eval(&ct, x),
+        q: if positive { qf.exp() } else { qf },
+    })
+}
+
+/// Every estimate of a run, named: `X = f64` for the values of one set of sums, `X = Estimate`
+/// for the jackknife estimates.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct Observables<X> {
+    /// n, T, q_z per output bin (simulation units).
+    pub profile: Vec<[X; 3]>,
+    /// n~, T~, q~ per output bin (scaled with T0).
+    pub scaled: Vec<[X; 3]>,
+    /// Gas temperature in the lowest cell.
+    pub t0: X,
+    /// Height of the temperature minimum.
+    pub z_m: X,
+    /// Temperature minimum.
+    pub t_m: X,
+    /// Heat flux at z_m.
+    pub q_m: X,
+    /// mu* at the minimum.
+    pub mu_star: X,
+    /// z_m/T0.
+    pub z_m_scaled: X,
+    /// T_m/T0.
+    pub t_m_scaled: X,
+    /// Intercept of the Navier-Stokes line.
+    pub mu_star_regression: X,
+    /// kappa* from its slope.
+    pub kappa_star_regression: X,
+    /// Injected power per unit transverse area.
+    pub power_injected: X,
+    /// Collisional loss per unit transverse area.
+    pub power_dissipated: X,
+    /// (injected - dissipated)/injected.
+    pub imbalance: X,
+    /// Fraction of particle-steps above the grid top.
+    pub fraction_above_top: X,
+    /// Collisions per particle and step.
+    pub collisions_per_particle_step: X,
+    /// mu* with the alternative fit half-widths of [`super::WINDOW_HALVES`].
+    pub mu_star_windows: Vec<X>,
+}
+
+impl<X> Observables<X> {
+    /// Apply f to every estimate, in one fixed order.
+    pub fn map<Y>(&self, f: &mut impl FnMut(&X) -> Y) -> Observables<Y> {
+        let mut triples = |v: &[[X; 3]]| -> Vec<[Y; 3]> {
+            v.iter().map(|[a, b, c]| [f(a), f(b), f(c)]).collect()
+        };
+        let profile = triples(&self.profile);
+        let scaled = triples(&self.scaled);
+        Observables {
+            profile,
+            scaled,
+            t0: f(&self.t0),
+            z_m: f(&self.z_m),
+            t_m: f(&self.t_m),
+            q_m: f(&self.q_m),
+            mu_star: f(&self.mu_star),
+            z_m_scaled: f(&self.z_m_scaled),
+            t_m_scaled: f(&self.t_m_scaled),
+            mu_star_regression: f(&self.mu_star_regression),
+            kappa_star_regression: f(&self.kappa_star_regression),
+            power_injected: f(&self.power_injected),
+            power_dissipated: f(&self.power_dissipated),
+            imbalance: f(&self.imbalance),
+            fraction_above_top: f(&self.fraction_above_top),
+            collisions_per_particle_step: f(&self.collisions_per_particle_step),
+            mu_star_windows: self.mu_star_windows.iter().map(&mut *f).collect(),
+        }
+    }
+}
+
+impl Observables<f64> {
+    fn flat(&self) -> Vec<f64> {
+        let mut v = Vec::new();
+        self.map(&mut |x| v.push(*x));
+        v
+    }
+}
+
+/// What the estimators need besides the sums: the grid, the output bins and the fit windows,
+/// all fixed from the full data.
+pub(super) struct Analysis {
+    grid: Grid,
+    d: usize,
+    nz: f64,
+    particles: usize,
+    /// kappa~0 of the dimension.
+    kt0: f64,
+    /// Output bins, ranges of cells.
+    pub bins: Vec<(usize, usize)>,
+    /// The coldest cell, or why there is no interior minimum.
+    pub coldest: Result<usize, MinimumIssue>,
+    /// Cells of the main fit window (empty without a coldest cell).
+    pub window: Vec<usize>,
+    /// Cells of the alternative windows.
+    windows: Vec<Vec<usize>>,
+}
+
+impl Analysis {
+    /// Output bins (cells merged to at most `profile_bins` bins up to the height below which
+    /// 99.9% of the gas is found) and fit windows from the full data.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        total: &Sums,
+        grid: Grid,
+        d: usize,
+        nz: f64,
+        particles: usize,
+        kt0: f64,
+        profile_bins: usize,
+    ) -> Self {
+        let norm = total.density_norm(nz, particles);
+        let counts: Vec<f64> = total.cells.iter().map(|c| c.count).collect();
+        let all: f64 = counts.iter().sum::<f64>() + total.above_top;
+        let mut cum = 0.0;
+        let mut top = grid.cells;
+        for (c, &x) in counts.iter().enumerate() {
+            cum += x;
+            if cum >= 0.999 * all {
+                top = (c + 1).min(grid.cells);
+                break;
+            }
+        }
+        let merge_out = top.div_ceil(profile_bins).max(1);
+        let bins: Vec<(usize, usize)> = (0..top)
+            .step_by(merge_out)
+            .map(|c| (c, (c + merge_out).min(grid.cells)))
+            .collect();
+        let t_fine: Vec<f64> = (0..grid.cells)
+            .map(|c| total.values(c, c + 1, d, norm, grid.dz).t)
+            .collect();
+        let coldest = coldest_cell(&counts, &t_fine, top, grid.dz);
+        let span = |h: usize| -> Vec<usize> {
+            let Ok(imin) = coldest else {
+                return Vec::new();
+            };
+            let a = imin.saturating_sub(h).max(1);
+            let b = (a + 2 * h).min(grid.cells.saturating_sub(2)).max(a);
+            (a..=b).collect()
+        };
+        Analysis {
+            grid,
+            d,
+            nz,
+            particles,
+            kt0,
+            bins,
+            window: span(super::FIT_HALF),
+            windows: super::WINDOW_HALVES.iter().map(|&h| span(h)).collect(),
+            coldest,
+        }
+    }
+
+    fn zc(&self, c: usize) -> f64 {
+        (c as f64 + 0.5) * self.grid.dz
+    }
+
+    /// The minimum of the cubic fits over `cells` (centred on the coldest cell).
+    fn minimum(&self, s: &Sums, norm: f64, cells: &[usize]) -> Result<Minimum, MinimumIssue> {
+        let imin = self.coldest?;
+        let zs: Vec<f64> = cells.iter().map(|&c| self.zc(c)).collect();
+        let v: Vec<CellValues> = cells
+            .iter()
+            .map(|&c| s.values(c, c + 1, self.d, norm, self.grid.dz))
+            .collect();
+        let ts: Vec<f64> = v.iter().map(|v| v.t).collect();
+        let qs: Vec<f64> = v.iter().map(|v| v.q).collect();
+        fit_minimum(self.zc(imin), &zs, &ts, &qs)
+    }
+
+    /// Why the full data give no minimum (None when they do).
+    pub fn minimum_issue(&self, total: &Sums) -> Option<MinimumIssue> {
+        let norm = total.density_norm(self.nz, self.particles);
+        self.minimum(total, norm, &self.window).err()
+    }
+
+    /// Every estimate from one set of sums (NaN where a fit fails).
+    pub fn measure(&self, s: &Sums) -> Observables<f64> {
+        let (d, dz, kt0) = (self.d, self.grid.dz, self.kt0);
+        let norm = s.density_norm(self.nz, self.particles);
+        let t0 = s.values(0, 1, d, norm, dz).t;
+        let vals: Vec<CellValues> = self
+            .bins
+            .iter()
+            .map(|&(a, b)| s.values(a, b, d, norm, dz))
+            .collect();
+        let k0 = kt0 * (2.0 * t0).sqrt();
+        let nan = Minimum {
+            z: f64::NAN,
+            t: f64::NAN,
+            q: f64::NAN,
+        };
+        let m = self.minimum(s, norm, &self.window).unwrap_or(nan);
+        let mu_of = |m: &Minimum| m.q / (kt0 * (2.0 * m.t).sqrt());
+        let mu_star_windows = self
+            .windows
+            .iter()
+            .map(|w| mu_of(&self.minimum(s, norm, w).unwrap_or(nan)))
+            .collect();
+        // regression of q/kappa0(T) on T' = dT/dz (central differences): NS gives
+        // q/(kappa0(T) m g) = mu* - (kappa* - mu*) T'/(m g); the intercept is the value at T' = 0
+        let tt = |c: usize| s.values(c, c + 1, d, norm, dz).t;
+        let rx: Vec<f64> = self
+            .window
+            .iter()
+            .map(|&c| (tt(c + 1) - tt(c - 1)) / (2.0 * dz))
+            .collect();
+        let ry: Vec<f64> = self
+            .window
+            .iter()
+            .map(|&c| {
+                let v = s.values(c, c + 1, d, norm, dz);
+                v.q / (kt0 * (2.0 * v.t).sqrt())
+            })
+            .collect();
+        let (mu_reg, kappa) = match linear_fit(&rx, &ry) {
+            Some((a, b)) => (a, a - b),
+            None => (f64::NAN, f64::NAN),
+        };
+        let time = s.steps * self.grid.dt;
+        let scale = self.nz / self.particles as f64;
+        let pin = scale * s.injected / time;
+        let pdis = scale * s.dissipated / time;
+        let per_particle_step = s.steps * self.particles as f64;
+        Observables {
+            profile: vals.iter().map(|v| [v.n, v.t, v.q]).collect(),
+            scaled: vals.iter().map(|v| [v.n * t0, v.t / t0, v.q / k0]).collect(),
+            t0,
+            z_m: m.z,
+            t_m: m.t,
+            q_m: m.q,
+            mu_star: mu_of(&m),
+            z_m_scaled: m.z / t0,
+            t_m_scaled: m.t / t0,
+            mu_star_regression: mu_reg,
+            kappa_star_regression: kappa,
+            power_injected: pin,
+            power_dissipated: pdis,
+            imbalance: (pin - pdis) / pin,
+            fraction_above_top: s.above_top / per_particle_step,
+            collisions_per_particle_step: 2.0
+                * s.cells.iter().map(|c| c.collisions).sum::<f64>()
+                / per_particle_step,
+            mu_star_windows,
+        }
+    }
+
+    /// Every estimate with its jackknife error over the blocks (`total` is their sum).
+    pub fn jackknife(&self, total: &Sums, blocks: &[Sums]) -> Observables<Estimate> {
+        let flat = jackknife(total, blocks, &|a, b| a.minus(b), &|s| self.measure(s).flat());
+        let mut it = flat.into_iter();
+        self.measure(total)
+            .map(&mut |_| it.next().expect("one estimate per observable"))
+    }
+}
+
+/// Measurement of one replica: chunk sums, the recorded series (kinetic energy per particle,
+/// mean height), the energy bookkeeping residual and the injected energy.
+pub(super) struct ReplicaOut {
+    pub chunks: Vec<Sums>,
+    pub kinetic: Vec<f64>,
+    pub height: Vec<f64>,
+    pub bookkeeping: f64,
+    pub injected: f64,
+}
+
+/// Blocks for the jackknife: the chunks of every replica merged to at least [`BLOCK_TAUS`]
+/// integrated autocorrelation times (in steps: series recorded every `rec` steps, `meas` steps
+/// per replica) of the kinetic energy and the centre of mass, or shorter (flagged) when that
+/// would leave fewer than [`MIN_BLOCKS`] blocks. Returns the blocks, their sum and the blocking
+/// (times in units of dt).
+pub(super) fn blocks(
+    results: &[ReplicaOut],
+    meas: usize,
+    rec: usize,
+    dt: f64,
+) -> (Vec<Sums>, Sums, VibratedBlocking) {
+    let chunks = results.first().map(|r| r.chunks.len()).unwrap_or(1);
+    let cells = results
+        .first()
+        .and_then(|r| r.chunks.first())
+        .map(|s| s.cells.len())
+        .unwrap_or(0);
+    let tau_steps = results
+        .iter()
+        .flat_map(|r| [tau_int(&r.kinetic), tau_int(&r.height)])
+        .fold(0.5, f64::max)
+        * rec as f64;
+    let chunk_steps = meas as f64 / chunks as f64;
+    let mut merge = ((BLOCK_TAUS * tau_steps / chunk_steps).ceil() as usize).max(1);
+    let mut short = false;
+    if results.len() * (chunks / merge) < MIN_BLOCKS {
+        short = true;
+        merge = (chunks * results.len() / MIN_BLOCKS).clamp(1, chunks);
+    }
+    let mut out: Vec<Sums> = Vec::new();
+    for r in results {
+        let nb = (chunks / merge).max(1);
+        for b in 0..nb {
+            let hi = if b + 1 == nb { chunks } else { (b + 1) * merge };
+            let mut s = Sums::new(cells);
+            for ch in &r.chunks[b * merge..hi] {
+                s.add(ch);
+            }
+            out.push(s);
+        }
+    }
+    let mut total = Sums::new(cells);
+    for b in &out {
+        total.add(b);
+    }
+    let blocking = VibratedBlocking {
+        tau_int: tau_steps * dt,
+        block_time: merge as f64 * chunk_steps * dt,
+        blocks: out.len(),
+        short,
+    };
+    (out, total, blocking)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A cubic T with its minimum inside the fitted cells is found exactly; with the same
+    /// shape shifted so that the minimum of the cubic lies outside the cells, no minimum is
+    /// reported (before, the root outside the window was returned as z_m).
+    #[test]
+    fn fit_minimum_rejects_a_root_outside_its_window() {
+        let zs: Vec<f64> = (0..11).map(|i| 0.1 * i as f64).collect();
+        let temperature = |zm: f64| -> Vec<f64> {
+            zs.iter()
+                .map(|z| 0.3 + 2.0 * (z - zm).powi(2) + 0.5 * (z - zm).powi(3))
+                .collect()
+        };
+        let qs: Vec<f64> = zs.iter().map(|z| 0.2 * (-z).exp()).collect();
+        let m = fit_minimum(0.5, &zs, &temperature(0.43), &qs).unwrap();
+        assert!((m.z - 0.43).abs() < 1e-9, "{m:?}");
+        assert!((m.t - 0.3).abs() < 1e-9);
+        // q = 0.2 e^(-z) is fitted exactly enough in ln q by a cubic
+        assert!((m.q - 0.2 * (-0.43f64).exp()).abs() < 1e-9);
+        match fit_minimum(0.5, &zs, &temperature(1.6), &qs) {
+            Err(MinimumIssue::OutsideWindow { z, lo, hi }) => {
+                assert!((z - 1.6).abs() < 1e-6 && lo == 0.0 && (hi - 1.0).abs() < 1e-12)
+            }
+            other => panic!("a minimum outside the fitted cells was accepted: {other:?}"),
+        }
+        // monotonic T: no stationary point with T'' > 0
+        let falling: Vec<f64> = zs.iter().map(|z| 1.0 - 0.5 * z).collect();
+        assert!(fit_minimum(0.5, &zs, &falling, &qs).is_err());
+    }
+
+    /// A temperature that falls all the way to the top of the gas has no interior minimum:
+    /// reported as such, not fitted at the top; a profile with all its gas in the two lowest
+    /// cells has no candidate cell: reported, not fitted at the wall (before, the cell index
+    /// defaulted to 0).
+    #[test]
+    fn a_profile_without_interior_minimum_is_reported() {
+        let counts = vec![100.0; 30];
+        let falling: Vec<f64> = (0..30).map(|c| 1.0 - 0.02 * c as f64).collect();
+        assert_eq!(
+            coldest_cell(&counts, &falling, 30, 0.1),
+            Err(MinimumIssue::AtEdge { z: 2.95 })
+        );
+        let rising: Vec<f64> = (0..30).map(|c| 0.5 + 0.02 * c as f64).collect();
+        assert!(matches!(
+            coldest_cell(&counts, &rising, 30, 0.1),
+            Err(MinimumIssue::AtEdge { .. })
+        ));
+        let mut bottom = vec![0.0; 30];
+        bottom[0] = 500.0;
+        bottom[1] = 400.0;
+        assert_eq!(coldest_cell(&bottom, &falling, 2, 0.1), Err(MinimumIssue::NoGas));
+        let dip: Vec<f64> = (0..30).map(|c| (c as f64 - 12.0).powi(2)).collect();
+        assert_eq!(coldest_cell(&counts, &dip, 30, 0.1), Ok(12));
+    }
+
+    fn synthetic_sums(cells: usize, t: &dyn Fn(f64) -> f64, dz: f64) -> Sums {
+        // a gas at rest with per-cell counts falling like e^(-z) and temperature t(z):
+        // sum v_z = 0, sum |v|^2 = d T count, sum v_z^2 = T count, no heat flux
+        let d = 2.0;
+        let mut s = Sums::new(cells);
+        s.steps = 1.0;
+        s.injected = 1.0;
+        s.dissipated = 1.0;
+        for (c, cell) in s.cells.iter_mut().enumerate() {
+            let z = (c as f64 + 0.5) * dz;
+            let count = (1e6 * (-z).exp()).round();
+            cell.count = count;
+            cell.v2 = d * t(z) * count;
+            cell.vz2 = t(z) * count;
+        }
+        s
+    }
+
+    /// The run-level analysis of a profile without an interior minimum: mu* is NaN (JSON null)
+    /// and the reason is reported.
+    #[test]
+    fn no_minimum_gives_nan_and_a_reason() {
+        let grid = Grid {
+            dz: 0.1,
+            cells: 60,
+            z_top: 6.0,
+            dt: 0.01,
+        };
+        let total = synthetic_sums(60, &|z| 1.0 - 0.1 * z, grid.dz);
+        let a = Analysis::new(&total, grid, 2, 1.0, 1000, 1.0, 400);
+        assert!(matches!(a.coldest, Err(MinimumIssue::AtEdge { .. })));
+        assert!(a.minimum_issue(&total).is_some());
+        let o = a.measure(&total);
+        assert!(o.mu_star.is_nan() && o.z_m.is_nan());
+        assert!(o.mu_star_windows.iter().all(|m| m.is_nan()));
+        // with a minimum at z = 1.5 the same analysis finds it
+        let total = synthetic_sums(60, &|z| 1.0 + 0.2 * (z - 1.5).powi(2), grid.dz);
+        let a = Analysis::new(&total, grid, 2, 1.0, 1000, 1.0, 400);
+        assert_eq!(a.minimum_issue(&total), None);
+        let o = a.measure(&total);
+        assert!((o.z_m - 1.5).abs() < 1e-6, "{}", o.z_m);
+    }
+}

@@ -1,0 +1,500 @@
+//! DSMC of the open granular gas under gravity heated from below (the steady state of section 5
+//! of Brey & Ruiz-Montero, "Heat flux in a granular gas").
+//!
+//! Units: m = g = sigma = 1 and T_w = 1 (thermal wall) or m V_w^2 = 1 (sawtooth wall), so
+//! lengths are in T_w/(m g), times in sqrt(T_w/m)/g. The gas is homogeneous in the d-1
+//! transverse directions; a simulated particle carries its height z and d velocity components
+//! (the last one v_z) and stands for Nz W^(d-1)/(N sigma^(d-1)) physical ones, where
+//! Nz = int n sigma^(d-1) dz is the column density (the seed's Nz = N sigma/W for disks).
+//!
+//! One time step dt ([`gas`]): (i) free flight under gravity, z += v_z t - t^2/2, v_z -= t,
+//! solved exactly to every wall crossing; (ii) the wall at z = 0 re-emits the particle, thermal:
+//! from the flux-weighted Maxwellian at T_w (v_z = sqrt(-2 T_w ln u), tangential components
+//! normal with variance T_w), sawtooth: v_z' = 2 V_w - v_z; (iii) counting sort into cells of
+//! height dz (particles above z_top = cells dz fly without collisions: the open top); (iv) in
+//! each cell with n_c particles, collisions for the time dt with the per-pair rate
+//! r |g|, r = Nz b_d/(N dz) (sigma^(d-1) b_d |g| per cell volume): candidates at the points of a
+//! Poisson process of intensity n_c (n_c - 1)/2 r g_max(t), each accepted with |g|/g_max(t),
+//! g_max = 2 max |v| in the cell raised whenever a collision makes a particle faster
+//! ([`crate::dsmc::pair::collide_for`], exact for a growing bound). A particle may collide
+//! several times in a step.
+//!
+//! Grid ([`grid`]): with `dz`, `dt` not given, a first half of the burn-in on a conservative
+//! grid measures the densest cell and the largest collision frequency; then dz = `cell_mfp`
+//! l_min (l = 1/(n sigma^(d-1))) and dt = `collision_prob` / nu_max, and z_top is 1.5 times the
+//! height below which 99.9% of the particles were found (at most `max_cells` cells).
+//!
+//! Measured ([`estimators`]): cell averages n(z), T(z) = m <|V|^2>/d,
+//! q_z(z) = n <(m/2)|V|^2 V_z> (V = v - u), the injected power (energy gained at the wall per
+//! unit time and transverse area) and the collisional loss (1 - alpha^2) m (s.g)^2/4 per
+//! collision. T0 is the measured gas temperature in the lowest cell (the gas at the wall; not
+//! T_w, which differs by the wall's temperature jump). Scaled profiles use z~ = z m g/T0,
+//! n~ = n sigma^(d-1) T0/(m g), T~ = T/T0, q~ = q/(kappa0(T0) m g) with
+//! kappa0(T) = kappa~0 sqrt(2T/m)/sigma^(d-1). At the temperature minimum (of a least-squares
+//! cubic in z fitted to T over the coldest cell and [`FIT_HALF`] cells on each side, the
+//! minimum inside those cells; q_z there from a cubic fitted to ln q_z over the same cells,
+//! since q_z falls by tens of per cent per cell) the heat flux gives
+//! mu* = q_z(z_m) sigma^(d-1)/(kappa~0 v0(T_m) m g), v0 = sqrt(2T/m). A profile without an
+//! interior minimum gives no mu* (NaN, JSON null) and says why ([`MinimumIssue`], the verdict).
+//! Error bars: jackknife over blocks (chunks of the run merged to at least ten integrated
+//! autocorrelation times of the kinetic energy and the centre of mass), all replicas together.
+//!
+//! The Navier-Stokes profile to compare with is not computed here: the simulator does not
+//! depend on the profile module (the command line composes the two).
+
+// Velocity components are updated in lock-step across several arrays: index loops are clearer.
+#![allow(clippy::needless_range_loop)]
+
+mod comparison;
+mod estimators;
+mod gas;
+mod grid;
+
+pub use comparison::{
+    interior_start, mu_star_references, InteriorStart, MuStarReferences, NS_START_MEAN_FREE_PATHS,
+};
+pub use estimators::MinimumIssue;
+
+use super::stats::Verdict;
+use super::{check_particles, check_positive, streams};
+use crate::error::{Result, SonineError};
+use crate::estimate::Estimate;
+use crate::model::basis::kernel_hemisphere;
+use crate::model::{check_alpha, check_dim};
+use estimators::{Analysis, ReplicaOut, Sums};
+use gas::{Gas, Params};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// Energy-injecting bottom wall.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Wall {
+    /// Re-emission from the flux-weighted Maxwellian at T_w = 1.
+    Thermal,
+    /// Sawtooth vibration in the small-amplitude limit: v_z' = 2 V_w - v_z, V_w = 1.
+    Sawtooth,
+}
+
+/// Parameters of a vibrated-gas run (units of the module docs).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct VibratedConfig {
+    /// Dimension (2 or 3).
+    pub d: usize,
+    /// Coefficient of normal restitution in (0, 1].
+    pub alpha: f64,
+    /// Column density Nz = int n sigma^(d-1) dz (> 0).
+    pub nz: f64,
+    /// Wall model.
+    pub wall: Wall,
+    /// Simulated particles per replica (>= 2).
+    pub particles: usize,
+    /// Independent replicas (run in parallel).
+    pub replicas: usize,
+    /// Measured time.
+    pub time: f64,
+    /// Burn-in time (the first half also sets the grid when `dz`, `dt` are not given).
+    pub burn_in: f64,
+    /// Random seed.
+    pub seed: u64,
+    /// Cell height; None: cell_mfp times the smallest mean free path.
+    pub dz: Option<f64>,
+    /// Time step; None: collision_prob / (largest collision frequency per particle).
+    pub dt: Option<f64>,
+    /// Automatic cell height in units of the smallest mean free path.
+    pub cell_mfp: f64,
+    /// Automatic time step: largest collision probability per particle and step.
+    pub collision_prob: f64,
+    /// Largest number of cells (the grid top is lowered to respect it).
+    pub max_cells: usize,
+    /// Chunks per replica the run is cut into for the error analysis.
+    pub chunks: usize,
+    /// Largest number of bins of the reported profiles (cells are merged for output).
+    pub profile_bins: usize,
+}
+
+impl Default for VibratedConfig {
+    fn default() -> Self {
+        VibratedConfig {
+            d: 2,
+            alpha: 0.9,
+            nz: 7.0,
+            wall: Wall::Thermal,
+            particles: 10_000,
+            replicas: 4,
+            time: 200.0,
+            burn_in: 100.0,
+            seed: 1,
+            dz: None,
+            dt: None,
+            cell_mfp: 0.25,
+            collision_prob: 0.1,
+            max_cells: 4000,
+            chunks: 40,
+            profile_bins: 400,
+        }
+    }
+}
+
+impl VibratedConfig {
+    /// Check every parameter; typed errors for bad input.
+    pub fn validate(&self) -> Result<()> {
+        check_dim(self.d)?;
+        check_alpha(self.alpha)?;
+        check_positive("nz", self.nz)?;
+        check_particles(self.particles)?;
+        if self.replicas == 0 || self.replicas > 4096 {
+            return Err(SonineError::InvalidParameter(format!(
+                "replicas must be in 1..=4096, got {}",
+                self.replicas
+            )));
+        }
+        check_positive("time", self.time)?;
+        if !(self.burn_in.is_finite() && self.burn_in >= 0.0) {
+            return Err(SonineError::InvalidParameter(format!(
+                "burn-in must be finite and >= 0, got {}",
+                self.burn_in
+            )));
+        }
+        if (self.dz.is_none() || self.dt.is_none()) && self.burn_in <= 0.0 {
+            return Err(SonineError::InvalidParameter(
+                "the automatic grid needs a positive burn-in (or give both dz and dt)".into(),
+            ));
+        }
+        if let Some(x) = self.dz {
+            check_positive("dz", x)?;
+        }
+        if let Some(x) = self.dt {
+            check_positive("dt", x)?;
+        }
+        check_positive("cell size in mean free paths", self.cell_mfp)?;
+        check_positive("collision probability per step", self.collision_prob)?;
+        if self.collision_prob > 1.0 {
+            return Err(SonineError::InvalidParameter(format!(
+                "collision probability per step must be <= 1, got {}",
+                self.collision_prob
+            )));
+        }
+        if !(8..=1_000_000).contains(&self.max_cells) {
+            return Err(SonineError::InvalidParameter(format!(
+                "max cells must be in 8..=1000000, got {}",
+                self.max_cells
+            )));
+        }
+        if !(2..=10_000).contains(&self.chunks) || self.profile_bins == 0 {
+            return Err(SonineError::InvalidParameter(format!(
+                "chunks must be in 2..=10000 and profile bins positive, got {} and {}",
+                self.chunks, self.profile_bins
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// The collision grid and time step.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Grid {
+    /// Cell height.
+    pub dz: f64,
+    /// Number of cells.
+    pub cells: usize,
+    /// Top of the grid (no collisions above).
+    pub z_top: f64,
+    /// Time step.
+    pub dt: f64,
+}
+
+/// Cells on each side of the coldest cell used in the fits at the temperature minimum.
+pub const FIT_HALF: usize = 5;
+
+/// Half-widths (cells) of the alternative fit windows at the minimum.
+pub const WINDOW_HALVES: [usize; 5] = [3, 4, 5, 6, 7];
+
+/// One point of a profile with its jackknife error.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ProfilePoint {
+    /// Bin centre.
+    pub z: f64,
+    /// Lower edge of the bin.
+    pub z_lo: f64,
+    /// Upper edge of the bin.
+    pub z_hi: f64,
+    /// Number density n sigma^(d-1).
+    pub n: f64,
+    /// Its error.
+    pub n_err: Option<f64>,
+    /// Temperature.
+    pub t: f64,
+    /// Its error.
+    pub t_err: Option<f64>,
+    /// Heat flux q_z.
+    pub q: f64,
+    /// Its error.
+    pub q_err: Option<f64>,
+}
+
+/// How the run was cut into blocks.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct VibratedBlocking {
+    /// Largest integrated autocorrelation time (in time units) of the kinetic energy and the
+    /// centre of mass height over the replicas.
+    pub tau_int: f64,
+    /// Duration of one block (time units).
+    pub block_time: f64,
+    /// Number of blocks (all replicas).
+    pub blocks: usize,
+    /// True when fewer than the wanted blocks of ten autocorrelation times were available.
+    pub short: bool,
+}
+
+/// Result of a vibrated-gas run. Profiles in simulation units (module docs) and scaled with T0.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct VibratedRun {
+    /// The parameters.
+    pub config: VibratedConfig,
+    /// Grid and time step used for the measurement.
+    pub grid: Grid,
+    /// Profile in simulation units (m = g = sigma = T_w = 1).
+    pub profile: Vec<ProfilePoint>,
+    /// Profile in the scaled units z~, n~, T~, q~ (T0 = gas temperature at the wall).
+    pub scaled: Vec<ProfilePoint>,
+    /// T0: gas temperature in the lowest cell.
+    pub t0: Estimate,
+    /// Height of the temperature minimum (simulation units).
+    pub z_m: Estimate,
+    /// Temperature minimum (simulation units).
+    pub t_m: Estimate,
+    /// z~_m = z_m m g/T0.
+    pub z_m_scaled: Estimate,
+    /// T~_m = T_m/T0.
+    pub t_m_scaled: Estimate,
+    /// Heat flux at z_m (simulation units).
+    pub q_m: Estimate,
+    /// mu* = q(z_m) sigma^(d-1)/(kappa~0 v0(T_m) m g) at the minimum of the cubic fit of T
+    /// over the coldest cell +- [`FIT_HALF`] cells.
+    pub mu_star: Estimate,
+    /// The same with the other half-widths of [`WINDOW_HALVES`] (half-width, estimate): their
+    /// spread is a systematic error of locating z_m where q falls steeply.
+    pub mu_star_windows: Vec<(usize, Estimate)>,
+    /// mu* as the intercept at T' = 0 of the straight line
+    /// q/(kappa0(T) m g) = mu* - (kappa* - mu*) T'/(m g) (Navier-Stokes) fitted over the window.
+    pub mu_star_regression: Estimate,
+    /// kappa* from the slope of that line (Navier-Stokes check: differs from the transport
+    /// kappa* where the profile is not Navier-Stokes-like).
+    pub kappa_star_regression: Estimate,
+    /// Heights of the lowest and highest cell used in the fit at the minimum (None without an
+    /// interior minimum).
+    pub fit_window: Option<[f64; 2]>,
+    /// Why there is no temperature minimum (then z_m, T_m, q_m and every mu* are NaN, JSON
+    /// null); None when it was found inside its fit window.
+    pub minimum_issue: Option<MinimumIssue>,
+    /// Flags: a statistic without an error bar, no interior minimum, too few blocks.
+    pub verdict: Verdict,
+    /// Injected power per unit transverse area sigma^(d-1) (simulation units).
+    pub power_injected: Estimate,
+    /// Collisional loss per unit transverse area.
+    pub power_dissipated: Estimate,
+    /// (injected - dissipated)/injected.
+    pub imbalance: Estimate,
+    /// |E(end) - E(start) - (injected - dissipated)| / injected over the measurement: rounding
+    /// of the exact energy bookkeeping.
+    pub bookkeeping_residual: f64,
+    /// Largest dz / l (l = 1/(n sigma^(d-1)), densest cell).
+    pub dz_over_mfp: f64,
+    /// Largest collision probability per particle and step, nu_max dt.
+    pub collision_prob_max: f64,
+    /// Fraction of particle-steps above the grid top.
+    pub fraction_above_top: f64,
+    /// Collisions per particle during the measurement (all replicas, average).
+    pub collisions_per_particle: f64,
+    /// Error analysis.
+    pub blocking: VibratedBlocking,
+    /// Steps per replica (burn-in included).
+    pub steps: usize,
+    /// Wall time, seconds (not reproducible).
+    pub elapsed_s: f64,
+}
+
+fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
+    let n = cfg.particles;
+    let kt0 = crate::references::kappa_tilde_0(D)?;
+    let rate_per_dz = cfg.nz * kernel_hemisphere(D) / n as f64;
+    let params = |dz: f64| Params {
+        beta: crate::model::beta(cfg.alpha),
+        coef: 0.25 * (1.0 - cfg.alpha * cfg.alpha),
+        rate: rate_per_dz / dz,
+        wall: cfg.wall,
+    };
+    let start_time = std::time::Instant::now();
+    let mut gases: Vec<Gas<D>> = streams(cfg.seed, cfg.replicas)
+        .into_iter()
+        .map(|r| Gas::<D>::new(n, r))
+        .collect();
+    let choice = grid::choose(cfg, &mut gases, &params);
+    let grid = choice.grid;
+    let rest = (choice.burn_left.max(0.0) / grid.dt).ceil() as usize;
+    let meas = ((cfg.time / grid.dt).ceil() as usize).max(cfg.chunks);
+    let rec = (meas / 20_000).max(1);
+    let p = params(grid.dz);
+    let results: Vec<ReplicaOut> = gases
+        .par_iter_mut()
+        .map(|g| {
+            g.run(&grid, &p, rest, None, usize::MAX);
+            let e0 = g.energy();
+            let (i0, d0) = (g.injected, g.dissipated);
+            let mut sums = vec![Sums::new(grid.cells); cfg.chunks];
+            let (ek, zc) = g.run(&grid, &p, meas, Some(&mut sums), rec);
+            let de = g.energy() - e0;
+            let net = (g.injected - i0) - (g.dissipated - d0);
+            ReplicaOut {
+                chunks: sums,
+                kinetic: ek,
+                height: zc,
+                bookkeeping: de - net,
+                injected: g.injected - i0,
+            }
+        })
+        .collect();
+    let steps = choice.steps + rest + meas;
+    let elapsed_s = start_time.elapsed().as_secs_f64();
+
+    let (blocks, total, blocking) = estimators::blocks(&results, meas, rec, grid.dt);
+    let analysis = Analysis::new(&total, grid, D, cfg.nz, n, kt0, cfg.profile_bins);
+    let est = analysis.jackknife(&total, &blocks);
+    let inj_total: f64 = results.iter().map(|r| r.injected).sum();
+    let bookkeeping =
+        results.iter().map(|r| r.bookkeeping.abs()).sum::<f64>() / inj_total.abs().max(1e-300);
+    let bins = &analysis.bins;
+    let point = |b: usize, v: &[Estimate; 3], zscale: f64| ProfilePoint {
+        z: 0.5 * (bins[b].0 + bins[b].1) as f64 * grid.dz * zscale,
+        z_lo: bins[b].0 as f64 * grid.dz * zscale,
+        z_hi: bins[b].1 as f64 * grid.dz * zscale,
+        n: v[0].value,
+        n_err: v[0].error,
+        t: v[1].value,
+        t_err: v[1].error,
+        q: v[2].value,
+        q_err: v[2].error,
+    };
+    let t0 = est.t0;
+    let profile: Vec<ProfilePoint> = est
+        .profile
+        .iter()
+        .enumerate()
+        .map(|(b, v)| point(b, v, 1.0))
+        .collect();
+    let scaled: Vec<ProfilePoint> = est
+        .scaled
+        .iter()
+        .enumerate()
+        .map(|(b, v)| point(b, v, 1.0 / t0.value))
+        .collect();
+    // diagnostics from the full data
+    let norm = total.density_norm(cfg.nz, n);
+    let nmax = (0..grid.cells)
+        .map(|c| total.values(c, c + 1, D, norm, grid.dz).n)
+        .fold(0.0, f64::max);
+    let numax = total
+        .cells
+        .iter()
+        .filter(|c| c.count >= 100.0)
+        .map(|c| 2.0 * c.collisions / (c.count * grid.dt))
+        .fold(0.0, f64::max);
+    let minimum_issue = analysis.minimum_issue(&total);
+    let fit_window = match (analysis.window.first(), analysis.window.last()) {
+        (Some(&lo), Some(&hi)) => Some([lo, hi].map(|c| (c as f64 + 0.5) * grid.dz)),
+        _ => None,
+    };
+    let mu_star_windows: Vec<(usize, Estimate)> = WINDOW_HALVES
+        .iter()
+        .cloned()
+        .zip(est.mu_star_windows.iter().cloned())
+        .collect();
+    let mut verdict = Verdict::new();
+    if let Some(issue) = &minimum_issue {
+        verdict.flag(issue.describe());
+    }
+    for (name, e) in [
+        ("T0", &est.t0),
+        ("z_m", &est.z_m),
+        ("T_m", &est.t_m),
+        ("q(z_m)", &est.q_m),
+        ("mu*", &est.mu_star),
+        ("mu* (Navier-Stokes line)", &est.mu_star_regression),
+        ("kappa* (Navier-Stokes line)", &est.kappa_star_regression),
+        ("injected power", &est.power_injected),
+        ("dissipated power", &est.power_dissipated),
+        ("power imbalance", &est.imbalance),
+    ] {
+        verdict.require_bar(name, e);
+    }
+    let bad_windows: Vec<usize> = mu_star_windows
+        .iter()
+        .filter(|(_, e)| !e.value.is_finite() || e.error.is_none())
+        .map(|(h, _)| *h)
+        .collect();
+    if !bad_windows.is_empty() {
+        verdict.flag(format!(
+            "mu* without a value or an error bar for the fit half-widths {bad_windows:?} (cells)"
+        ));
+    }
+    let unbarred = profile
+        .iter()
+        .filter(|p| p.n > 0.0 && (p.n_err.is_none() || p.t_err.is_none() || p.q_err.is_none()))
+        .count();
+    if unbarred > 0 {
+        verdict.flag(format!(
+            "{unbarred} of {} profile bins have no error bar",
+            profile.len()
+        ));
+    }
+    if blocking.short {
+        verdict.flag(format!(
+            "run too short: {} blocks, fewer than {} of {} integrated autocorrelation times",
+            blocking.blocks,
+            super::stats::MIN_BLOCKS,
+            super::stats::BLOCK_TAUS
+        ));
+    }
+    Ok(VibratedRun {
+        config: cfg.clone(),
+        grid,
+        profile,
+        scaled,
+        t0,
+        z_m: est.z_m,
+        t_m: est.t_m,
+        q_m: est.q_m,
+        mu_star: est.mu_star,
+        z_m_scaled: est.z_m_scaled,
+        t_m_scaled: est.t_m_scaled,
+        fit_window,
+        minimum_issue,
+        verdict,
+        mu_star_regression: est.mu_star_regression,
+        kappa_star_regression: est.kappa_star_regression,
+        mu_star_windows,
+        power_injected: est.power_injected,
+        power_dissipated: est.power_dissipated,
+        imbalance: est.imbalance,
+        bookkeeping_residual: bookkeeping,
+        dz_over_mfp: grid.dz * nmax,
+        collision_prob_max: numax * grid.dt,
+        fraction_above_top: est.fraction_above_top.value,
+        collisions_per_particle: est.collisions_per_particle_step.value * total.steps
+            / cfg.replicas as f64,
+        blocking,
+        steps,
+        elapsed_s,
+    })
+}
+
+/// Run the vibrated-gas simulation (replicas in parallel; the numbers do not depend on the
+/// thread count).
+pub fn run(cfg: &VibratedConfig) -> Result<VibratedRun> {
+    cfg.validate()?;
+    if cfg.d == 3 {
+        run_replicas::<3>(cfg)
+    } else {
+        run_replicas::<2>(cfg)
+    }
+}
