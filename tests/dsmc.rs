@@ -1,11 +1,29 @@
-//! DSMC checks: no time-step bias, long-run stability, elastic limits, the cooling rate against
-//! the measured distribution, the self-consistent HCS at alpha = 0.9, reproducibility whatever
-//! the thread count, the barometric equilibrium and the energy balance of the vibrated gas, and
-//! typed errors for bad input. Small systems, a few seconds each.
+//! DSMC checks, small systems, a few seconds each. What each test stands on:
+//!
+//! Independent anchors (exact results the simulation must reproduce within its error bars):
+//! - exact collision rates: `elastic_limit` (nu = b_d <|c1 - c2|> of the Maxwellian in the HCS)
+//!   and `vibrated_collision_rate_is_the_boltzmann_rate` (the elastic barometric column);
+//! - Maxwellian moments and the elastic limit: `elastic_limit` (a2 = a3 = 0, zeta0 = 0 exactly),
+//!   `elastic_thermal_wall_is_barometric` (n = Nz e^(-z), T = T_w, q = 0);
+//! - the spectral solver: `alpha_09_agrees_with_the_self_consistent_hcs` (a2, a3, zeta0 of the
+//!   K = 6 self-consistent HCS);
+//! - exact identities of the simulated process: `cooling_rate_matches_the_distribution` (zeta0
+//!   from the collisions = the exact collision integral of the measured a2, a3 = the pair
+//!   average), `no_time_step_bias_at_alpha_half` (results do not depend on the majorant; the
+//!   matching scheme is the positive control), `vibrated_energy_balance` (injected = dissipated
+//!   power, exact energy bookkeeping), `long_run_is_stable` (the halves of a run agree);
+//! - the Navier-Stokes restart: `navier_stokes_from_interior_reproduces_a_navier_stokes_profile`
+//!   (a profile of `sonine::profile` restarted from its own values above two mean free paths).
+//!
+//! Behaviour, not numbers (no value is pinned to the code's own output): reproducibility with
+//! 1 and 2 threads and the same seed, typed errors and one-line CLI errors for bad input, a
+//! statistic without an error bar refused or flagged in the verdict, the JSON keys the notebooks
+//! read. The pair kernel's exact collision rate with a growing majorant, the collision-vector
+//! moments and the minimum fit's rejections are unit tests in `src/dsmc/`.
 
 use sonine::dsmc::hcs::{self, HcsConfig, HcsRun, Scheme};
-use sonine::dsmc::stats::Estimate;
 use sonine::dsmc::vibrated::{self, VibratedConfig, Wall};
+use sonine::estimate::Estimate;
 use sonine::SonineError;
 
 fn hcs_run(d: usize, alpha: f64, particles: usize, collisions: f64) -> HcsConfig {
@@ -20,7 +38,7 @@ fn hcs_run(d: usize, alpha: f64, particles: usize, collisions: f64) -> HcsConfig
 }
 
 fn err(e: &Estimate) -> f64 {
-    e.err.expect("error bar")
+    e.error.expect("error bar")
 }
 
 /// |a - b| within k combined standard errors of two independent estimates.
@@ -148,6 +166,35 @@ fn alpha_09_agrees_with_the_self_consistent_hcs() {
     // the histogram is normalised: sum of fractions + overflow = 1
     let total: f64 = r.histogram.iter().map(|b| b.fraction).sum::<f64>() + r.histogram_overflow;
     assert!((total - 1.0).abs() < 1e-9);
+    // a long enough run: every statistic has its bar, nothing flagged
+    assert!(r.verdict.ok, "{:?}", r.verdict.flags);
+}
+
+/// A statistic without its error bar is never reported silently: a run with one measurement
+/// (no bar possible) is refused, and a run with too few blocks is flagged in the verdict.
+#[test]
+fn a_statistic_without_its_bar_is_refused_or_flagged() {
+    let e = hcs::run(&HcsConfig {
+        particles: 10,
+        collisions: 1.0,
+        ..Default::default()
+    })
+    .unwrap_err();
+    assert!(matches!(e, SonineError::InvalidParameter(_)), "{e}");
+    let r = hcs::run(&HcsConfig {
+        particles: 100,
+        collisions: 4.0,
+        burn_in: 2.0,
+        ..Default::default()
+    })
+    .unwrap();
+    assert!(r.a2.error.is_some());
+    assert!(!r.verdict.ok);
+    assert!(
+        r.verdict.flags.iter().any(|f| f.contains("too short")),
+        "{:?}",
+        r.verdict.flags
+    );
 }
 
 fn numbers(r: &HcsRun) -> Vec<f64> {
@@ -243,6 +290,54 @@ fn elastic_thermal_wall_is_barometric() {
     assert_eq!(r.power_dissipated.value, 0.0);
 }
 
+/// The collision frequency of the elastic column on a thermal wall is the exact Boltzmann rate
+/// of its equilibrium, a Maxwellian at T_w = 1 with the barometric density n = Nz e^(-z): a
+/// particle in a cell of height dz collides at the rate n_c b_d <|g|>, <|g|> = sqrt(pi) (d = 2),
+/// 4/sqrt(pi) (d = 3), with n_c the cell's mean density, so the mean frequency per particle is
+/// nu = b_d <|g|> (1 - 1/N) sum_c m_c^2 / (dz Nz), m_c = Nz (e^(-z_c) - e^(-z_c - dz)) the
+/// column mass of cell c (positions are independent in equilibrium; 1 - 1/N from the pairs
+/// n_c (n_c - 1)). With 0.4 (d = 2) and 1 (d = 3) collisions per particle and step in the
+/// densest cells the majorant grows during many cell-steps: the old candidate count, fixed from
+/// the bound at the start of the step, gave nu 1.1% (7 error bars) low at d = 2.
+#[test]
+fn vibrated_collision_rate_is_the_boltzmann_rate() {
+    let pi = std::f64::consts::PI;
+    for (d, nz, dz, dt) in [(2usize, 6.0, 0.04, 0.02), (3usize, 3.0, 0.1, 0.05)] {
+        let cfg = VibratedConfig {
+            d,
+            alpha: 1.0,
+            nz,
+            particles: 2_000,
+            replicas: 2,
+            time: 100.0,
+            burn_in: 20.0,
+            dz: Some(dz),
+            dt: Some(dt),
+            ..Default::default()
+        };
+        let r = vibrated::run(&cfg).unwrap();
+        let (b, mean_g) = if d == 3 {
+            (pi, 4.0 / pi.sqrt())
+        } else {
+            (2.0, pi.sqrt())
+        };
+        let dz = r.grid.dz;
+        let mass2: f64 = (0..r.grid.cells)
+            .map(|c| {
+                let z = c as f64 * dz;
+                (nz * ((-z).exp() - (-z - dz).exp())).powi(2)
+            })
+            .sum();
+        let exact = b * mean_g * (1.0 - 1.0 / cfg.particles as f64) * mass2 / (dz * nz);
+        assert!(
+            within(&r.collision_frequency, exact, 3.0),
+            "d = {d}: nu = {:?}, exact {exact}",
+            r.collision_frequency
+        );
+        assert!(err(&r.collision_frequency) < 0.004 * exact);
+    }
+}
+
 /// Injected power equals dissipated power within 1% (and within the error bar), for both walls;
 /// the energy bookkeeping is exact up to rounding.
 #[test]
@@ -336,6 +431,7 @@ fn cli_bad_input_is_one_line() {
         vec!["dsmc", "hcs", "--particles", "1"],
         vec!["dsmc", "hcs", "--alpha", "1.5"],
         vec!["dsmc", "hcs", "--alpha", "0"],
+        vec!["dsmc", "hcs", "--particles", "10", "--collisions", "1"],
         vec!["dsmc", "vibrated", "--nz", "0"],
         vec!["dsmc", "vibrated", "--nz", "-1"],
         vec!["dsmc", "vibrated", "--particles", "1"],
@@ -394,6 +490,7 @@ fn cli_hcs_json_keys_and_reproducible() {
         "histogram",
         "collisions_per_second",
         "burn_in",
+        "verdict",
     ] {
         assert!(a.get(k).is_some(), "missing {k}");
     }
@@ -405,10 +502,12 @@ fn cli_hcs_json_keys_and_reproducible() {
 
 /// The Navier-Stokes comparison started inside the gas reproduces a Navier-Stokes profile it is
 /// given as "simulated" data: the wall profile of `sonine::profile` binned like a simulation,
-/// restarted from two mean free paths above the wall, agrees with itself above that height.
+/// restarted (as `sonine dsmc vibrated` does for its `ns_profile`) from the start that
+/// `vibrated::interior_start` picks two mean free paths above the wall, agrees with itself above
+/// that height.
 #[test]
 fn navier_stokes_from_interior_reproduces_a_navier_stokes_profile() {
-    use sonine::dsmc::vibrated::{navier_stokes_from_interior, MuStarReferences, ProfilePoint};
+    use sonine::dsmc::vibrated::{interior_start, ProfilePoint};
     use sonine::profile::{solve, Boundary, Parameters};
     let (d, alpha, kappa, mu) = (2, 0.9, 1.0701633, 0.1795397);
     let zeta0 = sonine::model::reference::zeta0_first_sonine(d, alpha).unwrap();
@@ -432,30 +531,111 @@ fn navier_stokes_from_interior_reproduces_a_navier_stokes_profile() {
             }
         })
         .collect();
-    let refs = MuStarReferences {
-        full_operator: Some(mu),
-        full_operator_err: None,
-        kappa_full_operator: Some(kappa),
-        first_sonine: 0.0,
-        single_eigenvalue: 0.0,
-    };
-    let ns = navier_stokes_from_interior(d, alpha, &bins, &refs).unwrap();
+    let start = interior_start(&bins).unwrap();
     // the start is the first bin with two mean free paths (int n dz >= 2) of gas below its top
     let below: f64 = bins
         .iter()
-        .filter(|b| b.z <= ns.z_start)
+        .filter(|b| b.z <= start.z)
         .map(|b| b.n * dz)
         .sum();
-    let last = bins.iter().find(|b| b.z == ns.z_start).unwrap().n * dz;
+    let last = bins.iter().find(|b| b.z == start.z).unwrap();
     assert!(
-        below >= 2.0 && below - last < 2.0,
+        below >= 2.0 && below - last.n * dz < 2.0,
         "start {} with {below}",
-        ns.z_start
+        start.z
     );
-    assert!(ns.profile.len() > 100);
-    for p in &ns.profile {
-        let w = sol.at(p.z).unwrap();
-        assert!((p.temperature - w.temperature).abs() < 1e-7 * w.temperature.max(1e-3));
-        assert!((p.density - w.density).abs() < 1e-7 * w.density.max(1e-3));
+    assert_eq!((start.temperature, start.density), (last.t, last.n));
+    let restarted = solve(
+        &par,
+        &Boundary::Interior {
+            z: start.z,
+            temperature: start.temperature,
+            density: start.density,
+        },
+        Some(bins.last().unwrap().z),
+    )
+    .unwrap();
+    let mut compared = 0;
+    for b in bins.iter().filter(|b| b.z >= start.z) {
+        let p = restarted.at(b.z).unwrap();
+        assert!((p.temperature - b.t).abs() < 1e-7 * b.t.max(1e-3));
+        assert!((p.density - b.n).abs() < 1e-7 * b.n.max(1e-3));
+        compared += 1;
     }
+    assert!(compared > 100);
+    // too little gas: an error, not a start at the wall
+    assert!(interior_start(&bins[..3]).is_err());
+}
+
+/// `dsmc vibrated --json` carries the keys the notebooks read, a verdict (`ok`, `flags`), the
+/// Navier-Stokes profile composed by the command line (starting on the simulated n~, T~ of the
+/// first bin with two mean free paths below it), and no number without its bar unless the
+/// verdict says so.
+#[test]
+fn cli_vibrated_json_has_the_verdict_and_the_navier_stokes_profile() {
+    let bin = env!("CARGO_BIN_EXE_sonine");
+    let out = std::process::Command::new(bin)
+        .args([
+            "dsmc",
+            "vibrated",
+            "--alpha",
+            "0.8",
+            "--nz",
+            "3",
+            "--particles",
+            "1000",
+            "--replicas",
+            "2",
+            "--time",
+            "20",
+            "--burn-in",
+            "10",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for k in [
+        "t0",
+        "z_m_scaled",
+        "t_m_scaled",
+        "mu_star",
+        "mu_star_err",
+        "mu_star_windows",
+        "kappa_star_regression",
+        "references",
+        "energy",
+        "profile",
+        "ns_profile",
+        "minimum_issue",
+        "verdict",
+    ] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    assert!(v["references"]["full_operator"].is_number());
+    assert!(v["energy"]["imbalance_err"].is_number());
+    assert!(v["mu_star_windows"][0][1]["value"].is_number());
+    let flags = v["verdict"]["flags"].as_array().unwrap();
+    assert_eq!(v["verdict"]["ok"].as_bool().unwrap(), flags.is_empty());
+    if v["mu_star"].is_null() || v["mu_star_err"].is_null() {
+        assert!(flags.iter().any(|f| f.as_str().unwrap().contains("mu*")));
+    }
+    let ns = &v["ns_profile"];
+    let z0 = ns["z_start"].as_f64().unwrap();
+    let p = v["profile"].as_array().unwrap();
+    let mut below = 0.0;
+    let first = p
+        .iter()
+        .find(|q| {
+            below += q["n"].as_f64().unwrap()
+                * (q["z_hi"].as_f64().unwrap() - q["z_lo"].as_f64().unwrap());
+            below >= 2.0
+        })
+        .unwrap();
+    assert_eq!(first["z"].as_f64().unwrap(), z0);
+    let ns0 = &ns["profile"][0];
+    assert_eq!(ns0["z"].as_f64().unwrap(), z0);
+    assert!((ns0["temperature"].as_f64().unwrap() - first["t"].as_f64().unwrap()).abs() < 1e-12);
+    assert!((ns0["density"].as_f64().unwrap() - first["n"].as_f64().unwrap()).abs() < 1e-12);
 }

@@ -144,6 +144,11 @@ fn applications_stand_on_the_coefficients_not_on_each_other() {
         "profile must not use dsmc: {:?}",
         g["profile"]
     );
+    assert!(
+        !g["dsmc"].contains("profile"),
+        "dsmc must not use profile: {:?}",
+        g["dsmc"]
+    );
     for (m, deps) in &g {
         assert!(
             !deps.contains("cli"),

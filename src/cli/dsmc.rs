@@ -327,7 +327,10 @@ fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
 /// "simulation verdict: ok" or one line per flag.
 fn write_verdict(s: &mut String, v: &Verdict) {
     if v.ok {
-        let _ = writeln!(s, "simulation verdict: ok (every statistic has its error bar)");
+        let _ = writeln!(
+            s,
+            "simulation verdict: ok (every statistic has its error bar)"
+        );
     } else {
         for f in &v.flags {
             let _ = writeln!(s, "simulation verdict: FLAGGED: {f}");
@@ -447,6 +450,8 @@ struct DsmcVibratedOut {
     collision_prob_max: f64,
     fraction_above_top: f64,
     collisions_per_particle: f64,
+    collision_frequency: f64,
+    collision_frequency_err: Option<f64>,
     blocking: sonine::dsmc::vibrated::VibratedBlocking,
     steps: usize,
     elapsed_s: f64,
@@ -537,6 +542,8 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
         collision_prob_max: r.collision_prob_max,
         fraction_above_top: r.fraction_above_top,
         collisions_per_particle: r.collisions_per_particle,
+        collision_frequency: r.collision_frequency.value,
+        collision_frequency_err: r.collision_frequency.error,
         blocking: r.blocking,
         steps: r.steps,
         elapsed_s: r.elapsed_s,
@@ -622,5 +629,57 @@ pub fn run_dsmc(a: &DsmcArgs) -> Result<String> {
     match &a.command {
         DsmcCommand::Hcs(h) => run_hcs(h),
         DsmcCommand::Vibrated(v) => run_vibrated(v),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The composition used for `ns_profile` reproduces a Navier-Stokes profile it is given as
+    /// "simulated" data: the wall profile of `sonine::profile` binned like a simulation,
+    /// restarted from two mean free paths above the wall, agrees with itself above that height;
+    /// without certified coefficients it is an error, not a profile.
+    #[test]
+    fn navier_stokes_from_interior_reproduces_a_navier_stokes_profile() {
+        let (d, alpha, kappa, mu) = (2, 0.9, 1.0701633, 0.1795397);
+        let zeta0 = sonine::model::reference::zeta0_first_sonine(d, alpha).unwrap();
+        let par = Parameters::new(d, kappa, mu, zeta0).unwrap();
+        let sol = solve(&par, &Boundary::Wall { nz: 7.0 }, Some(3.0)).unwrap();
+        let dz = 0.01;
+        let bins: Vec<ProfilePoint> = (0..300)
+            .map(|i| {
+                let z = (i as f64 + 0.5) * dz;
+                let p = sol.at(z).unwrap();
+                ProfilePoint {
+                    z,
+                    z_lo: z - dz / 2.0,
+                    z_hi: z + dz / 2.0,
+                    n: p.density,
+                    n_err: None,
+                    t: p.temperature,
+                    t_err: None,
+                    q: p.heat_flux,
+                    q_err: None,
+                }
+            })
+            .collect();
+        let mut refs = MuStarReferences {
+            full_operator: Some(mu),
+            full_operator_err: None,
+            kappa_full_operator: Some(kappa),
+            first_sonine: 0.0,
+            single_eigenvalue: 0.0,
+        };
+        let ns = navier_stokes_from_interior(d, alpha, &bins, &refs).unwrap();
+        assert_eq!(ns.z_start, interior_start(&bins).unwrap().z);
+        assert!(ns.profile.len() > 100);
+        for p in &ns.profile {
+            let w = sol.at(p.z).unwrap();
+            assert!((p.temperature - w.temperature).abs() < 1e-7 * w.temperature.max(1e-3));
+            assert!((p.density - w.density).abs() < 1e-7 * w.density.max(1e-3));
+        }
+        refs.full_operator = None;
+        assert!(navier_stokes_from_interior(d, alpha, &bins, &refs).is_err());
     }
 }

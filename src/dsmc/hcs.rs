@@ -370,8 +370,7 @@ impl<const D: usize> Cell<D> {
                 let i = self.perm[2 * p] as usize;
                 let j = self.perm[2 * p + 1] as usize;
                 out.candidates += 1;
-                let Some(c) = try_collide(&mut self.v, i, j, gmax / q, beta, &mut self.rng)
-                else {
+                let Some(c) = try_collide(&mut self.v, i, j, gmax / q, beta, &mut self.rng) else {
                     continue;
                 };
                 out.nu_sum += gmax / (q * (e0 - out.loss).sqrt());

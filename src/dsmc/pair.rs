@@ -144,6 +144,8 @@ pub struct CellCollisions {
     pub collisions: u64,
     /// Sum of (s.g)^2 over the collisions.
     pub gs2: f64,
+    /// Times the bound g_max was raised during the step.
+    pub raised: u64,
 }
 
 /// Collisions among the particles first..last during a time dt, every pair colliding at the rate
@@ -183,6 +185,7 @@ pub fn collide_for<const D: usize>(
             if c.speed2 > vmax2 {
                 vmax2 = c.speed2;
                 gmax = 2.0 * vmax2.sqrt();
+                out.raised += 1;
             }
         }
         t += wait(rng, gmax);
@@ -238,7 +241,12 @@ mod tests {
     /// Collisions per trial of [`collide_for`] in a small elastic cell started from a
     /// Maxwellian, many collisions per particle within one step so that the bound g_max grows
     /// in most trials. Returns (mean, standard error, fraction of trials where the bound grew).
-    fn collisions_per_trial<const D: usize>(n: usize, rate: f64, dt: f64, trials: usize) -> (f64, f64, f64) {
+    fn collisions_per_trial<const D: usize>(
+        n: usize,
+        rate: f64,
+        dt: f64,
+        trials: usize,
+    ) -> (f64, f64, f64) {
         let mut rng = streams(23, 1).pop().unwrap();
         let mut v: [Vec<f64>; D] = std::array::from_fn(|_| vec![0.0; n]);
         let (mut s, mut s2, mut grew) = (0.0, 0.0, 0usize);
@@ -248,9 +256,8 @@ mod tests {
                     *x = rng.normal_pair().0;
                 }
             }
-            let before = max_speed2(&v, 0, n);
             let c = collide_for(&mut v, 0, n, rate, dt, 1.0, &mut rng);
-            if max_speed2(&v, 0, n) > before {
+            if c.raised > 0 {
                 grew += 1;
             }
             let x = c.collisions as f64;
@@ -282,12 +289,18 @@ mod tests {
             };
             let mean_g = if d == 3 { 4.0 / pi.sqrt() } else { pi.sqrt() };
             let exact = pairs * rate * mean_g * dt;
-            assert!(grew > 0.5, "d = {d}: the bound grew in only {grew} of the trials");
+            assert!(
+                grew > 0.5,
+                "d = {d}: the bound grew in only {grew} of the trials"
+            );
             assert!(
                 (m - exact).abs() < 4.0 * err,
                 "d = {d}: {m} +- {err} collisions per trial, exact {exact}"
             );
-            assert!(err < 0.005 * exact, "d = {d}: error bar {err} too large to see a bias");
+            assert!(
+                err < 0.005 * exact,
+                "d = {d}: error bar {err} too large to see a bias"
+            );
         }
     }
 }

@@ -157,10 +157,7 @@ pub fn jackknife<T: Clone>(
     let full = f(total);
     let nb = blocks.len();
     if nb < 2 {
-        return full
-            .into_iter()
-            .map(Estimate::exact)
-            .collect();
+        return full.into_iter().map(Estimate::exact).collect();
     }
     let loo: Vec<Vec<f64>> = blocks.iter().map(|b| f(&sub(total, b))).collect();
     (0..full.len())

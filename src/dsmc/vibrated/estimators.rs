@@ -104,7 +104,12 @@ impl Sums {
             injected: self.injected - o.injected,
             dissipated: self.dissipated - o.dissipated,
             above_top: self.above_top - o.above_top,
-            cells: self.cells.iter().zip(&o.cells).map(|(a, b)| cell(a, b)).collect(),
+            cells: self
+                .cells
+                .iter()
+                .zip(&o.cells)
+                .map(|(a, b)| cell(a, b))
+                .collect(),
         }
     }
 
@@ -571,7 +576,10 @@ impl Analysis {
         let per_particle_step = s.steps * self.particles as f64;
         Observables {
             profile: vals.iter().map(|v| [v.n, v.t, v.q]).collect(),
-            scaled: vals.iter().map(|v| [v.n * t0, v.t / t0, v.q / k0]).collect(),
+            scaled: vals
+                .iter()
+                .map(|v| [v.n * t0, v.t / t0, v.q / k0])
+                .collect(),
             t0,
             z_m: m.z,
             t_m: m.t,
@@ -585,8 +593,7 @@ impl Analysis {
             power_dissipated: pdis,
             imbalance: (pin - pdis) / pin,
             fraction_above_top: s.above_top / per_particle_step,
-            collisions_per_particle_step: 2.0
-                * s.cells.iter().map(|c| c.collisions).sum::<f64>()
+            collisions_per_particle_step: 2.0 * s.cells.iter().map(|c| c.collisions).sum::<f64>()
                 / per_particle_step,
             mu_star_windows,
         }
@@ -594,7 +601,9 @@ impl Analysis {
 
     /// Every estimate with its jackknife error over the blocks (`total` is their sum).
     pub fn jackknife(&self, total: &Sums, blocks: &[Sums]) -> Observables<Estimate> {
-        let flat = jackknife(total, blocks, &|a, b| a.minus(b), &|s| self.measure(s).flat());
+        let flat = jackknife(total, blocks, &|a, b| a.minus(b), &|s| {
+            self.measure(s).flat()
+        });
         let mut it = flat.into_iter();
         self.measure(total)
             .map(&mut |_| it.next().expect("one estimate per observable"))
@@ -717,7 +726,10 @@ mod tests {
         let mut bottom = vec![0.0; 30];
         bottom[0] = 500.0;
         bottom[1] = 400.0;
-        assert_eq!(coldest_cell(&bottom, &falling, 2, 0.1), Err(MinimumIssue::NoGas));
+        assert_eq!(
+            coldest_cell(&bottom, &falling, 2, 0.1),
+            Err(MinimumIssue::NoGas)
+        );
         let dip: Vec<f64> = (0..30).map(|c| (c as f64 - 12.0).powi(2)).collect();
         assert_eq!(coldest_cell(&counts, &dip, 30, 0.1), Ok(12));
     }

@@ -166,24 +166,10 @@ impl<const D: usize> Gas<D> {
     fn collide(&mut self, grid: &Grid, p: &Params, mut sums: Option<&mut Sums>) {
         for c in 0..grid.cells {
             let (a, b) = (self.start[c], self.start[c + 1]);
-            let _ = collide_for::<D>;
-            let nc = b - a;
-            if nc < 2 { continue; }
-            let mut vmax2 = crate::dsmc::pair::max_speed2(&self.v, a, b);
-            let mut gmax = 2.0 * vmax2.sqrt();
-            let lam = 0.5 * (nc * (nc - 1)) as f64 * p.rate * gmax * grid.dt;
-            let cand = (lam + self.rng.uniform()) as u64;
-            let mut hits = 0u64;
-            for _ in 0..cand {
-                let (i, j) = crate::dsmc::pair::pick(a, nc, &mut self.rng);
-                if let Some(cc) = crate::dsmc::pair::try_collide(&mut self.v, i, j, gmax, p.beta, &mut self.rng) {
-                    self.dissipated += p.coef * cc.gs2;
-                    hits += 1;
-                    if cc.speed2 > vmax2 { vmax2 = cc.speed2; gmax = 2.0 * vmax2.sqrt(); }
-                }
-            }
+            let out = collide_for(&mut self.v, a, b, p.rate, grid.dt, p.beta, &mut self.rng);
+            self.dissipated += p.coef * out.gs2;
             if let Some(s) = sums.as_mut() {
-                s.cells[c].collisions += hits as f64;
+                s.cells[c].collisions += out.collisions as f64;
             }
         }
     }

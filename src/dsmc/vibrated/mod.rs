@@ -306,6 +306,9 @@ pub struct VibratedRun {
     pub fraction_above_top: f64,
     /// Collisions per particle during the measurement (all replicas, average).
     pub collisions_per_particle: f64,
+    /// Mean collision frequency per particle, collisions per particle and unit time (2 times
+    /// the collisions per simulated particle-time).
+    pub collision_frequency: Estimate,
     /// Error analysis.
     pub blocking: VibratedBlocking,
     /// Steps per replica (burn-in included).
@@ -482,6 +485,10 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
         fraction_above_top: est.fraction_above_top.value,
         collisions_per_particle: est.collisions_per_particle_step.value * total.steps
             / cfg.replicas as f64,
+        collision_frequency: Estimate {
+            value: est.collisions_per_particle_step.value / grid.dt,
+            error: est.collisions_per_particle_step.error.map(|e| e / grid.dt),
+        },
         blocking,
         steps,
         elapsed_s,
