@@ -170,7 +170,7 @@ pub fn collide_for<const D: usize>(
     let per = 0.5 * (n * (n - 1)) as f64 * rate;
     let mut vmax2 = max_speed2(v, first, last);
     let mut gmax = 2.0 * vmax2.sqrt();
-    if !(gmax > 0.0) {
+    if gmax.is_nan() || gmax <= 0.0 {
         return out;
     }
     // exponential waiting time: -ln u with u in (0, 1]

@@ -7,7 +7,7 @@
 //! (the last one v_z) and stands for Nz W^(d-1)/(N sigma^(d-1)) physical ones, where
 //! Nz = int n sigma^(d-1) dz is the column density (the seed's Nz = N sigma/W for disks).
 //!
-//! One time step dt ([`gas`]): (i) free flight under gravity, z += v_z t - t^2/2, v_z -= t,
+//! One time step dt (file `gas.rs`): (i) free flight under gravity, z += v_z t - t^2/2, v_z -= t,
 //! solved exactly to every wall crossing; (ii) the wall at z = 0 re-emits the particle, thermal:
 //! from the flux-weighted Maxwellian at T_w (v_z = sqrt(-2 T_w ln u), tangential components
 //! normal with variance T_w), sawtooth: v_z' = 2 V_w - v_z; (iii) counting sort into cells of
@@ -19,12 +19,12 @@
 //! ([`crate::dsmc::pair::collide_for`], exact for a growing bound). A particle may collide
 //! several times in a step.
 //!
-//! Grid ([`grid`]): with `dz`, `dt` not given, a first half of the burn-in on a conservative
+//! Grid (file `grid.rs`): with `dz`, `dt` not given, a first half of the burn-in on a conservative
 //! grid measures the densest cell and the largest collision frequency; then dz = `cell_mfp`
 //! l_min (l = 1/(n sigma^(d-1))) and dt = `collision_prob` / nu_max, and z_top is 1.5 times the
 //! height below which 99.9% of the particles were found (at most `max_cells` cells).
 //!
-//! Measured ([`estimators`]): cell averages n(z), T(z) = m <|V|^2>/d,
+//! Measured (file `estimators.rs`): cell averages n(z), T(z) = m <|V|^2>/d,
 //! q_z(z) = n <(m/2)|V|^2 V_z> (V = v - u), the injected power (energy gained at the wall per
 //! unit time and transverse area) and the collisional loss (1 - alpha^2) m (s.g)^2/4 per
 //! collision. T0 is the measured gas temperature in the lowest cell (the gas at the wall; not
