@@ -51,7 +51,7 @@ pub enum SonineError {
     /// A dense linear-algebra routine failed (eigensolver did not converge, singular matrix).
     #[error("linear algebra failure: {0}")]
     LinearAlgebra(String),
-    /// An iterative method (Newton, Stieltjes) did not converge.
+    /// An iterative method (e.g. Newton) did not converge.
     #[error("no convergence: {0}")]
     NoConvergence(String),
     /// A full-operator coefficient has no certified value (its convergence study broke down).

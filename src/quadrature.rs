@@ -8,7 +8,6 @@
 //! | [`gauss_hermite`]  | `exp(-x^2)`                     | `(-inf, inf)` |
 //! | [`gauss_legendre`] | `1`                             | `[-1, 1]`     |
 //! | [`gauss_laguerre`] | `x^a exp(-x)`, any `a > -1`     | `[0, inf)`    |
-//! | [`half_range`]     | `x^k exp(-x^2/2)`, any `k > -1` | `[0, inf)`    |
 //!
 //! Method. Each rule comes from the three-term recurrence of its orthogonal polynomials
 //! (closed form for Hermite, Legendre, Laguerre). The eigenvalues of the Jacobi matrix
@@ -30,20 +29,10 @@
 //! Laguerre rules with more than ~40 nodes lie far below that and come out with relative
 //! errors 1e-2 .. 1e6.
 //!
-//! The half-range weight has no closed-form recurrence. Its coefficients are computed (once
-//! per `k`, then cached) by the discretised Stieltjes procedure (normalised vectors,
-//! compensated sums) on a fixed composite rule: a 40-point Gauss rule for the weight `x^k` on
-//! `[0, 1/128]` (shifted Gauss-Jacobi; absorbs the singularity of non-integer `k`), 40-point
-//! Gauss-Legendre on panels graded geometrically up to `1/2` (the orthonormal polynomials
-//! oscillate fastest at the hard edge `x = 0`), then on panels of width `1/2` up to
-//! `2 sqrt(MAX_NODES + k/2 + 1) + 10`. It integrates `p_j p_l w` to rounding level for all
-//! `j, l < MAX_NODES`: the coefficients agree to 3e-15 with a much finer discretisation.
-//! Moment (Hankel) methods lose all accuracy past ~20 nodes.
-//!
 //! Range. With [`MAX_NODES`] = 256 every rule integrates every monomial of degree `<= 2n - 1`
 //! to better than 1e-13 relative error (measured: <= 5e-14 for all `n <= 256`). Beyond
 //! `n ~ 270` the Laguerre weights that carry the top moments (nodes near `x ~ 2n`) fall below
-//! the `f64` range. Within the range the Hermite, Legendre and half-range weights are normal
+//! the `f64` range. Within the range the Hermite and Legendre weights are normal
 //! numbers; Laguerre weights at nodes beyond `x ~ 740` (present for `n >~ 170`) are returned
 //! correctly rounded, i.e. subnormal or `0.0`. They matter only for integrands exceeding
 //! ~1e290 at those nodes.
@@ -52,7 +41,7 @@
 
 use crate::error::{Result, SonineError};
 use std::collections::HashMap;
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::{Mutex, OnceLock};
 
 /// Largest supported number of nodes for every rule.
 pub const MAX_NODES: usize = 256;
@@ -117,7 +106,20 @@ pub fn gauss_hermite(n: usize) -> Result<GaussRule> {
 /// Errors: [`SonineError::InvalidOrder`] for `n = 0` or `n > MAX_NODES`.
 pub fn gauss_legendre(n: usize) -> Result<GaussRule> {
     check_order(n)?;
-    cached(Key::Legendre(n), || legendre_uncached(n))
+    cached(Key::Legendre(n), || {
+        let alpha = vec![0.0; n];
+        let beta: Vec<f64> = (0..n)
+            .map(|k| {
+                if k == 0 {
+                    2.0
+                } else {
+                    let k2 = (k * k) as f64;
+                    k2 / (4.0 * k2 - 1.0)
+                }
+            })
+            .collect();
+        rule_from_recurrence(&alpha, &beta, Shape::Symmetric)
+    })
 }
 
 /// Generalized Gauss-Laguerre rule for the weight `x^a exp(-x)` on `[0, inf)`, any `a > -1`;
@@ -159,35 +161,6 @@ pub fn gauss_laguerre(n: usize, a: f64) -> Result<GaussRule> {
     })
 }
 
-/// Half-range Gauss rule for the weight `x^k exp(-x^2/2)` on `[0, inf)`, any real `k > -1`
-/// (`k = 2, 3` are the Maxwellian speed weights); `n` nodes, ascending, all positive; exact
-/// for degree `<= 2n - 1`. The sum of the weights is `2^((k-1)/2) Gamma((k+1)/2)`.
-///
-/// The first call for a given `k` computes the recurrence coefficients by a discretised
-/// Stieltjes procedure (a few milliseconds); later calls reuse them.
-///
-/// Errors: [`SonineError::InvalidOrder`] for `n = 0` or `n > MAX_NODES`;
-/// [`SonineError::InvalidParameter`] for `k <= -1`, NaN, or `k` so large that the total mass
-/// overflows (`k >~ 340`).
-pub fn half_range(n: usize, k: f64) -> Result<GaussRule> {
-    check_order(n)?;
-    if !(k.is_finite() && k > -1.0) {
-        return Err(SonineError::InvalidParameter(format!(
-            "half-range exponent k must be finite and > -1, got {k}"
-        )));
-    }
-    let mu0 = half_range_mass(k);
-    if !(mu0.is_finite() && mu0 > 0.0) {
-        return Err(SonineError::InvalidParameter(format!(
-            "half-range exponent k = {k} too large: total mass overflows"
-        )));
-    }
-    cached(Key::HalfRange(n, k.to_bits()), || {
-        let rec = half_range_recurrence(k, mu0, n)?;
-        positive_rule(&rec.alpha[..n], &rec.beta[..n])
-    })
-}
-
 // ---------------------------------------------------------------------------------------------
 // Input checks and cache.
 
@@ -207,7 +180,6 @@ enum Key {
     Hermite(usize),
     Legendre(usize),
     Laguerre(usize, u64),
-    HalfRange(usize, u64),
 }
 
 /// Bound on the number of cached rules (the cache is cleared when it is exceeded).
@@ -352,25 +324,6 @@ fn christoffel_weight(alpha: &[f64], sb: &[f64], mu0: f64, x: f64) -> f64 {
 struct Qd {
     d: Vec<f64>,
     e: Vec<f64>,
-}
-
-/// qd variables from recurrence coefficients; `None` unless all are positive and finite.
-fn qd_from_recurrence(alpha: &[f64], beta: &[f64]) -> Option<Qd> {
-    let n = alpha.len();
-    let mut d = Vec::with_capacity(n);
-    let mut e = Vec::with_capacity(n);
-    let mut q = alpha[0];
-    d.push(q);
-    for k in 1..n {
-        let ek = beta[k] / q;
-        q = alpha[k] - ek;
-        if !(ek > 0.0 && ek.is_finite() && q > 0.0 && q.is_finite()) {
-            return None;
-        }
-        e.push(ek);
-        d.push(q);
-    }
-    (d[0] > 0.0).then_some(Qd { d, e })
 }
 
 /// Stationary qd transform `J - x I = L+ D+ L+^T`: stores the pivots `D+` in `piv` and
@@ -609,204 +562,4 @@ fn tridiag_eigenvalues(d: &mut [f64], e: &mut [f64]) -> Result<()> {
         }
     }
     Ok(())
-}
-
-// ---------------------------------------------------------------------------------------------
-// Legendre and Jacobi (the latter only for the half-range discretisation).
-
-fn legendre_uncached(n: usize) -> Result<GaussRule> {
-    let alpha = vec![0.0; n];
-    let beta: Vec<f64> = (0..n)
-        .map(|k| {
-            if k == 0 {
-                2.0
-            } else {
-                let k2 = (k * k) as f64;
-                k2 / (4.0 * k2 - 1.0)
-            }
-        })
-        .collect();
-    rule_from_recurrence(&alpha, &beta, Shape::Symmetric)
-}
-
-/// Gauss rule for the weight `u^b` on `[0, 1]` (shifted Gauss-Jacobi, `alpha = 0`, `beta = b`).
-/// Built directly in `u` (not mapped from `t = 2u - 1`) so that nodes near `u = 0` keep their
-/// relative accuracy when `b` is close to -1.
-fn jacobi_0b_unit(n: usize, b: f64) -> Result<GaussRule> {
-    let mut alpha = Vec::with_capacity(n);
-    let mut beta = Vec::with_capacity(n);
-    for j in 0..n {
-        let jf = j as f64;
-        let s = 2.0 * jf + b;
-        // Jacobi(0, b) on [-1, 1]: a_j = b^2 / (s (s + 2)), shifted a'_j = (1 + a_j) / 2.
-        alpha.push(if j == 0 {
-            (b + 1.0) / (b + 2.0)
-        } else {
-            0.5 + 0.5 * b * b / (s * (s + 2.0))
-        });
-        // b'_j = b_j / 4 for j >= 1; b'_0 = int_0^1 u^b du.
-        beta.push(match j {
-            0 => 1.0 / (b + 1.0),
-            1 => (1.0 + b) / ((2.0 + b) * (2.0 + b) * (3.0 + b)),
-            _ => jf * jf * (jf + b) * (jf + b) / (s * s * (s + 1.0) * (s - 1.0)),
-        });
-    }
-    positive_rule(&alpha, &beta)
-}
-
-/// Rule for a weight supported in `[0, inf)`, with qd variables derived from the recurrence.
-fn positive_rule(alpha: &[f64], beta: &[f64]) -> Result<GaussRule> {
-    let qd = qd_from_recurrence(alpha, beta).ok_or_else(|| {
-        SonineError::NoConvergence(
-            "recurrence of a positive weight has a non-positive qd variable".into(),
-        )
-    })?;
-    rule_from_recurrence(alpha, beta, Shape::Positive(qd))
-}
-
-// ---------------------------------------------------------------------------------------------
-// Half-range recurrence by the discretised Stieltjes procedure.
-
-/// `int_0^inf x^k exp(-x^2/2) dx = 2^((k-1)/2) Gamma((k+1)/2)`.
-fn half_range_mass(k: f64) -> f64 {
-    libm::exp2(0.5 * (k - 1.0)) * libm::tgamma(0.5 * (k + 1.0))
-}
-
-/// Monic recurrence coefficients (`beta[0] = mu_0`), as many of each as were requested.
-struct Recurrence {
-    alpha: Vec<f64>,
-    beta: Vec<f64>,
-}
-
-/// Half-range discretisation: panel width, Gauss points per panel, number of geometric
-/// grading levels towards `x = 0`, and margin beyond `2 sqrt(MAX_NODES)`.
-const HR_PANEL: f64 = 0.5;
-const HR_POINTS: usize = 40;
-const HR_GRADE: usize = 6;
-const HR_MARGIN: f64 = 10.0;
-
-fn half_range_recurrence(k: f64, mu0: f64, n: usize) -> Result<Arc<Recurrence>> {
-    static REC: OnceLock<Mutex<HashMap<u64, Arc<Recurrence>>>> = OnceLock::new();
-    let cache = REC.get_or_init(|| Mutex::new(HashMap::new()));
-    let have = match lock(cache).get(&k.to_bits()) {
-        Some(r) if r.alpha.len() >= n => return Ok(r.clone()),
-        Some(r) => r.alpha.len(),
-        None => 0,
-    };
-    // The discretisation does not depend on the number of coefficients, so a longer run
-    // reproduces a shorter one bit for bit: results never depend on the order of requests.
-    let ncoef = (2 * have).clamp(64, MAX_NODES).max(n);
-    let rec = Arc::new(stieltjes_half_range(k, mu0, ncoef)?);
-    let mut map = lock(cache);
-    if map.len() >= 64 {
-        map.clear();
-    }
-    let keep = map
-        .get(&k.to_bits())
-        .is_some_and(|r| r.alpha.len() >= rec.alpha.len());
-    if !keep {
-        map.insert(k.to_bits(), rec.clone());
-    }
-    Ok(rec)
-}
-
-/// Neumaier-compensated sum of `f(i)` for `i < n`.
-fn comp_sum(n: usize, f: impl Fn(usize) -> f64) -> f64 {
-    let (mut s, mut c) = (0.0_f64, 0.0_f64);
-    for i in 0..n {
-        let v = f(i);
-        let t = s + v;
-        if s.abs() >= v.abs() {
-            c += (s - t) + v;
-        } else {
-            c += (v - t) + s;
-        }
-        s = t;
-    }
-    s + c
-}
-
-/// Discretised Stieltjes procedure for `x^k exp(-x^2/2)` on `[0, inf)`: `ncoef` monic
-/// recurrence coefficients.
-///
-/// Discretisation (fixed, independent of `ncoef`): Gauss-Jacobi (`HR_POINTS` points, weight
-/// `x^k`) on `[0, h0]`, `h0 = HR_PANEL / 2^HR_GRADE`; `HR_POINTS`-point Gauss-Legendre on the
-/// geometrically graded panels `[h0 2^(g-1), h0 2^g]` up to `HR_PANEL` (the orthonormal
-/// polynomials oscillate fastest at the hard edge `x = 0`) and then on uniform panels of
-/// width `HR_PANEL` up to `L = 2 sqrt(MAX_NODES + k/2 + 1) + HR_MARGIN` (the largest zero of
-/// `p_MAX_NODES` is near `2 sqrt(MAX_NODES)`). Checked against a discretisation with
-/// 80-point panels of width 0.2, 14 grading levels and margin 20: the coefficients agree to
-/// 3e-15 relative for every `j < MAX_NODES`.
-fn stieltjes_half_range(k: f64, mu0: f64, ncoef: usize) -> Result<Recurrence> {
-    let (panel, points, grade) = (HR_PANEL, HR_POINTS, HR_GRADE);
-    // Discretisation: composite rule on [0, L].
-    let len = 2.0 * (MAX_NODES as f64 + 0.5 * k.max(0.0) + 1.0).sqrt() + HR_MARGIN;
-    let panels = (len / panel).ceil() as usize;
-    let gl = legendre_uncached(points)?;
-    let gj = jacobi_0b_unit(points, k)?;
-    let mut xs = Vec::with_capacity((panels + grade) * points);
-    let mut lw = Vec::with_capacity((panels + grade) * points);
-    // First panel [0, h0], h0 = panel / 2^grade:
-    // int_0^h0 x^k g(x) dx = h0^(k+1) int_0^1 u^k g(h0 u) du.
-    let h0 = libm::scalbn(panel, -(grade as i32));
-    for (&u, &w) in gj.nodes.iter().zip(&gj.weights) {
-        let x = h0 * u;
-        xs.push(x);
-        lw.push(w.ln() + (k + 1.0) * h0.ln() - 0.5 * x * x);
-    }
-    // Geometrically graded panels [h0 2^(g-1), h0 2^g] up to `panel`, then uniform panels.
-    let mut edges: Vec<f64> = (0..=grade).map(|g| libm::scalbn(h0, g as i32)).collect();
-    edges.extend((2..=panels).map(|p| p as f64 * panel));
-    for e in edges.windows(2) {
-        let (c, half) = (0.5 * (e[0] + e[1]), 0.5 * (e[1] - e[0]));
-        for (&t, &w) in gl.nodes.iter().zip(&gl.weights) {
-            let x = c + half * t;
-            xs.push(x);
-            lw.push(w.ln() + half.ln() + k * x.ln() - 0.5 * x * x);
-        }
-    }
-    let npts = xs.len();
-    let lmax = lw.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    let mut v: Vec<f64> = lw.iter().map(|&l| (0.5 * (l - lmax)).exp()).collect();
-    let norm = comp_sum(npts, |i| v[i] * v[i]).sqrt();
-    v.iter_mut().for_each(|x| *x /= norm);
-
-    let mut alpha = Vec::with_capacity(ncoef);
-    let mut beta = Vec::with_capacity(ncoef);
-    beta.push(mu0);
-    let mut vprev = vec![0.0; npts];
-    let mut u = vec![0.0; npts];
-    let mut sb_prev = 0.0;
-    for j in 0..ncoef {
-        let mut a = comp_sum(npts, |i| xs[i] * v[i] * v[i]);
-        if j + 1 == ncoef {
-            alpha.push(a);
-            break;
-        }
-        for i in 0..npts {
-            u[i] = (xs[i] - a) * v[i] - sb_prev * vprev[i];
-        }
-        // One step of local re-orthogonalisation against v_j (keeps the coefficients at
-        // rounding level; the correction is itself of rounding size).
-        let c = comp_sum(npts, |i| u[i] * v[i]);
-        for i in 0..npts {
-            u[i] -= c * v[i];
-        }
-        a += c;
-        alpha.push(a);
-        let b = comp_sum(npts, |i| u[i] * u[i]);
-        if !(b.is_finite() && b > 0.0) {
-            return Err(SonineError::NoConvergence(format!(
-                "Stieltjes procedure for the half-range weight broke down at step {j}"
-            )));
-        }
-        beta.push(b);
-        let sb = b.sqrt();
-        std::mem::swap(&mut vprev, &mut v);
-        for i in 0..npts {
-            v[i] = u[i] / sb;
-        }
-        sb_prev = sb;
-    }
-    Ok(Recurrence { alpha, beta })
 }

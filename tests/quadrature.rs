@@ -4,8 +4,7 @@
 //! (a power of two, so `x_i / s` is exact), the computed scaled moment is
 //! `q_j = sum_i w_i (x_i / s)^j` (compensated sum) and the exact one is `e_j = m_j / s^j`,
 //! built by the exact moment recurrences (`m_{j+2} = (j+1)/2 m_j` for Hermite,
-//! `m_j = (a+j) m_{j-1}` for Laguerre, `m_{j+2} = (k+j+1) m_j` for the half-range weight)
-//! from `Gamma`-function seeds. Every factor is O(1) and `s` is chosen from `lgamma` so that
+//! `m_j = (a+j) m_{j-1}` for Laguerre) from `Gamma`-function seeds. Every factor is O(1) and `s` is chosen from `lgamma` so that
 //! `e_j` stays in range for all `j <= 2n - 1`; this avoids both the overflow of `x^239` or
 //! `Gamma(240)` and the ~1e-13 absolute error that `exp(lgamma(..))` of an argument near
 //! 1000 would carry. The error is `|q_j - e_j| / e_j`; for the odd moments of the symmetric
@@ -14,11 +13,10 @@
 //! Monomial moments are blind to the extreme tail weights (the largest Hermite node carries
 //! ~1e-17 of `m_{2n-1}`), so a second test checks discrete orthonormality,
 //! `sum_i w_i p_j(x_i) p_l(x_i) = delta_jl` for `j, l < n`, with orthonormal `p_j` from
-//! recurrences coded here independently (for the half-range weight: from a discretised
-//! Stieltjes procedure on a different composite grid). There the last node's weight enters
-//! at O(1/n), and a perturbation of 1e-10 of that weight is detected (tested). This test is
-//! also the one that sees errors near the hard edge `x = 0` of the half-range weight, where
-//! monomials are tiny but orthonormal polynomials are large.
+//! recurrences coded here independently. There the last node's weight enters at O(1/n), and a
+//! perturbation of 1e-10 of that weight is detected (tested). This test is also the one that
+//! sees errors near the hard edge `x = 0` of the Laguerre weight, where monomials are tiny but
+//! orthonormal polynomials are large.
 //!
 //! Finally every node and weight of the Hermite, Legendre and Laguerre rules is compared with
 //! a double-double reference (nodes to a few ulps relative, weights to 6e-14 relative).
@@ -148,29 +146,6 @@ fn laguerre_exact(n: usize, a: f64) -> (Vec<f64>, f64) {
     (e, s)
 }
 
-/// `ln int_0^inf x^(k+j) exp(-x^2/2) dx`.
-fn half_range_ln_moment(k: f64, j: usize) -> f64 {
-    let p = k + j as f64;
-    0.5 * (p - 1.0) * std::f64::consts::LN_2 + libm::lgamma(0.5 * (p + 1.0))
-}
-
-fn half_range_exact(n: usize, k: f64) -> (Vec<f64>, f64) {
-    let jmax = 2 * n - 1;
-    let s = scale_for(
-        half_range_ln_moment(k, 0),
-        half_range_ln_moment(k, jmax),
-        jmax,
-    );
-    let mut e = vec![0.0; 2 * n];
-    e[0] = libm::exp2(0.5 * (k - 1.0)) * libm::tgamma(0.5 * (k + 1.0));
-    e[1] = libm::exp2(0.5 * k) * libm::tgamma(0.5 * k + 1.0) / s;
-    let s2 = s * s;
-    for j in 2..2 * n {
-        e[j] = e[j - 2] * ((k + 1.0) + (j - 2) as f64) / s2; // k + 1 exact for k near -1
-    }
-    (e, s)
-}
-
 fn hermite_moment_error(rule: &GaussRule) -> f64 {
     let (e, s) = hermite_exact(rule.len());
     moment_error(rule, &e, s)
@@ -182,11 +157,6 @@ fn legendre_moment_error(rule: &GaussRule) -> f64 {
 
 fn laguerre_moment_error(rule: &GaussRule, a: f64) -> f64 {
     let (e, s) = laguerre_exact(rule.len(), a);
-    moment_error(rule, &e, s)
-}
-
-fn half_range_moment_error(rule: &GaussRule, k: f64) -> f64 {
-    let (e, s) = half_range_exact(rule.len(), k);
     moment_error(rule, &e, s)
 }
 
@@ -262,55 +232,6 @@ fn laguerre_recurrence(n: usize, a: f64) -> (Vec<f64>, Vec<f64>) {
     (al, b)
 }
 
-/// Reference half-range recurrence for integer `k` (smooth integrand), independent of the
-/// library's discretisation: Stieltjes on 40-point Gauss-Legendre panels, geometrically graded
-/// towards the hard edge at 0 (`[0, 0.4/2^10], .., [0.2, 0.4]`, where the orthonormal
-/// polynomials oscillate fastest), then of width 0.4 up to `2 sqrt(n) + 12`.
-fn half_range_reference_recurrence(n: usize, k: f64) -> (Vec<f64>, Vec<f64>) {
-    let gl = gauss_legendre(40).unwrap();
-    let h = 0.4;
-    let len = 2.0 * (n as f64).sqrt() + 12.0;
-    let mut edges = vec![0.0];
-    edges.extend((0..=10).rev().map(|g| h / 2f64.powi(g)));
-    edges.extend((2..=(len / h).ceil() as usize).map(|p| p as f64 * h));
-    // v_0(i) = sqrt(W_i / mu0), W_i = discretisation weight; taken as exp(ln W_i / 2), since
-    // W_i itself underflows (x >~ 38) where v_j(i) is still significant for j ~ 250.
-    let (mut xs, mut v) = (Vec::new(), Vec::new());
-    for e in edges.windows(2) {
-        let (c, half) = (0.5 * (e[0] + e[1]), 0.5 * (e[1] - e[0]));
-        for (&t, &w) in gl.nodes.iter().zip(&gl.weights) {
-            let x: f64 = c + half * t;
-            xs.push(x);
-            v.push((0.5 * ((half * w).ln() + k * x.ln() - 0.5 * x * x)).exp());
-        }
-    }
-    let norm = comp_sum(v.iter().map(|x| x * x)).sqrt();
-    v.iter_mut().for_each(|x| *x /= norm);
-    let mut vprev = vec![0.0; xs.len()];
-    let (mut alpha, mut beta) = (
-        vec![],
-        vec![libm::exp2(0.5 * (k - 1.0)) * libm::tgamma(0.5 * (k + 1.0))],
-    );
-    let mut sbp = 0.0;
-    for j in 0..n {
-        let a = comp_sum((0..xs.len()).map(|i| xs[i] * v[i] * v[i]));
-        alpha.push(a);
-        if j + 1 == n {
-            break;
-        }
-        let u: Vec<f64> = (0..xs.len())
-            .map(|i| (xs[i] - a) * v[i] - sbp * vprev[i])
-            .collect();
-        let b = comp_sum(u.iter().map(|x| x * x));
-        beta.push(b);
-        let sb = b.sqrt();
-        vprev = v;
-        v = u.iter().map(|x| x / sb).collect();
-        sbp = sb;
-    }
-    (alpha, beta)
-}
-
 /// Nodes strictly increasing and inside `(lo, hi)`, weights positive and finite.
 fn assert_structure(rule: &GaussRule, n: usize, lo: f64, hi: f64, what: &str) {
     assert_eq!(rule.len(), n, "{what}");
@@ -377,17 +298,6 @@ fn laguerre_moments() {
     }
 }
 
-#[test]
-fn half_range_moments() {
-    for k in [2.0, 3.0, 0.0, 0.5, -0.5, 1.0, 7.25] {
-        for n in NS {
-            let r = half_range(n, k).unwrap();
-            let err = half_range_moment_error(&r, k);
-            assert!(err <= TOL, "half-range n={n} k={k}: moment error {err:e}");
-        }
-    }
-}
-
 /// Full exactness at the largest supported order (every monomial up to degree 2*MAX_NODES-1).
 #[test]
 fn moments_at_max_nodes() {
@@ -400,10 +310,6 @@ fn moments_at_max_nodes() {
         let err = laguerre_moment_error(&gauss_laguerre(n, a).unwrap(), a);
         assert!(err <= TOL, "Laguerre n={n} a={a}: {err:e}");
     }
-    for k in [2.0, 3.0] {
-        let err = half_range_moment_error(&half_range(n, k).unwrap(), k);
-        assert!(err <= TOL, "half-range n={n} k={k}: {err:e}");
-    }
 }
 
 /// Exponents near -1 (mass concentrated at a tiny first node) and large exponents.
@@ -414,13 +320,6 @@ fn moments_extreme_parameters() {
             let err = laguerre_moment_error(&gauss_laguerre(n, a).unwrap(), a);
             assert!(err <= TOL, "Laguerre n={n} a={a}: {err:e}");
         }
-        for k in [-0.9999999, 100.0] {
-            let err = half_range_moment_error(&half_range(n, k).unwrap(), k);
-            assert!(err <= TOL, "half-range n={n} k={k}: {err:e}");
-        }
-        // Total mass ~ 5e306: weights stay finite and positive.
-        let r = half_range(n, 300.0).unwrap();
-        assert!(r.weights.iter().all(|&w| w > 0.0 && w.is_finite()));
     }
 }
 
@@ -440,17 +339,6 @@ fn orthonormality_hermite_legendre_laguerre() {
             let (a, b) = laguerre_recurrence(n, alpha);
             let err = orthonormality_error(&gauss_laguerre(n, alpha).unwrap(), &a, &b);
             assert!(err <= ORTHO_TOL, "Laguerre n={n} a={alpha}: {err:e}");
-        }
-    }
-}
-
-#[test]
-fn orthonormality_half_range() {
-    for k in [2.0, 3.0] {
-        let (a, b) = half_range_reference_recurrence(MAX_NODES, k);
-        for n in [5, 20, 60, 120, MAX_NODES] {
-            let err = orthonormality_error(&half_range(n, k).unwrap(), &a, &b);
-            assert!(err <= ORTHO_TOL, "half-range n={n} k={k}: {err:e}");
         }
     }
 }
@@ -640,13 +528,7 @@ fn moment_check_detects_perturbed_weight_and_node() {
     p.nodes[3 * r.len() / 4] *= 1.0 + 1e-12;
     assert!(hermite_moment_error(&p) > TOL);
 
-    let (k, n) = (3.0, 60);
-    let r = half_range(n, k).unwrap();
-    assert!(half_range_moment_error(&r, k) <= TOL);
-    let mut p = r.clone();
-    p.weights[n / 2] *= 1.0 + 1e-11;
-    assert!(half_range_moment_error(&p, k) > TOL);
-
+    let n = 60;
     let r = gauss_laguerre(n, 0.5).unwrap();
     let mut p = r.clone();
     p.weights[n / 2] *= 1.0 + 1e-11;
@@ -667,10 +549,6 @@ fn orthonormality_check_detects_perturbed_tail_weight() {
     assert!(orthonormality_error(&p, &a, &b) > ORTHO_TOL);
     let (a, b) = laguerre_recurrence(n, 0.5);
     let mut p = gauss_laguerre(n, 0.5).unwrap();
-    p.weights[n - 1] *= 1.0 + 1e-10;
-    assert!(orthonormality_error(&p, &a, &b) > ORTHO_TOL);
-    let (a, b) = half_range_reference_recurrence(n, 2.0);
-    let mut p = half_range(n, 2.0).unwrap();
     p.weights[n - 1] *= 1.0 + 1e-10;
     assert!(orthonormality_error(&p, &a, &b) > ORTHO_TOL);
 }
@@ -718,9 +596,6 @@ fn structure_and_symmetry() {
         for a in [-0.9, 0.5, 10.0] {
             assert_structure(&gauss_laguerre(n, a).unwrap(), n, 0.0, inf, "Laguerre");
         }
-        for k in [-0.5, 2.0, 3.0] {
-            assert_structure(&half_range(n, k).unwrap(), n, 0.0, inf, "half-range");
-        }
     }
     // At MAX_NODES the extreme tail weights of the unbounded rules may underflow (module docs):
     // require non-negative weights, positive ones where representable in normal range.
@@ -729,7 +604,6 @@ fn structure_and_symmetry() {
         gauss_hermite(n).unwrap(),
         gauss_legendre(n).unwrap(),
         gauss_laguerre(n, 0.5).unwrap(),
-        half_range(n, 2.0).unwrap(),
     ];
     for r in &rules {
         assert_eq!(r.len(), n);
@@ -739,10 +613,10 @@ fn structure_and_symmetry() {
     assert_symmetric(&rules[0], "Hermite");
     assert_symmetric(&rules[1], "Legendre");
     assert!(rules[1].nodes[0] > -1.0 && rules[1].weights.iter().all(|&w| w > 0.0));
-    assert!(rules[2].nodes[0] > 0.0 && rules[3].nodes[0] > 0.0);
-    // Hermite, Legendre and half-range weights are still all in the normal range at MAX_NODES;
-    // the Laguerre ones underflow beyond x ~ 740 (n >~ 170).
-    for r in [&rules[0], &rules[1], &rules[3]] {
+    assert!(rules[2].nodes[0] > 0.0);
+    // Hermite and Legendre weights are still all in the normal range at MAX_NODES; the
+    // Laguerre ones underflow beyond x ~ 740 (n >~ 170).
+    for r in [&rules[0], &rules[1]] {
         assert!(r.weights.iter().all(|&w| w >= f64::MIN_POSITIVE));
     }
 }
@@ -765,12 +639,6 @@ fn weights_sum_to_total_mass() {
             0.5 * std::f64::consts::PI.sqrt(),
             "Laguerre",
         );
-        check(
-            &half_range(n, 2.0).unwrap(),
-            (0.5 * std::f64::consts::PI).sqrt(),
-            "half-range k=2",
-        );
-        check(&half_range(n, 3.0).unwrap(), 2.0, "half-range k=3");
     }
 }
 
@@ -792,10 +660,10 @@ fn small_rules_closed_form() {
     let s2 = 2f64.sqrt();
     assert!(close(r.nodes[0], 2.0 - s2) && close(r.nodes[1], 2.0 + s2));
     assert!(close(r.weights[0], (2.0 + s2) / 4.0) && close(r.weights[1], (2.0 - s2) / 4.0));
-    // One-point half-range rule: node m1/m0, weight m0. k = 3: m0 = 2, m1 = 3 sqrt(pi/2).
-    let r = half_range(1, 3.0).unwrap();
-    assert!(close(r.weights[0], 2.0));
-    assert!((r.nodes[0] - 1.5 * (0.5 * std::f64::consts::PI).sqrt()).abs() <= 1e-14);
+    // One-point Laguerre rule: node m1/m0 = a + 1, weight m0 = Gamma(a + 1).
+    let r = gauss_laguerre(1, 0.5).unwrap();
+    assert!(close(r.weights[0], 0.5 * std::f64::consts::PI.sqrt()));
+    assert!(close(r.nodes[0], 1.5));
 }
 
 #[test]
@@ -812,23 +680,19 @@ fn integrate_smooth_functions() {
     let r = gauss_laguerre(60, 0.5).unwrap();
     let exact = libm::tgamma(1.5) / 2f64.powf(1.5);
     assert!((r.integrate(|x| (-x).exp()) / exact - 1.0).abs() <= 1e-13);
-    // int_0^inf x^2 exp(-x^2/2) exp(-x^2/2) dx = sqrt(pi)/4
-    let r = half_range(60, 2.0).unwrap();
-    let exact = std::f64::consts::PI.sqrt() / 4.0;
-    assert!((r.integrate(|x| (-0.5 * x * x).exp()) / exact - 1.0).abs() <= 1e-13);
 }
 
 #[test]
 fn repeated_and_concurrent_calls_agree() {
-    let a = half_range(50, 2.0).unwrap();
-    let b = half_range(50, 2.0).unwrap();
+    let a = gauss_laguerre(50, 2.0).unwrap();
+    let b = gauss_laguerre(50, 2.0).unwrap();
     assert_eq!(a, b);
     let handles: Vec<_> = (0..2)
         .map(|_| {
             std::thread::spawn(|| {
                 (
                     gauss_laguerre(33, 1.25).unwrap(),
-                    half_range(33, 1.5).unwrap(),
+                    gauss_hermite(33).unwrap(),
                 )
             })
         })
@@ -856,7 +720,6 @@ fn bad_input_returns_err() {
         order(gauss_hermite(n).unwrap_err(), n);
         order(gauss_legendre(n).unwrap_err(), n);
         order(gauss_laguerre(n, 0.5).unwrap_err(), n);
-        order(half_range(n, 2.0).unwrap_err(), n);
     }
     let param = |r: sonine::Result<GaussRule>| {
         assert!(matches!(r, Err(SonineError::InvalidParameter(_))), "{r:?}");
@@ -871,10 +734,6 @@ fn bad_input_returns_err() {
     ] {
         param(gauss_laguerre(10, a));
     }
-    for k in [-1.5, -1.0, f64::NAN, f64::INFINITY, 1000.0] {
-        param(half_range(10, k));
-    }
     // Parameters just inside the domain work.
     assert!(gauss_laguerre(10, -0.999).is_ok());
-    assert!(half_range(10, -0.9).is_ok());
 }
