@@ -11,8 +11,12 @@
 //!
 //! Statistical engines: [`batch_eigenvalues`] assembles B independent batches, takes the
 //! eigenvalues of the batch-mean matrix Lambda-bar (the all-sample estimate) and pairs every
-//! batch's eigenvalues with them; the error bar of each eigenvalue is the standard error of the
+//! batch's eigenvalues with them; the error bar of each eigenvalue is one standard error of the
 //! mean of its paired batch values, s_B / sqrt(B), separately for the real and imaginary parts.
+//! It is not a confidence interval: with B batches (deviation from the exact value)/bar follows
+//! Student's t with B - 1 degrees of freedom, so one bar covers the exact value with probability
+//! 0.65 for B = 8 (0.61 for B = 4), and a 95% interval is t_(B-1, 0.975) bars (2.36 for B = 8,
+//! 3.18 for B = 4); docs/engines.md has the measured coverage.
 //! [`first_order_errors`] gives the independent cross-check of first-order perturbation theory,
 //! delta lambda_i = y_i^H (delta Lambda) x_i / (y_i^H x_i), from the element errors alone.
 
@@ -323,7 +327,8 @@ pub struct BatchBlock {
     pub l: usize,
     /// Eigenvalues of the batch-mean block, sorted as [`eigenvalues`].
     pub values: Vec<c64>,
-    /// Standard errors [re, im] of each eigenvalue: s_B/sqrt(B) of its paired batch values.
+    /// Standard errors [re, im] of each eigenvalue: one s_B/sqrt(B) of its paired batch values
+    /// (coverage of Student's t with B - 1 degrees of freedom, see the module doc).
     pub errors: Vec<[f64; 2]>,
     /// The paired eigenvalues of every batch: `batch_values[b][i]` belongs to `values[i]`.
     pub batch_values: Vec<Vec<c64>>,
@@ -392,9 +397,12 @@ fn deviation_error(v: c64, expected: f64, err: [f64; 2]) -> f64 {
 /// samples for a total of S). Every batch assembles all blocks of `request`; the reported
 /// eigenvalues are those of the batch-mean Lambda-bar (the all-sample estimate), and each is
 /// paired ([`pair_eigenvalues`]) with one eigenvalue lambda_i^(b) of every batch. Its error is
-/// the standard error of the batch mean, sigma = sqrt(sum_b (lambda_i^(b) - mean)^2 / (B(B-1))),
-/// for the real and imaginary parts separately (with B batches the ratio of the deviation to
-/// sigma follows Student's t with B - 1 degrees of freedom); the two members of a complex
+/// one standard error of the batch mean, sigma = sqrt(sum_b (lambda_i^(b) - mean)^2 / (B(B-1)))
+/// = s_B/sqrt(B), for the real and imaginary parts separately. sigma is not widened to a
+/// confidence interval: the ratio of the deviation from the exact value to sigma follows
+/// Student's t with B - 1 degrees of freedom, so one sigma covers with probability
+/// P(|t_(B-1)| < 1) (0.65 for B = 8) and a 95% interval is t_(B-1, 0.975) sigma (2.36 sigma for
+/// B = 8; see the module doc). The two members of a complex
 /// conjugate pair get the larger of their two errors of each part, because batches can swap
 /// the partners or split them into two real eigenvalues. The hydrodynamic modes of
 /// Lambda-bar carry `deviation_err` from the same errors. Exact engines are refused (they have

@@ -40,7 +40,8 @@ pub struct EngineArgs {
     /// Monte Carlo: random seed (same seed, same numbers).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Monte Carlo: independent batches for the transport error bars.
+    /// Monte Carlo: independent batches B for the error bars (one standard error s/sqrt(B) of
+    /// the batch mean; its coverage is Student's t with B - 1 degrees of freedom).
     #[arg(long, default_value_t = 8)]
     pub batches: usize,
 }

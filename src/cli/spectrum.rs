@@ -1,8 +1,9 @@
 //! `sonine spectrum` / `spectrum`: eigenvalues, eigenvectors and matrices of the Galerkin blocks.
 //!
 //! With the exact Gauss engine the eigenvalues are exact to rounding. With `--engine montecarlo`
-//! the samples are split into `--batches` independent batches and every eigenvalue carries the
-//! standard error of the batch mean ([`sonine::spectrum::batch_eigenvalues`]); the reported
+//! the samples are split into `--batches` independent batches and every eigenvalue carries one
+//! standard error of the batch mean, s_B/sqrt(B), whose coverage is Student's t with B - 1
+//! degrees of freedom ([`sonine::spectrum::batch_eigenvalues`]); the reported
 //! eigenvalues, vectors and matrices are those of the batch-mean block.
 
 use super::common::{parse_reference, progress};
@@ -76,7 +77,8 @@ pub struct SpectrumArgs {
     /// Monte Carlo only: samples per block, over all batches [default: 1000000].
     #[arg(long)]
     pub samples: Option<u64>,
-    /// Monte Carlo only: independent batches for the eigenvalue error bars [default: 8].
+    /// Monte Carlo only: independent batches B for the eigenvalue error bars (one standard error
+    /// s/sqrt(B); coverage Student's t with B - 1 degrees of freedom) [default: 8].
     #[arg(long)]
     pub batches: Option<usize>,
     /// Monte Carlo only: random seed; the same seed gives the same numbers [default: 1].
@@ -503,7 +505,8 @@ fn spectrum_table(r: &SpectrumOut) -> String {
         );
         let _ = writeln!(
             s,
-            "# standard error of the batch mean (values are those of the batch-mean block)"
+            "# standard error of the batch mean, s/sqrt(B) (coverage: Student's t, B - 1 degrees\n\
+             # of freedom; values are those of the batch-mean block)"
         );
     }
     for b in &r.blocks {

@@ -75,9 +75,13 @@
 //! [`super::assemble`] adds the errors of the k's, which enter Lambda with weights a_k, in
 //! quadrature and so ignores that (weak, a_2 being small) correlation. Quantities derived from
 //! many elements, such as eigenvalues, get their error bars from independent batches instead
-//! ([`crate::spectrum::batch_eigenvalues`]). The standard error of an element is sqrt(var/S),
-//! with the per-sample variance var from the sums of X and X^2 of each chunk merged over chunks
-//! with the pairwise (Chan et al.) update.
+//! ([`crate::spectrum::batch_eigenvalues`]). The standard error of an element is
+//! sqrt(M2 / ((S - 1) S)), M2 = sum_i (X_i - mean)^2 the sum of squared deviations: within a
+//! chunk mean and M2 are updated sample by sample (Welford: delta = X_t - mean_(t-1),
+//! mean_t = mean_(t-1) + delta/t, M2_t = M2_(t-1) + delta (X_t - mean_t)), and the chunks are
+//! merged with the pairwise update of Chan et al. (M2 = M2_a + M2_b + delta^2 n_a n_b/(n_a + n_b)).
+//! Neither step subtracts two large sums, so an element whose mean is large against its spread
+//! keeps its variance (the one-pass sum(X^2) - sum(X)^2/S loses it to cancellation).
 //!
 //! Reproducibility: the S samples are split into [`CHUNKS`] fixed chunks (sizes differ by at most
 //! one); chunk j uses the Xoshiro256++ stream `seed_from_u64(seed)` advanced by j jumps (2^128
@@ -140,17 +144,52 @@ struct Setup {
     half_sphere: f64,
 }
 
-/// Sums of X and X^2 over one chunk; layout [k][n][n'].
-struct Sums {
+/// Running means and sums of squared deviations M2 of a set of quantities over `count`
+/// samples (layout [k][n][n'] in the engine).
+#[derive(Clone, Debug)]
+struct Moments {
     count: u64,
-    s1: Vec<f64>,
-    s2: Vec<f64>,
+    mean: Vec<f64>,
+    m2: Vec<f64>,
+}
+
+impl Moments {
+    fn new(len: usize) -> Self {
+        Self {
+            count: 0,
+            mean: vec![0.0; len],
+            m2: vec![0.0; len],
+        }
+    }
+
+    /// Merge `other` into `self` (Chan et al.): the combined mean and
+    /// M2 = M2_a + M2_b + delta^2 n_a n_b / (n_a + n_b), delta = mean_b - mean_a.
+    fn merge(&mut self, other: &Moments) {
+        if other.count == 0 {
+            return;
+        }
+        let (na, nb) = (self.count as f64, other.count as f64);
+        let tot = na + nb;
+        for i in 0..self.mean.len() {
+            let delta = other.mean[i] - self.mean[i];
+            self.mean[i] += delta * nb / tot;
+            self.m2[i] += other.m2[i] + delta * delta * na * nb / tot;
+        }
+        self.count += other.count;
+    }
+}
+
+/// One Welford step for the sample `x`, the t-th of its chunk (`inv_t` = 1/t).
+#[inline(always)]
+fn welford(mean: &mut f64, m2: &mut f64, x: f64, inv_t: f64) {
+    let delta = x - *mean;
+    *mean += delta * inv_t;
+    *m2 += delta * (x - *mean);
 }
 
 /// Per-sample scratch vectors.
 struct Scratch {
     u: Vec<f64>,
-    u2: Vec<f64>,
     z: Vec<f64>,
     sk: Vec<f64>,
 }
@@ -199,7 +238,8 @@ impl Setup {
         }
     }
 
-    /// Add the sample (e1, e2, s) to the sums s1 (of X) and s2 (of X^2), [k][n][n'] layout:
+    /// Add the sample (e1, e2, s), the t-th of its chunk (`inv_t` = 1/t), to the running moments
+    /// (Welford, [k][n][n'] layout):
     /// c1 = sqrt(lambda theta_chi) e1 carries chi_k, c2 = sqrt(lambda theta) e2 the trial function,
     /// and the test vector is z_n = K [phi_n(c1') + phi_n(c2') - phi_n(c1) - phi_n(c2)] with one
     /// kernel K = (|S|/2)|s.g| for all four terms. `w0` is the importance weight.
@@ -211,9 +251,9 @@ impl Setup {
         e2: &[f64; 3],
         s: &[f64; 3],
         w0: f64,
+        inv_t: f64,
         w: &mut Scratch,
-        s1: &mut [f64],
-        s2: &mut [f64],
+        acc: &mut Moments,
     ) {
         let (n, l, d) = (self.n, self.l, self.d);
         let c1 = scaled(self.fchi, e1);
@@ -223,11 +263,8 @@ impl Setup {
         let v = self.beta * sg;
         let c1p = [c1[0] - v * s[0], c1[1] - v * s[1], c1[2] - v * s[2]];
         let c2p = [c2[0] + v * s[0], c2[1] + v * s[1], c2[2] + v * s[2]];
-        // trial values p_n'(|c2|^2/theta) and their squares
+        // trial values p_n'(|c2|^2/theta)
         self.rec.write(self.lambda * dot(e2, e2), 1.0, &mut w.u);
-        for (y, &x) in w.u2.iter_mut().zip(&w.u) {
-            *y = x * x;
-        }
         // test function at the four velocities, weighted by +K (gain) and -K (loss); for the
         // collision invariants the four terms cancel exactly (phi = 1) or to rounding (phi = c)
         let t2 = dot(&c2, &c2);
@@ -245,45 +282,40 @@ impl Setup {
             [kern * q[0], kern * q[1], -kern * q[2], -kern * q[3]],
             &mut w.z,
         );
-        // X_(k,n,n') = w0 S_k(|c1|^2/theta_chi) z_n u_n': accumulate X and X^2
+        // X_(k,n,n') = w0 S_k(|c1|^2/theta_chi) z_n u_n': update its mean and M2
         sonine_values(d, self.lambda * dot(e1, e1), &mut w.sk);
         let nn = n * n;
         for (j, &k) in self.chi.iter().enumerate() {
             let wk = w0 * w.sk[k];
-            let b1 = &mut s1[j * nn..(j + 1) * nn];
-            let b2 = &mut s2[j * nn..(j + 1) * nn];
+            let mean = &mut acc.mean[j * nn..(j + 1) * nn];
+            let m2 = &mut acc.m2[j * nn..(j + 1) * nn];
             for i in 0..n {
                 let zi = wk * w.z[i];
-                let zi2 = zi * zi;
-                for (x, &y) in b1[i * n..(i + 1) * n].iter_mut().zip(&w.u) {
-                    *x += zi * y;
-                }
-                for (x, &y) in b2[i * n..(i + 1) * n].iter_mut().zip(&w.u2) {
-                    *x += zi2 * y;
+                let row = i * n..(i + 1) * n;
+                for ((m, q), &y) in mean[row.clone()].iter_mut().zip(&mut m2[row]).zip(&w.u) {
+                    welford(m, q, zi * y, inv_t);
                 }
             }
         }
     }
 
-    /// Sums of one chunk of `count` samples from `rng`.
-    fn chunk(&self, mut rng: Xoshiro256PlusPlus, count: u64) -> Sums {
+    /// Moments of one chunk of `count` samples from `rng`.
+    fn chunk(&self, mut rng: Xoshiro256PlusPlus, count: u64) -> Moments {
         let n = self.n;
-        let per = self.chi.len() * n * n;
-        let mut s1 = vec![0.0; per];
-        let mut s2 = vec![0.0; per];
+        let mut acc = Moments::new(self.chi.len() * n * n);
         let mut w = Scratch {
             u: vec![0.0; n],
-            u2: vec![0.0; n],
             z: vec![0.0; n],
             sk: vec![0.0; self.kmax + 1],
         };
-        for _ in 0..count {
+        for t in 1..=count {
             let (e1, e2, s) = self.draw(&mut rng);
             // weight of the true to the widened Gaussians
             let w0 = self.wnorm * (-(self.lambda - 1.0) * (dot(&e1, &e1) + dot(&e2, &e2))).exp();
-            self.add_sample(&e1, &e2, &s, w0, &mut w, &mut s1, &mut s2);
+            self.add_sample(&e1, &e2, &s, w0, 1.0 / t as f64, &mut w, &mut acc);
         }
-        Sums { count, s1, s2 }
+        acc.count = count;
+        acc
     }
 }
 
@@ -364,29 +396,18 @@ impl MonteCarloEngine {
             tasks.push((rng.clone(), base + u64::from(j < rem)));
             rng.jump();
         }
-        let sums: Vec<Sums> = tasks
+        let chunks: Vec<Moments> = tasks
             .into_par_iter()
             .map(|(r, c)| setup.chunk(r, c))
             .collect();
 
-        // merge in chunk order: running mean and M2 (sum of squared deviations), Chan's update
-        let len = chi.len() * n * n;
-        let mut mean = vec![0.0; len];
-        let mut m2 = vec![0.0; len];
-        let mut count = 0u64;
-        for c in sums.iter().filter(|c| c.count > 0) {
-            let (na, nb) = (count as f64, c.count as f64);
-            let tot = na + nb;
-            for i in 0..len {
-                let mb = c.s1[i] / nb;
-                let m2b = (c.s2[i] - c.s1[i] * mb).max(0.0);
-                let delta = mb - mean[i];
-                mean[i] += delta * nb / tot;
-                m2[i] += m2b + delta * delta * na * nb / tot;
-            }
-            count += c.count;
+        // merge in chunk order (Chan's pairwise update)
+        let mut all = Moments::new(chi.len() * n * n);
+        for c in &chunks {
+            all.merge(c);
         }
-        let s = count as f64;
+        let (mean, m2) = (&all.mean, &all.m2);
+        let s = all.count as f64;
         let pref = libm::tgamma(df / 2.0) * spec.theta().powi(-(l as i32));
         let nn = n * n;
         let value = |off: usize| Mat::<f64>::from_fn(n, n, |i, j| pref * mean[off + i * n + j]);
@@ -429,5 +450,65 @@ impl CollisionEngine for MonteCarloEngine {
         let kmax = chi.iter().copied().max().unwrap_or(0);
         let width = Self::sampling_width(spec.l(), spec.n(), kmax);
         Ok((self.components_with_width(spec, chi, width)?, None))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{welford, Moments};
+
+    /// Moments of `xs` split into chunks of `chunk` samples, each accumulated by the engine's
+    /// Welford step and merged by its Chan update.
+    fn moments(xs: &[f64], chunk: usize) -> Moments {
+        let mut all = Moments::new(1);
+        for part in xs.chunks(chunk) {
+            let mut c = Moments::new(1);
+            for (t, &x) in part.iter().enumerate() {
+                welford(&mut c.mean[0], &mut c.m2[0], x, 1.0 / (t + 1) as f64);
+            }
+            c.count = part.len() as u64;
+            all.merge(&c);
+        }
+        all
+    }
+
+    /// A large mean with a tiny spread: x_i = 1e9 + 1e-3 (i mod 7 - 3). The exact M2 is
+    /// n/7 * 1e-6 * (9 + 4 + 1 + 0 + 1 + 4 + 9) for n a multiple of 7. The one-pass formula
+    /// sum x^2 - (sum x)^2 / n, which the engine used before, loses every digit here (its
+    /// rounding error is ~ eps * n * 1e18 = 1e5 n against M2 = 4e-6 n); Welford within chunks and
+    /// the Chan merge keep M2 to ~1e-6 relative (the spread is 1e-12 of the mean).
+    #[test]
+    fn variance_survives_a_large_mean() {
+        let n = 7 * 1000;
+        let xs: Vec<f64> = (0..n)
+            .map(|i| 1e9 + 1e-3 * ((i % 7) as f64 - 3.0))
+            .collect();
+        let exact = (n / 7) as f64 * 1e-6 * 28.0;
+        for chunk in [n, 64, 7 * 13, 1] {
+            let m = moments(&xs, chunk);
+            assert_eq!(m.count, n as u64);
+            assert!((m.mean[0] / 1e9 - 1.0).abs() < 1e-15, "chunk {chunk}: {}", m.mean[0]);
+            let rel = (m.m2[0] / exact - 1.0).abs();
+            assert!(rel < 1e-4, "chunk {chunk}: M2 = {} against {exact}", m.m2[0]);
+        }
+        // the data are a real cancellation case: the one-pass formula is wrong by orders of
+        // magnitude (or clipped to 0)
+        let (s1, s2) = xs.iter().fold((0.0, 0.0), |(a, b), &x| (a + x, b + x * x));
+        let one_pass = (s2 - s1 * (s1 / n as f64)).max(0.0);
+        assert!((one_pass / exact - 1.0).abs() > 0.5, "one-pass M2 = {one_pass}");
+    }
+
+    /// Merging is exact bookkeeping: an empty chunk changes nothing, and two halves merge to the
+    /// moments of the whole (against a two-pass computation).
+    #[test]
+    fn merge_matches_two_pass() {
+        let xs: Vec<f64> = (0..1000).map(|i| ((i * 37) % 101) as f64 * 0.25 - 3.0).collect();
+        let mean = xs.iter().sum::<f64>() / xs.len() as f64;
+        let m2: f64 = xs.iter().map(|x| (x - mean) * (x - mean)).sum();
+        let mut m = moments(&xs, 333);
+        m.merge(&Moments::new(1));
+        assert_eq!(m.count, 1000);
+        assert!((m.mean[0] - mean).abs() < 1e-13 * mean.abs().max(1.0));
+        assert!((m.m2[0] / m2 - 1.0).abs() < 1e-13);
     }
 }
