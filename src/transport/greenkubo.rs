@@ -1,0 +1,415 @@
+//! The Green-Kubo vectors and solves at one basis size (module docs of [`crate::transport`]):
+//! the projections y_S, x_3, x_1 (l = 1) and y_D, x_2 (l = 2) of the source and observable, the
+//! momentum projector P and deflation, the plateau margins, the long-time solves and the
+//! finite-time curves from one eigendecomposition per block.
+
+use super::{check_basis, Coefficient, Diagnostics, Margins, Quantities, Quantity};
+use crate::collision::Assembly;
+use crate::error::{Result, SonineError};
+use crate::model::basis::{radial_norm, sphere_area, RecurrenceTable};
+use crate::model::reference::ReferenceState;
+use crate::references::{eta_tilde_0, kappa_tilde_0};
+use crate::spectrum::{self, Eigen};
+use crate::verdict::Point;
+use faer::prelude::Solve;
+use faer::{c64, Mat};
+use std::f64::consts::PI;
+
+/// Finite-time Green-Kubo curves on a grid of s (reduced like the coefficients). Without a
+/// plateau a growing mode makes the curve diverge; values that overflow are NaN (null in JSON).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Curves {
+    /// Times s (units of l/v0 accumulated, (2.8)).
+    pub s: Vec<f64>,
+    /// kappa~(s)/kappa~0.
+    pub kappa: Option<Vec<f64>>,
+    /// mu~(s)/kappa~0.
+    pub mu: Option<Vec<f64>>,
+    /// eta~(s)/eta~0.
+    pub eta: Option<Vec<f64>>,
+}
+
+/// The raw Galerkin values at one basis size N, before any verdict (the low-level result of
+/// [`evaluate`] and [`raw`]; [`Transport`] adds the verdicts).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Evaluation {
+    /// Dimension.
+    pub d: usize,
+    /// alpha.
+    pub alpha: f64,
+    /// Basis size N.
+    pub basis: usize,
+    /// Basis scale theta.
+    pub theta: f64,
+    /// zeta0 of the reference state.
+    pub zeta0: f64,
+    /// kappa* (None if not requested).
+    pub kappa: Option<Coefficient>,
+    /// mu*.
+    pub mu: Option<Coefficient>,
+    /// eta*.
+    pub eta: Option<Coefficient>,
+    /// Plateau margins.
+    pub margins: Margins,
+    /// Momentum eigenvalue used for the projection [re, im].
+    pub momentum_eigenvalue: Option<[f64; 2]>,
+    /// Spectral diagnostics of the blocks used.
+    pub diagnostics: Diagnostics,
+    /// Green-Kubo curves if requested.
+    pub curves: Option<Curves>,
+}
+
+impl Evaluation {
+    /// The coefficient of `q` (None if not requested).
+    pub fn coefficient(&self, q: Quantity) -> Option<&Coefficient> {
+        match q {
+            Quantity::Kappa => self.kappa.as_ref(),
+            Quantity::Mu => self.mu.as_ref(),
+            Quantity::Eta => self.eta.as_ref(),
+        }
+    }
+
+    /// The plateau margin that governs `q`.
+    pub fn margin(&self, q: Quantity) -> Option<f64> {
+        match q {
+            Quantity::Kappa => self.margins.kappa,
+            Quantity::Mu => self.margins.mu,
+            Quantity::Eta => self.margins.eta,
+        }
+    }
+
+    /// The worst eigenvalue condition number of the block `q` is computed from.
+    pub fn condition(&self, q: Quantity) -> Option<f64> {
+        match q {
+            Quantity::Kappa | Quantity::Mu => self.diagnostics.worst_condition_l1,
+            Quantity::Eta => self.diagnostics.worst_condition_l2,
+        }
+    }
+
+    /// What this basis size says about `q`, for the verdict rules.
+    pub fn point(&self, q: Quantity) -> Point {
+        Point {
+            n: self.basis,
+            value: self.coefficient(q).and_then(Coefficient::value),
+            margin: self.margin(q),
+            condition: self.condition(q),
+        }
+    }
+}
+
+/// v_n = int_0^inf c^(d-1+2l) e^(-c^2/tw) f(c) p_n(c^2/theta) dc, n < nb (p_n the orthonormal
+/// Laguerre polynomials of block l), with an nq-node Gauss-Laguerre rule in x = c^2/tw; exact when
+/// f is a polynomial in c^2 of degree < 2 nq - nb.
+fn radial_projection(
+    d: usize,
+    l: usize,
+    tw: f64,
+    nq: usize,
+    (nb, theta): (usize, f64),
+    f: impl Fn(f64) -> f64,
+) -> Result<Vec<f64>> {
+    let a = l as f64 + d as f64 / 2.0 - 1.0;
+    let rule = crate::quadrature::gauss_laguerre(nq, a)?;
+    let table = RecurrenceTable::new(d, l, nb);
+    let mut v = vec![0.0; nb];
+    for (x, w) in rule.nodes.iter().zip(&rule.weights) {
+        let c = (tw * x).sqrt();
+        table.accumulate(c * c / theta, w * f(c), &mut v);
+    }
+    let scale = 0.5 * tw.powf(a + 1.0);
+    v.iter_mut().for_each(|x| *x *= scale);
+    Ok(v)
+}
+
+/// Source and observable vectors of the Green-Kubo integrands.
+struct Vectors {
+    y_sigma: Vec<f64>,
+    x3: Vec<f64>,
+    x1: Vec<f64>,
+    y_d: Vec<f64>,
+    x2: Vec<f64>,
+}
+
+fn vectors(refs: &ReferenceState, nb: usize, theta: f64, q: &Quantities) -> Result<Vectors> {
+    let d = refs.d;
+    let df = d as f64;
+    let kn = radial_norm(d);
+    let sq = (sphere_area(d) / df).sqrt();
+    let nq = nb + refs.max_index() + 4;
+    let thc = refs.theta;
+    let basis = (nb, theta);
+    // trial-side Gaussian prefactor theta^(-d/2) pi^(-d/2) (its e^(-c^2/theta) is in the rule)
+    let gt = theta.powf(-df / 2.0) * PI.powf(-df / 2.0);
+    // chi and c chi' without their Gaussian e^(-c^2/thc), which is in the rule
+    let chi = |c: f64| refs.chi_and_radial_derivative_unweighted(c);
+    let (mut y_sigma, mut x3, mut x1, mut y_d, mut x2) = (vec![], vec![], vec![], vec![], vec![]);
+    if q.kappa || q.mu {
+        // test side of Sigma_z: y_n = int psi_n Sigma_z
+        //   = sq K theta^(-1/2) gt int c^(d+1) e^(-c^2/theta) p_n (c^2 - (d+2)/2)
+        let pre = sq * kn / theta.sqrt();
+        y_sigma = radial_projection(d, 1, theta, nq, basis, |c| {
+            gt * pre * (c * c - (df + 2.0) / 2.0)
+        })?;
+        // trial coefficients of c_z g(c): x_n = sq K theta^(-1/2) int c^(d+1) p_n g, with
+        // g = -(d chi + c chi') for c xi3 and (1 + d) chi + c chi' for c xi1 (2.17)
+        x3 = radial_projection(d, 1, thc, nq, basis, |c| {
+            let (ch, cd) = chi(c);
+            -pre * (df * ch + cd)
+        })?;
+        x1 = radial_projection(d, 1, thc, nq, basis, |c| {
+            let (ch, cd) = chi(c);
+            pre * ((1.0 + df) * ch + cd)
+        })?;
+    }
+    if q.eta {
+        // y_n = int psi_n c^2 Y_2m = K/theta gt int c^(d+3) e^(-c^2/theta) p_n
+        y_d = radial_projection(d, 2, theta, nq, basis, |_| gt * kn / theta)?;
+        // c_i c_j xi2_j = c_i c_j f with f = -chi'/c: x_n = K/theta int c^(d+3) p_n f
+        x2 = radial_projection(d, 2, thc, nq, basis, |c| -kn / theta * chi(c).1 / (c * c))?;
+    }
+    Ok(Vectors {
+        y_sigma,
+        x3,
+        x1,
+        y_d,
+        x2,
+    })
+}
+
+fn col(v: &[f64]) -> Mat<f64> {
+    Mat::from_fn(v.len(), 1, |i, _| v[i])
+}
+
+/// Solve (A + shift) z = b for real A, b and return y^T z.
+fn solve_dot(a: &Mat<f64>, shift: f64, b: &[f64], y: &[f64]) -> Result<f64> {
+    let n = a.nrows();
+    let m = Mat::from_fn(n, n, |i, j| a[(i, j)] + if i == j { shift } else { 0.0 });
+    let z = m.partial_piv_lu().solve(col(b));
+    let v: f64 = (0..n).map(|i| y[i] * z[(i, 0)]).sum();
+    if !v.is_finite() {
+        return Err(SonineError::LinearAlgebra(
+            "singular Green-Kubo solve".into(),
+        ));
+    }
+    Ok(v)
+}
+
+/// Index of the momentum mode (closest to +zeta0/2) in the l = 1 spectrum.
+fn momentum_index(e: &Eigen, zeta0: f64) -> usize {
+    spectrum::hydrodynamic_modes(1, &e.values, zeta0)[0].index
+}
+
+/// Remove the component of b along the right eigenvector r_m (oblique projector with l_m);
+/// real because the momentum mode is real.
+fn project(e: &Eigen, m: usize, b: &[f64]) -> Vec<f64> {
+    let r = e.right.as_ref().expect("vectors");
+    let l = e.left.as_ref().expect("vectors");
+    let n = b.len();
+    let lr: c64 = (0..n).map(|i| l[(i, m)].conj() * r[(i, m)]).sum();
+    let lb: c64 = (0..n).map(|i| l[(i, m)].conj() * b[i]).sum();
+    let c = lb / lr;
+    (0..n).map(|i| b[i] - (c * r[(i, m)]).re).collect()
+}
+
+/// Largest real part among eigenvalues except index `skip`, with the eigenvalue.
+fn leading(values: &[c64], skip: Option<usize>) -> Option<c64> {
+    values
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| Some(*i) != skip)
+        .map(|(_, v)| *v)
+        .max_by(|a, b| a.re.partial_cmp(&b.re).unwrap_or(std::cmp::Ordering::Equal))
+}
+
+/// The Green-Kubo time integral int_0^s e^(s' (lambda + shift)) ds' of one mode.
+fn mode_integral(lam: c64, shift: f64, s: f64) -> c64 {
+    let z = lam + c64::new(shift, 0.0);
+    if z.norm() * s < 1e-8 {
+        return c64::new(s, 0.0) + z * (s * s / 2.0);
+    }
+    ((z * s).exp() - c64::new(1.0, 0.0)) / z
+}
+
+/// y^T int_0^s e^(s'(A + shift)) ds' P b from the eigen-decomposition (mode `skip` removed).
+fn curve(e: &Eigen, skip: Option<usize>, shift: f64, b: &[f64], y: &[f64], s: &[f64]) -> Vec<f64> {
+    let r = e.right.as_ref().expect("vectors");
+    let l = e.left.as_ref().expect("vectors");
+    let n = b.len();
+    let terms: Vec<(c64, c64)> = (0..n)
+        .filter(|&i| Some(i) != skip)
+        .map(|i| {
+            let lr: c64 = (0..n).map(|k| l[(k, i)].conj() * r[(k, i)]).sum();
+            let lb: c64 = (0..n).map(|k| l[(k, i)].conj() * b[k]).sum();
+            let yr: c64 = (0..n).map(|k| r[(k, i)] * y[k]).sum();
+            (e.values[i], yr * lb / lr)
+        })
+        .collect();
+    s.iter()
+        .map(|&t| {
+            terms
+                .iter()
+                .map(|&(lam, w)| w * mode_integral(lam, shift, t))
+                .sum::<c64>()
+                .re
+        })
+        .collect()
+}
+
+/// Raw transport coefficients at the assembly's basis size from already assembled blocks
+/// (l = 1 for kappa/mu, l = 2 for eta); no verdict (see [`certify`]).
+pub fn evaluate(
+    asm: &Assembly,
+    refs: &ReferenceState,
+    q: &Quantities,
+    curve_s: Option<&[f64]>,
+) -> Result<Evaluation> {
+    let d = asm.d;
+    let z = asm.zeta0;
+    let nb = asm.basis;
+    check_basis(nb, q)?;
+    let v = vectors(refs, nb, asm.theta, q)?;
+    let k0 = kappa_tilde_0(d)?;
+    let e0 = eta_tilde_0(d)?;
+    let mut margins = Margins {
+        kappa: None,
+        mu: None,
+        eta: None,
+    };
+    let (mut kappa, mut mu, mut eta) = (None, None, None);
+    let mut curves = curve_s.map(|s| Curves {
+        s: s.to_vec(),
+        kappa: None,
+        mu: None,
+        eta: None,
+    });
+    let mut mom = None;
+    let mut diag = Diagnostics::default();
+    if q.kappa || q.mu {
+        let b1 = asm
+            .block(1)
+            .ok_or_else(|| SonineError::InvalidParameter("kappa/mu need the l = 1 block".into()))?;
+        let e = spectrum::eigen(&b1.lambda)?;
+        let m = momentum_index(&e, z);
+        mom = Some([e.values[m].re, e.values[m].im]);
+        let lead = leading(&e.values, Some(m));
+        diag.leading_l1 = lead.map(|v| [v.re, v.im]);
+        diag.worst_condition_l1 = worst(&e, Some(m));
+        let mk = lead.map(|v| -0.5 * z - v.re).unwrap_or(f64::INFINITY);
+        let mm = lead.map(|v| (0.0 - v.re).min(mk)).unwrap_or(f64::INFINITY);
+        margins.kappa = Some(mk);
+        margins.mu = Some(mm);
+        let x3 = project(&e, m, &v.x3);
+        let x1 = project(&e, m, &v.x1);
+        // deflate the momentum mode so the solves stay regular at alpha = 1
+        let lam = deflate(&b1.lambda, &e, m, -(1.0 + z));
+        let kt = -0.5 * solve_dot(&lam, 0.5 * z, &x3, &v.y_sigma)?;
+        let no_plateau = |bound: f64, what: &str| {
+            let v = lead.unwrap_or(c64::new(f64::NAN, f64::NAN));
+            Coefficient::NoPlateau {
+                l: 1,
+                eigenvalue: [v.re, v.im],
+                bound,
+                reason: format!(
+                    "no hydrodynamic plateau for {what}: l = 1 kinetic eigenvalue {:.6}{:+.6}i has Re >= {bound:.6}",
+                    v.re, v.im
+                ),
+            }
+        };
+        if q.kappa {
+            kappa = Some(if mk > 0.0 {
+                Coefficient::Value { value: kt / k0 }
+            } else {
+                no_plateau(-0.5 * z, "kappa")
+            });
+        }
+        if q.mu {
+            mu = Some(if mm > 0.0 {
+                let mt = -solve_dot(&lam, 0.0, &x1, &v.y_sigma)? + 2.0 * kt;
+                Coefficient::Value { value: mt / k0 }
+            } else {
+                no_plateau(if mk <= 0.0 { -0.5 * z } else { 0.0 }, "mu")
+            });
+        }
+        if let (Some(c), Some(s)) = (curves.as_mut(), curve_s) {
+            let kc = curve(&e, Some(m), 0.5 * z, &v.x3, &v.y_sigma, s);
+            if q.kappa {
+                c.kappa = Some(kc.iter().map(|x| 0.5 * x / k0).collect());
+            }
+            if q.mu {
+                let mc = curve(&e, Some(m), 0.0, &v.x1, &v.y_sigma, s);
+                c.mu = Some(mc.iter().zip(&kc).map(|(a, b)| (a + b) / k0).collect());
+            }
+        }
+    }
+    if q.eta {
+        let b2 = asm
+            .block(2)
+            .ok_or_else(|| SonineError::InvalidParameter("eta needs the l = 2 block".into()))?;
+        let pre = sphere_area(d) / (d as f64 * (d as f64 + 2.0));
+        let e2 = spectrum::eigen(&b2.lambda)?;
+        let lead = leading(&e2.values, None);
+        diag.leading_l2 = lead.map(|v| [v.re, v.im]);
+        diag.worst_condition_l2 = worst(&e2, None);
+        let me = lead.map(|v| 0.5 * z - v.re).unwrap_or(f64::INFINITY);
+        margins.eta = Some(me);
+        eta = Some(if me > 0.0 {
+            let et = -pre * solve_dot(&b2.lambda, -0.5 * z, &v.x2, &v.y_d)?;
+            Coefficient::Value { value: et / e0 }
+        } else {
+            let v = lead.unwrap_or(c64::new(f64::NAN, f64::NAN));
+            Coefficient::NoPlateau {
+                l: 2,
+                eigenvalue: [v.re, v.im],
+                bound: 0.5 * z,
+                reason: format!(
+                    "no hydrodynamic plateau for eta: l = 2 eigenvalue {:.6}{:+.6}i has Re >= {:.6}",
+                    v.re,
+                    v.im,
+                    0.5 * z
+                ),
+            }
+        });
+        if let (Some(c), Some(s)) = (curves.as_mut(), curve_s) {
+            let ec = curve(&e2, None, -0.5 * z, &v.x2, &v.y_d, s);
+            c.eta = Some(ec.iter().map(|x| pre * x / e0).collect());
+        }
+    }
+    Ok(Evaluation {
+        d,
+        alpha: asm.alpha,
+        basis: nb,
+        theta: asm.theta,
+        zeta0: z,
+        kappa,
+        mu,
+        eta,
+        margins,
+        momentum_eigenvalue: mom,
+        diagnostics: diag,
+        curves,
+    })
+}
+
+/// Largest eigenvalue condition number 1/|y^H x| of a block (optionally skipping one mode).
+fn worst(e: &Eigen, skip: Option<usize>) -> Option<f64> {
+    e.condition.as_ref().map(|c| {
+        c.iter()
+            .enumerate()
+            .filter(|(i, _)| Some(*i) != skip)
+            .fold(0.0f64, |a, (_, &x)| a.max(x))
+    })
+}
+
+/// A - (lambda_m - target) r_m l_m^H/(l_m^H r_m): moves the momentum eigenvalue to `target` and
+/// leaves the others and all eigenvectors unchanged (used with right-hand sides free of r_m, so
+/// the solution does not depend on the target; -(1 + zeta0) keeps both shifted solves regular).
+fn deflate(a: &Mat<f64>, e: &Eigen, m: usize, target: f64) -> Mat<f64> {
+    let r = e.right.as_ref().expect("vectors");
+    let l = e.left.as_ref().expect("vectors");
+    let n = a.nrows();
+    let lr: c64 = (0..n).map(|i| l[(i, m)].conj() * r[(i, m)]).sum();
+    let shift = e.values[m] - c64::new(target, 0.0);
+    Mat::from_fn(n, n, |i, j| {
+        a[(i, j)] - (shift * r[(i, m)] * l[(j, m)].conj() / lr).re
+    })
+}
