@@ -298,7 +298,8 @@ fn elastic_thermal_wall_is_barometric() {
 /// column mass of cell c (positions are independent in equilibrium; 1 - 1/N from the pairs
 /// n_c (n_c - 1)). With 0.4 (d = 2) and 1 (d = 3) collisions per particle and step in the
 /// densest cells the majorant grows during many cell-steps: the old candidate count, fixed from
-/// the bound at the start of the step, gave nu 1.1% (7 error bars) low at d = 2.
+/// the bound at the start of the step, gave nu 1.1% (7 error bars) low at d = 2 and 1.7%
+/// (11 error bars) low at d = 3.
 #[test]
 fn vibrated_collision_rate_is_the_boltzmann_rate() {
     let pi = std::f64::consts::PI;

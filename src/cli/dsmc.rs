@@ -636,50 +636,41 @@ pub fn run_dsmc(a: &DsmcArgs) -> Result<String> {
 mod tests {
     use super::*;
 
-    /// The composition used for `ns_profile` reproduces a Navier-Stokes profile it is given as
-    /// "simulated" data: the wall profile of `sonine::profile` binned like a simulation,
-    /// restarted from two mean free paths above the wall, agrees with itself above that height;
-    /// without certified coefficients it is an error, not a profile.
+    /// The composition behind `ns_profile` starts on the simulated values at the start of
+    /// `interior_start` and reports the solved profile at the simulated bin centres above it;
+    /// without certified coefficients, or with too little gas, it is an error, not a profile.
+    /// (That the restart reproduces a Navier-Stokes profile is tested in tests/dsmc.rs.)
     #[test]
-    fn navier_stokes_from_interior_reproduces_a_navier_stokes_profile() {
-        let (d, alpha, kappa, mu) = (2, 0.9, 1.0701633, 0.1795397);
-        let zeta0 = sonine::model::reference::zeta0_first_sonine(d, alpha).unwrap();
-        let par = Parameters::new(d, kappa, mu, zeta0).unwrap();
-        let sol = solve(&par, &Boundary::Wall { nz: 7.0 }, Some(3.0)).unwrap();
-        let dz = 0.01;
-        let bins: Vec<ProfilePoint> = (0..300)
-            .map(|i| {
-                let z = (i as f64 + 0.5) * dz;
-                let p = sol.at(z).unwrap();
-                ProfilePoint {
-                    z,
-                    z_lo: z - dz / 2.0,
-                    z_hi: z + dz / 2.0,
-                    n: p.density,
-                    n_err: None,
-                    t: p.temperature,
-                    t_err: None,
-                    q: p.heat_flux,
-                    q_err: None,
-                }
+    fn navier_stokes_comparison_starts_on_the_simulated_gas() {
+        let bins: Vec<ProfilePoint> = (0..40)
+            .map(|i| ProfilePoint {
+                z: 0.05 * (i as f64 + 0.5),
+                z_lo: 0.05 * i as f64,
+                z_hi: 0.05 * (i + 1) as f64,
+                n: 5.0 * (-0.05 * i as f64).exp(),
+                n_err: None,
+                t: 1.0,
+                t_err: None,
+                q: 0.0,
+                q_err: None,
             })
             .collect();
         let mut refs = MuStarReferences {
-            full_operator: Some(mu),
+            full_operator: Some(0.1795397),
             full_operator_err: None,
-            kappa_full_operator: Some(kappa),
+            kappa_full_operator: Some(1.0701633),
             first_sonine: 0.0,
             single_eigenvalue: 0.0,
         };
-        let ns = navier_stokes_from_interior(d, alpha, &bins, &refs).unwrap();
-        assert_eq!(ns.z_start, interior_start(&bins).unwrap().z);
-        assert!(ns.profile.len() > 100);
-        for p in &ns.profile {
-            let w = sol.at(p.z).unwrap();
-            assert!((p.temperature - w.temperature).abs() < 1e-7 * w.temperature.max(1e-3));
-            assert!((p.density - w.density).abs() < 1e-7 * w.density.max(1e-3));
-        }
+        let ns = navier_stokes_from_interior(2, 0.9, &bins, &refs).unwrap();
+        let start = interior_start(&bins).unwrap();
+        assert_eq!(ns.z_start, start.z);
+        assert_eq!(ns.profile[0].temperature, start.temperature);
+        assert_eq!(ns.profile[0].density, start.density);
+        let heights: Vec<f64> = bins.iter().map(|b| b.z).filter(|&z| z >= start.z).collect();
+        assert_eq!(ns.profile.iter().map(|p| p.z).collect::<Vec<_>>(), heights);
+        assert!(navier_stokes_from_interior(2, 0.9, &bins[..4], &refs).is_err());
         refs.full_operator = None;
-        assert!(navier_stokes_from_interior(d, alpha, &bins, &refs).is_err());
+        assert!(navier_stokes_from_interior(2, 0.9, &bins, &refs).is_err());
     }
 }
