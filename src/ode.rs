@@ -106,7 +106,8 @@ pub enum Termination {
     Reached,
     /// The user's stop condition became true at the last accepted point.
     Stopped,
-    /// The step size fell below the resolution of t (a singularity ahead).
+    /// The step size fell below the resolution of t (a singularity ahead). The final step,
+    /// clipped to end exactly at t1, never counts as an underflow however short it is.
     StepUnderflow,
     /// The right-hand side or the solution became infinite or NaN.
     NonFinite,
@@ -233,7 +234,9 @@ where
         if last {
             h = remaining;
         }
-        if h <= 4.0 * f64::EPSILON * t.abs().max(span) {
+        // a step below the resolution of t is a singularity ahead, unless it is the final step
+        // clipped to what remains of [t0, t1] (which may be that small by chance)
+        if !last && h <= 4.0 * f64::EPSILON * t.abs().max(span) {
             tr.termination = Termination::StepUnderflow;
             return tr;
         }

@@ -1,5 +1,7 @@
 //! `sonine profile`: steady Navier-Stokes profile of the open vibrated gas (seed section 5) with
-//! full-operator or closed-form transport coefficients.
+//! full-operator or closed-form transport coefficients. The output carries the library's
+//! verdict: `checked`, or `flagged` with the checks above their tolerances and the failed error
+//! propagations (`sonine::profile::Verdict`), in the table above and below the checks.
 
 use super::format::{csv_num, num, with_err, NO_VALUE};
 use clap::{Args, ValueEnum};
@@ -121,6 +123,9 @@ struct ProfileOut {
     height: f64,
     shooting_iterations: usize,
     checks: profile::Checks,
+    /// `checked`, or `flagged` with one line per check above its tolerance and per failed
+    /// error propagation (docs/profile.md).
+    verdict: profile::Verdict,
     profile: Vec<Point>,
 }
 
@@ -197,6 +202,7 @@ pub fn run_profile(a: &ProfileArgs) -> Result<String> {
         height: r.top,
         shooting_iterations: r.solution.iterations,
         checks: r.checks,
+        verdict: r.verdict,
         profile: r.profile,
     };
     if a.json {
@@ -252,6 +258,13 @@ fn table(o: &ProfileOut) -> String {
         "# open vibrated gas: d = {}, alpha = {}, {bc}",
         o.dim, o.alpha
     );
+    if o.verdict.status == profile::Status::Flagged {
+        let _ = writeln!(
+            s,
+            "# FLAGGED: {} failed check(s) or error propagation(s), see the verdict below",
+            o.verdict.flags.len()
+        );
+    }
     let status = |st: &Option<String>| st.as_ref().map(|x| format!(" ({x})")).unwrap_or_default();
     let _ = writeln!(
         s,
@@ -298,19 +311,35 @@ fn table(o: &ProfileOut) -> String {
     let opt = |x: Option<f64>| x.map_or(NO_VALUE.to_string(), |v| num(v, 2));
     let _ = writeln!(
         s,
-        "checks: mass {}, energy {}, bottom {}, q - mu* sqrt(T) at the minimum {}",
+        "checks: q far up {}, mass {}, energy {}, bottom {}",
+        num(ch.far_flux, 2),
         num(ch.mass_balance, 2),
         num(ch.energy_balance, 2),
-        num(ch.bottom_mismatch, 2),
-        opt(ch.flux_at_minimum)
+        num(ch.bottom_mismatch, 2)
     );
     let _ = writeln!(
         s,
-        "        two integrations agree to {}; far up: slope {}, exponent {}",
-        num(ch.profile_agreement, 2),
+        "        q - mu* sqrt(T) at the minimum {}, two integrations agree to {}",
+        opt(ch.flux_at_minimum),
+        num(ch.profile_agreement, 2)
+    );
+    let _ = writeln!(
+        s,
+        "        far up: slope {}, exponent {}",
         opt(ch.asymptotic_slope),
         opt(ch.density_exponent)
     );
+    match o.verdict.status {
+        profile::Status::Checked => {
+            let _ = writeln!(s, "verdict: checked (every check within its tolerance)");
+        }
+        profile::Status::Flagged => {
+            let _ = writeln!(s, "verdict: FLAGGED, not certified:");
+            for f in &o.verdict.flags {
+                let _ = writeln!(s, "  - {f}");
+            }
+        }
+    }
     let _ = writeln!(
         s,
         "\n{:>12}  {:>14}  {:>14}  {:>14}",
