@@ -69,7 +69,8 @@ pub fn nu0(d: usize) -> Result<f64> {
 /// Result of the seed's single-eigenvalue approximation (4.8)-(4.13). All fields dimensionless.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SingleEigenvalue {
-    /// Spatial dimension (2 or 3).
+    /// Spatial dimension (2 or 3); JSON key `dim`, as in every CLI output.
+    #[serde(rename = "dim")]
     pub d: usize,
     /// Coefficient of normal restitution.
     pub alpha: f64,
@@ -167,7 +168,8 @@ pub fn single_eigenvalue(d: usize, alpha: f64) -> Result<SingleEigenvalue> {
 /// dimensionless; frequencies in units of the elastic collision frequency [`nu0`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SonineApprox {
-    /// Spatial dimension (2 or 3).
+    /// Spatial dimension (2 or 3); JSON key `dim`, as in every CLI output.
+    #[serde(rename = "dim")]
     pub d: usize,
     /// Coefficient of normal restitution.
     pub alpha: f64,
@@ -276,7 +278,8 @@ pub fn modified_sonine(d: usize, alpha: f64) -> Result<SonineApprox> {
 /// Result of the seed's mean-free-path theory (3.16)-(3.25). All fields dimensionless.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct MeanFreePath {
-    /// Spatial dimension (2 or 3).
+    /// Spatial dimension (2 or 3); JSON key `dim`, as in every CLI output.
+    #[serde(rename = "dim")]
     pub d: usize,
     /// Coefficient of normal restitution.
     pub alpha: f64,
@@ -338,7 +341,8 @@ pub fn mean_free_path(d: usize, alpha: f64) -> Result<MeanFreePath> {
 /// keys of the serialised form.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct References {
-    /// Spatial dimension (2 or 3).
+    /// Spatial dimension (2 or 3); JSON key `dim`, as in every CLI output.
+    #[serde(rename = "dim")]
     pub d: usize,
     /// Coefficient of normal restitution.
     pub alpha: f64,

@@ -374,7 +374,8 @@ fn csv_outputs_parse() {
     );
     assert_eq!(code, 0);
     let lines: Vec<&str> = out.trim_end().lines().collect();
-    assert_eq!(lines.len(), 5);
+    // the default basis scales 1, 1.5, 2, four basis sizes each
+    assert_eq!(lines.len(), 1 + 3 * 4);
     assert!(lines[0].starts_with("theta,n,kappa"));
 }
 
@@ -583,4 +584,428 @@ fn bench_accuracy_outputs_are_clean() {
     assert_eq!(mc["samples"], 4000);
     assert_eq!(mc["estimated_error"].as_array().unwrap().len(), 3);
     assert!(mc["estimated_error"][0].as_f64().unwrap() > 0.0);
+}
+
+/// Equal up to the last bits (serde_json's default float parser may be off by an ulp).
+fn same(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 4.0 * f64::EPSILON * a.abs().max(b.abs())
+}
+
+/// One JSON value from a successful run.
+fn json(args: &[&str]) -> serde_json::Value {
+    let (code, out, err) = run(SONINE, args);
+    assert_eq!(code, 0, "{args:?}: {err}");
+    serde_json::from_str(&out).unwrap_or_else(|e| panic!("{args:?}: {e}: {out}"))
+}
+
+/// The stderr line of a refused run (exactly one line, exit status non-zero).
+fn refusal(args: &[&str]) -> String {
+    assert_one_line_error(SONINE, args);
+    run(SONINE, args).2
+}
+
+/// One default alpha for every subcommand that takes `--alpha`, and `converge` studies the
+/// same basis scales as `transport --basis auto`, the library's `AutoOptions` (before: alpha
+/// 0.8 in transport and spectrum, 0.7 in converge, 0.9 in hcs and modes; converge theta = 1
+/// only).
+#[test]
+fn defaults_are_shared() {
+    let alpha = |v: &serde_json::Value| v["alpha"].as_f64().unwrap();
+    let transport = json(&["transport", "--quiet", "--json"]);
+    let want = alpha(&transport[0]);
+    assert_eq!(want, 0.8);
+    for args in [
+        &["spectrum", "--basis", "3", "--json"][..],
+        &["converge", "--basis", "2:3", "--quiet", "--json"],
+        &["hcs", "--terms", "3", "--json"],
+        &["modes", "--k", "0", "--basis", "3", "--lmax", "3", "--json"],
+    ] {
+        assert_eq!(alpha(&json(args)), want, "{args:?}");
+    }
+    let thetas = sonine::convergence::AutoOptions::default().thetas;
+    let conv = json(&["converge", "--basis", "2:3", "--quiet", "--json"]);
+    let got: Vec<f64> = conv["thetas"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_f64().unwrap())
+        .collect();
+    assert_eq!(got, thetas);
+    let studied: Vec<f64> = transport[0]["studied"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["theta"].as_f64().unwrap())
+        .collect();
+    // the study stops at the first theta that settles every quantity
+    assert!(thetas.starts_with(&studied), "{studied:?}");
+}
+
+/// `converge` at d = 3, alpha = 0.5 with the default thetas does not call kappa* and mu*
+/// broken down (with theta = 1 alone, the old default, it did, while `transport` certified
+/// both), and its kappa* agrees with the default transport study within the two error bars.
+#[test]
+fn converge_default_agrees_with_transport() {
+    let conv = json(&[
+        "converge", "--dim", "3", "--alpha", "0.5", "--quiet", "--json",
+    ]);
+    let tr = json(&[
+        "transport",
+        "--dim",
+        "3",
+        "--alpha",
+        "0.5",
+        "--quiet",
+        "--json",
+    ]);
+    for v in conv["verdicts"].as_array().unwrap() {
+        let q = v["quantity"].as_str().unwrap();
+        assert_ne!(v["status"], "broken_down", "{v}");
+        let (x, e) = (v["value"].as_f64().unwrap(), v["error"].as_f64().unwrap());
+        let y = tr[0][format!("{q}_star")].as_f64().unwrap();
+        let f = tr[0][format!("{q}_star_err")].as_f64().unwrap();
+        assert!(
+            (x - y).abs() <= e + f,
+            "{q}: converge {x} +- {e}, transport {y} +- {f}"
+        );
+    }
+}
+
+/// Options the chosen route does not honour are refused, each with a message naming it.
+#[test]
+fn nonsense_options_are_refused() {
+    for (args, want) in [
+        (
+            &["transport", "--samples", "100"][..],
+            "--samples applies only to --engine montecarlo",
+        ),
+        (
+            &["transport", "--basis", "4", "--batches", "4"],
+            "--batches applies only to --engine montecarlo",
+        ),
+        (
+            &["transport", "--basis", "4", "--seed", "2"],
+            "--seed applies only to --engine montecarlo",
+        ),
+        (
+            &["transport", "--auto-first", "16", "--auto-max", "10"],
+            "--auto-first (16) must not exceed --auto-max (10)",
+        ),
+        (
+            &["transport", "--auto-first", "20"],
+            "--auto-first (20) must not exceed --auto-max (16)",
+        ),
+        (
+            &[
+                "transport",
+                "--basis",
+                "4",
+                "--engine",
+                "montecarlo",
+                "--samples",
+                "10",
+            ],
+            "--samples must be at least 2 x --batches",
+        ),
+        (&["converge", "--basis", "5:3"], "min > max (5 > 3)"),
+        (&["converge", "--basis", "0:3"], "min must be at least 1"),
+        (
+            &["modes", "--samples", "100"],
+            "unexpected argument '--samples'",
+        ),
+        (&["spectrum", "--csv", "--vectors"], "cannot be used with"),
+    ] {
+        let err = refusal(args);
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
+}
+
+/// Negative numbers parse without `=` and reach the range checks (before, `--theta -1` was
+/// read as an unknown flag `-1`), for single values and for lists and grids.
+#[test]
+fn negative_numbers_reach_the_range_checks() {
+    let theta = "basis scale theta must be finite and in [1, 8], got -1";
+    for (args, want) in [
+        (&["spectrum", "--theta", "-1"][..], theta),
+        (&["transport", "--basis", "4", "--theta", "-1"], theta),
+        (&["transport", "--auto-thetas", "-1"], theta),
+        (&["transport", "--auto-thetas", "-1,2"], theta),
+        (&["converge", "--theta", "-1"], theta),
+        (&["converge", "--theta", "-1,2"], theta),
+        (&["hcs", "--theta", "-1"], theta),
+        (&["modes", "--theta", "-1"], theta),
+        (
+            &["spectrum", "--alpha", "-0.5"],
+            "alpha must lie in (0, 1], got -0.5",
+        ),
+        (
+            &["converge", "--alpha", "-0.5"],
+            "alpha must lie in (0, 1], got -0.5",
+        ),
+        (
+            &["hcs", "--alpha", "-0.5"],
+            "alpha must lie in (0, 1], got -0.5",
+        ),
+        (
+            &["modes", "--alpha", "-0.5"],
+            "alpha must lie in (0, 1], got -0.5",
+        ),
+        (
+            &["transport", "--alpha", "-0.5:0.5:0.1"],
+            "alpha must lie in (0, 1]",
+        ),
+        (
+            &["modes", "--k", "-0.1:1:0.1"],
+            "wavenumber k must be finite and >= 0",
+        ),
+        (
+            &["spectrum", "--k", "-1"],
+            "wavenumber k must be finite and >= 0",
+        ),
+        (
+            &["spectrum", "--basis", "-3"],
+            "invalid value '-3' for '--basis",
+        ),
+    ] {
+        let err = refusal(args);
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert!(!err.contains("unexpected argument"), "{args:?}: {err}");
+    }
+    // a missing value is still reported as missing, not taken from the next flag
+    let err = refusal(&["spectrum", "--theta", "--json"]);
+    assert!(err.contains("a value is required"), "{err}");
+}
+
+/// A mistyped flag keeps clap's suggestion on the one error line (before, only the first line
+/// of clap's message was printed); an invalid choice lists the possible values.
+#[test]
+fn mistyped_flags_get_a_suggestion() {
+    for (args, want) in [
+        (
+            &["spectrum", "--alpah", "0.5"][..],
+            "tip: a similar argument exists: '--alpha'",
+        ),
+        (&["transport", "--quantitys", "mu"], "'--quantities'"),
+        (&["converge", "--bass", "2:4"], "'--basis'"),
+        (
+            &["transport", "--engine", "gaus"],
+            "[possible values: gauss, montecarlo]",
+        ),
+    ] {
+        let err = refusal(args);
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
+    assert_one_line_error(SPECTRUM, &["--alpah", "0.5"]);
+    assert!(run(SPECTRUM, &["--alpah", "0.5"]).2.contains("'--alpha'"));
+}
+
+/// The default `modes` k grid covers every critical wavenumber it reports, kinetic and NS
+/// (before, it ended at k = 1.5, below the alpha = 0.8 shear k_c = 1.51; at alpha = 0.5 the
+/// shear k_c is 2.12).
+#[test]
+fn modes_default_grid_covers_the_critical_wavenumbers() {
+    for alpha in ["0.8", "0.5"] {
+        let v = json(&["modes", "--dim", "3", "--alpha", alpha, "--json"]);
+        let kmax = v["branches"][0]["k"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|k| k.as_f64().unwrap())
+            .fold(0.0, f64::max);
+        let mut seen = 0;
+        for sector in ["shear", "longitudinal"] {
+            for kind in ["kinetic", "ns"] {
+                if let Some(kc) = v["critical"][sector][kind].as_f64() {
+                    assert!(
+                        kc < kmax,
+                        "alpha {alpha}: {sector} {kind} k_c {kc} >= {kmax}"
+                    );
+                    seen += 1;
+                }
+            }
+        }
+        assert!(seen >= 3, "alpha {alpha}: {}", v["critical"]);
+    }
+}
+
+/// Every key named `d` anywhere in a JSON value (the one dimension key is `dim`).
+fn d_keys(v: &serde_json::Value, path: &str, out: &mut Vec<String>) {
+    match v {
+        serde_json::Value::Object(m) => {
+            for (k, x) in m {
+                if k == "d" {
+                    out.push(format!("{path}.d"));
+                }
+                d_keys(x, &format!("{path}.{k}"), out);
+            }
+        }
+        serde_json::Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                d_keys(x, &format!("{path}[{i}]"), out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// One `dim` key in every JSON output, never `d` (before: `converge` had both, `transport`'s
+/// closed forms and `bench-accuracy` had `d`).
+#[test]
+fn json_outputs_use_one_dim_key() {
+    for args in [
+        &["spectrum", "--basis", "3", "--json"][..],
+        &["transport", "--basis", "4", "--json"],
+        &["converge", "--basis", "2:3", "--quiet", "--json"],
+        &["hcs", "--terms", "3", "--json"],
+        &["modes", "--k", "0", "--basis", "3", "--lmax", "3", "--json"],
+        &[
+            "bench-accuracy",
+            "--dims",
+            "3",
+            "--alphas",
+            "0.9",
+            "--gauss-basis",
+            "2",
+            "--gauss-thetas",
+            "1",
+            "--mc-basis",
+            "2",
+            "--samples",
+            "400",
+            "--reference-max-basis",
+            "4",
+            "--quiet",
+            "--json",
+        ],
+    ] {
+        let v = json(args);
+        let mut found = Vec::new();
+        d_keys(&v, "", &mut found);
+        assert!(found.is_empty(), "{args:?}: {found:?}");
+        let top = if v.is_array() { &v[0] } else { &v };
+        let top = top.get("dim").or_else(|| top["references"][0].get("dim"));
+        assert_eq!(top.and_then(|x| x.as_u64()), Some(3), "{args:?}");
+    }
+}
+
+/// `spectrum --csv`: one parseable line per eigenvalue, the same numbers as the JSON, errors
+/// only for Monte Carlo.
+#[test]
+fn spectrum_csv_matches_json() {
+    for extra in [
+        &[][..],
+        &["--engine", "montecarlo", "--samples", "8000", "--quiet"],
+    ] {
+        let mut args = vec!["spectrum", "--basis", "4", "--blocks", "0,2"];
+        args.extend_from_slice(extra);
+        let mut ja = args.clone();
+        ja.push("--json");
+        let v = json(&ja);
+        args.push("--csv");
+        let (code, out, err) = run(SONINE, &args);
+        assert_eq!(code, 0, "{err}");
+        let mut rd = csv::Reader::from_reader(out.as_bytes());
+        let header = rd.headers().unwrap().clone();
+        let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+        let recs: Vec<csv::StringRecord> = rd.records().map(|r| r.unwrap()).collect();
+        assert_eq!(recs.len(), 2 * 4, "{out}");
+        let mc = !extra.is_empty();
+        for r in &recs {
+            let l: usize = r[col("l")].parse().unwrap();
+            let i: usize = r[col("i")].parse().unwrap();
+            let b = v["blocks"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|b| b["l"] == l)
+                .unwrap();
+            let re: f64 = r[col("re")].parse().unwrap();
+            assert!(same(re, b["eigenvalues"][i][0].as_f64().unwrap()), "{r:?}");
+            assert_eq!(!r[col("re_err")].is_empty(), mc, "{r:?}");
+            if mc {
+                let e: f64 = r[col("re_err")].parse().unwrap();
+                assert!(
+                    same(e, b["eigenvalues_err"][i][0].as_f64().unwrap()),
+                    "{r:?}"
+                );
+            }
+        }
+        assert!(recs.iter().any(|r| &r[col("mode")] == "density"));
+    }
+}
+
+/// `converge --csv` carries the verdicts: on every line each quantity's status, value and
+/// error as in the JSON, and `in_window` true exactly on the lines of its theta and N window.
+#[test]
+fn converge_csv_carries_the_verdicts() {
+    let args = ["converge", "--basis", "2:8", "--quiet"];
+    let mut ja = args.to_vec();
+    ja.push("--json");
+    let v = json(&ja);
+    let mut ca = args.to_vec();
+    ca.push("--csv");
+    let (code, out, err) = run(SONINE, &ca);
+    assert_eq!(code, 0, "{err}");
+    let mut rd = csv::Reader::from_reader(out.as_bytes());
+    let header = rd.headers().unwrap().clone();
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+    let recs: Vec<csv::StringRecord> = rd.records().map(|r| r.unwrap()).collect();
+    assert_eq!(recs.len(), 3 * 7);
+    for vd in v["verdicts"].as_array().unwrap() {
+        let q = vd["quantity"].as_str().unwrap();
+        let mut inside = 0;
+        for r in &recs {
+            assert_eq!(
+                &r[col(&format!("{q}_status"))],
+                vd["status"].as_str().unwrap()
+            );
+            let x: f64 = r[col(&format!("{q}_value"))].parse().unwrap();
+            assert!(same(x, vd["value"].as_f64().unwrap()), "{q}: {x}");
+            if &r[col(&format!("{q}_in_window"))] == "true" {
+                inside += 1;
+                let th: f64 = r[col("theta")].parse().unwrap();
+                let n: u64 = r[col("n")].parse().unwrap();
+                assert_eq!(th, vd["theta"].as_f64().unwrap());
+                assert!(
+                    vd["window"][0].as_u64().unwrap() <= n
+                        && n <= vd["window"][1].as_u64().unwrap()
+                );
+            }
+        }
+        let w = &vd["window"];
+        assert_eq!(
+            inside as u64,
+            w[1].as_u64().unwrap() - w[0].as_u64().unwrap() + 1,
+            "{q}"
+        );
+    }
+}
+
+/// `transport --csv` names the theta each value came from (with `--basis auto` a study picks
+/// it per quantity; before, the column said only `auto`).
+#[test]
+fn transport_csv_has_the_theta_used() {
+    let args = ["transport", "--dim", "3", "--alpha", "0.5,0.8", "--quiet"];
+    let mut ja = args.to_vec();
+    ja.push("--json");
+    let v = json(&ja);
+    let mut ca = args.to_vec();
+    ca.push("--csv");
+    let (code, out, err) = run(SONINE, &ca);
+    assert_eq!(code, 0, "{err}");
+    let mut rd = csv::Reader::from_reader(out.as_bytes());
+    let header = rd.headers().unwrap().clone();
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+    let recs: Vec<csv::StringRecord> = rd.records().map(|r| r.unwrap()).collect();
+    assert_eq!(recs.len(), 2);
+    let mut not_one = 0;
+    for (r, row) in recs.iter().zip(v.as_array().unwrap()) {
+        for q in ["kappa", "mu", "eta"] {
+            let th: f64 = r[col(&format!("{q}_theta"))].parse().unwrap();
+            assert_eq!(th, row["verdict"][q]["theta"].as_f64().unwrap(), "{q}");
+            not_one += usize::from(th != 1.0);
+        }
+    }
+    // at alpha = 0.5 the study takes kappa* and mu* from theta = 2
+    assert!(not_one >= 2, "{out}");
 }

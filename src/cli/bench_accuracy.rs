@@ -273,7 +273,7 @@ fn tables(
 /// apply or do not exist.
 fn csv(rows: &[super::benchmark::AccuracyRow]) -> String {
     let mut s = String::from(
-        "d,alpha,engine,n,theta,quadrature_order,samples,wall_time_s,kappa,mu,eta,err_kappa,err_mu,err_eta,err_gauss_kappa,err_gauss_mu,err_gauss_eta,est_err_kappa,est_err_mu,est_err_eta\n",
+        "dim,alpha,engine,n,theta,quadrature_order,samples,wall_time_s,kappa,mu,eta,err_kappa,err_mu,err_eta,err_gauss_kappa,err_gauss_mu,err_gauss_eta,est_err_kappa,est_err_mu,est_err_eta\n",
     );
     for r in rows {
         let triple =

@@ -20,7 +20,8 @@ use std::time::Instant;
 /// One row of the run-time-against-error table.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct AccuracyRow {
-    /// Dimension.
+    /// Dimension; JSON key `dim`, as in every CLI output.
+    #[serde(rename = "dim")]
     pub d: usize,
     /// alpha.
     pub alpha: f64,
@@ -49,7 +50,8 @@ pub struct AccuracyRow {
 /// The reference values used for one (d, alpha).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct AccuracyReference {
-    /// Dimension.
+    /// Dimension; JSON key `dim`, as in every CLI output.
+    #[serde(rename = "dim")]
     pub d: usize,
     /// alpha.
     pub alpha: f64,

@@ -1,18 +1,37 @@
 //! Options and parsers shared by several subcommands.
 
-use clap::Args;
-use sonine::collision::{gauss::GaussEngine, CollisionEngine};
+use clap::{Args, ValueEnum};
+use sonine::collision::{gauss::GaussEngine, montecarlo::MonteCarloEngine, CollisionEngine};
 use sonine::error::{Result, SonineError};
 use sonine::model::reference::ReferenceState;
 
-/// Options shared by the physics subcommands.
+/// Default coefficient of normal restitution of every subcommand that takes `--alpha`
+/// (`spectrum`, `transport`, `converge`, `hcs`, `modes`): a moderately inelastic gas, where the
+/// first-Sonine reference is accurate (|a2| ~ 0.013 at d = 3), every coefficient is certified
+/// by the default `transport` study and the default `modes` grid covers both critical
+/// wavenumbers. The vibrated-gas scenes (`profile`, `dsmc`) choose their own alpha with the
+/// scene (docs/profile.md, docs/dsmc.md).
+pub const DEFAULT_ALPHA: f64 = 0.8;
+/// [`DEFAULT_ALPHA`] as the text clap parses for list-valued `--alpha` options.
+pub const DEFAULT_ALPHA_STR: &str = "0.8";
+/// Default basis scale theta of the single-theta calculations (`spectrum`, `hcs`, `modes`,
+/// `transport --basis N`): the trial Gaussian exp(-c^2) of the reference state.
+pub const DEFAULT_THETA: f64 = 1.0;
+
+/// Default basis scales of the convergence studies, `transport --basis auto` and `converge`:
+/// those of the library's automatic study, [`sonine::convergence::AutoOptions`] (1, 1.5, 2).
+pub fn default_thetas() -> Vec<f64> {
+    sonine::convergence::AutoOptions::default().thetas
+}
+
+/// Options shared by `modes` (exact Gauss engine only).
 #[derive(Args, Debug, Clone)]
 pub struct Common {
     /// Spatial dimension (2 = disks, 3 = spheres).
     #[arg(long, default_value_t = 3)]
     pub dim: usize,
     /// Basis scale theta (trial Gaussian exp(-c^2/theta)).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = DEFAULT_THETA)]
     pub theta: f64,
     /// Reference state: `sonine1` (the seed's first-Sonine chi) or `hcs:K` (self-consistent HCS with K Sonine terms).
     #[arg(long, default_value = "sonine1")]
@@ -23,62 +42,109 @@ pub struct Common {
     /// No progress output on stderr.
     #[arg(long)]
     pub quiet: bool,
-    /// Collision engine selection.
-    #[command(flatten)]
-    pub engine: EngineArgs,
 }
 
-/// Collision-integral engine selection.
+/// Collision engine of the subcommands that accept a statistical one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum EngineChoice {
+    /// Exact Gauss quadrature.
+    Gauss,
+    /// Monte Carlo sampling; values with batch error bars.
+    Montecarlo,
+}
+
+/// Monte Carlo samples per block over all batches, when `--samples` is not given.
+pub const DEFAULT_SAMPLES: u64 = 1_000_000;
+/// Monte Carlo batches, when `--batches` is not given.
+pub const DEFAULT_BATCHES: usize = 8;
+/// Monte Carlo seed, when `--seed` is not given.
+pub const DEFAULT_SEED: u64 = 1;
+
+/// Collision-engine selection: `--engine` and the Monte Carlo options, which are refused with
+/// the Gauss engine.
 #[derive(Args, Debug, Clone)]
 pub struct EngineArgs {
-    /// Collision engine: `gauss` (exact quadrature) or `montecarlo`.
-    #[arg(long, default_value = "gauss")]
-    pub engine: String,
-    /// Monte Carlo: samples per block (over all batches).
-    #[arg(long, default_value_t = 1_000_000)]
+    /// Collision engine.
+    #[arg(long, value_enum, default_value_t = EngineChoice::Gauss)]
+    pub engine: EngineChoice,
+    /// Monte Carlo only: samples per block, over all batches [default: 1000000].
+    #[arg(long)]
+    pub samples: Option<u64>,
+    /// Monte Carlo only: independent batches B for the error bars (one standard error s/sqrt(B)
+    /// of the batch mean; its coverage is Student's t with B - 1 degrees of freedom)
+    /// [default: 8].
+    #[arg(long)]
+    pub batches: Option<usize>,
+    /// Monte Carlo only: random seed; the same seed gives the same numbers [default: 1].
+    #[arg(long)]
+    pub seed: Option<u64>,
+}
+
+/// Validated Monte Carlo settings (the `monte_carlo` object of the JSON outputs).
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct MonteCarloSettings {
+    /// Samples per block over all batches.
     pub samples: u64,
-    /// Monte Carlo: random seed (same seed, same numbers).
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Monte Carlo: independent batches B for the error bars (one standard error s/sqrt(B) of
-    /// the batch mean; its coverage is Student's t with B - 1 degrees of freedom).
-    #[arg(long, default_value_t = 8)]
+    /// Independent batches B.
     pub batches: usize,
+    /// Samples of one batch, samples / B.
+    pub samples_per_batch: u64,
+    /// Seed of batch 0 (batch b uses [`MonteCarloEngine::batch`]).
+    pub seed: u64,
+}
+
+impl MonteCarloSettings {
+    /// The engine of batch b: samples/B samples and a seed derived from `seed` and b.
+    pub fn batch(&self, b: usize) -> MonteCarloEngine {
+        MonteCarloEngine::batch(self.samples, self.batches, self.seed, b)
+    }
 }
 
 impl EngineArgs {
-    pub fn is_mc(&self) -> Result<bool> {
-        match self.engine.as_str() {
-            "gauss" => Ok(false),
-            "montecarlo" => {
-                if self.samples < 2 || self.batches < 2 {
-                    return Err(SonineError::InvalidParameter(
-                        "--samples and --batches must be at least 2".into(),
-                    ));
+    /// None for the Gauss engine (an error if a Monte Carlo option was given with it), else the
+    /// validated settings: at least 2 batches and 2 samples per batch.
+    pub fn monte_carlo(&self) -> Result<Option<MonteCarloSettings>> {
+        if self.engine == EngineChoice::Gauss {
+            for (given, name) in [
+                (self.samples.is_some(), "--samples"),
+                (self.batches.is_some(), "--batches"),
+                (self.seed.is_some(), "--seed"),
+            ] {
+                if given {
+                    return Err(SonineError::InvalidParameter(format!(
+                        "{name} applies only to --engine montecarlo"
+                    )));
                 }
-                Ok(true)
             }
-            e => Err(SonineError::InvalidParameter(format!(
-                "unknown engine `{e}` (use gauss or montecarlo)"
-            ))),
+            return Ok(None);
         }
+        let samples = self.samples.unwrap_or(DEFAULT_SAMPLES);
+        let batches = self.batches.unwrap_or(DEFAULT_BATCHES);
+        if batches < 2 {
+            return Err(SonineError::InvalidParameter(format!(
+                "--batches must be at least 2 for an error bar, got {batches}"
+            )));
+        }
+        if samples < 2 * batches as u64 {
+            return Err(SonineError::InvalidParameter(format!(
+                "--samples must be at least 2 x --batches = {}, got {samples}",
+                2 * batches
+            )));
+        }
+        Ok(Some(MonteCarloSettings {
+            samples,
+            batches,
+            samples_per_batch: samples / batches as u64,
+            seed: self.seed.unwrap_or(DEFAULT_SEED),
+        }))
     }
 
-    /// The engine for batch b (Monte Carlo: samples/batches each, seed derived from --seed and b);
-    /// `whole` uses all samples in one engine.
-    pub fn make(&self, b: usize, whole: bool) -> Result<Box<dyn CollisionEngine>> {
-        Ok(if self.is_mc()? {
-            let samples = if whole {
-                self.samples
-            } else {
-                (self.samples / self.batches as u64).max(2)
-            };
-            Box::new(sonine::collision::montecarlo::MonteCarloEngine {
-                samples,
-                seed: self.seed.wrapping_mul(1_000_003).wrapping_add(b as u64),
-            })
-        } else {
-            Box::new(GaussEngine::default())
+    /// The engine of batch b (Monte Carlo: [`MonteCarloSettings::batch`]; Gauss: the exact
+    /// engine for every b).
+    pub fn make(&self, b: usize) -> Result<Box<dyn CollisionEngine>> {
+        Ok(match self.monte_carlo()? {
+            Some(m) => Box::new(m.batch(b)),
+            None => Box::new(GaussEngine::default()),
         })
     }
 }
@@ -170,8 +236,15 @@ pub fn parse_basis_range(s: &str) -> Result<(usize, usize)> {
     let (a, b) = s.split_once(':').ok_or_else(bad)?;
     let lo: usize = a.trim().parse().map_err(|_| bad())?;
     let hi: usize = b.trim().parse().map_err(|_| bad())?;
-    if lo == 0 || hi < lo {
-        return Err(bad());
+    if lo == 0 {
+        return Err(SonineError::InvalidParameter(format!(
+            "--basis `{s}`: min must be at least 1"
+        )));
+    }
+    if hi < lo {
+        return Err(SonineError::InvalidParameter(format!(
+            "--basis `{s}`: min > max ({lo} > {hi})"
+        )));
     }
     if hi > sonine::model::basis::MAX_BASIS {
         return Err(SonineError::InvalidBasis {
@@ -252,7 +325,8 @@ pub fn to_json<T: serde::Serialize>(x: &T) -> Result<String> {
     serde_json::to_string_pretty(x).map_err(|e| SonineError::InvalidParameter(e.to_string()))
 }
 
-/// Write records with the csv crate (quoting fields that need it); `header` first.
+/// Write records with the csv crate (quoting fields that need it); `header` first, no final
+/// newline.
 pub fn to_csv(header: &[&str], records: &[Vec<String>]) -> Result<String> {
     let err = |e: &dyn std::fmt::Display| SonineError::InvalidParameter(format!("csv: {e}"));
     let mut w = csv::Writer::from_writer(Vec::new());
@@ -261,5 +335,8 @@ pub fn to_csv(header: &[&str], records: &[Vec<String>]) -> Result<String> {
         w.write_record(r).map_err(|e| err(&e))?;
     }
     let bytes = w.into_inner().map_err(|e| err(&e))?;
-    String::from_utf8(bytes).map_err(|e| err(&e))
+    // the caller prints the text with its own final newline
+    String::from_utf8(bytes)
+        .map(|t| t.trim_end_matches('\n').to_string())
+        .map_err(|e| err(&e))
 }

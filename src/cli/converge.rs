@@ -6,7 +6,7 @@ use clap::Args;
 use serde::Serialize;
 use sonine::collision::gauss::GaussEngine;
 use sonine::convergence::{Quantity, Row};
-use sonine::error::Result;
+use sonine::error::{Result, SonineError};
 use sonine::model::reference::ReferenceSpec;
 use sonine::transport::Quantities;
 
@@ -18,7 +18,7 @@ pub struct ConvergeArgs {
     #[arg(long, default_value = "3", value_parser = dim)]
     dim: usize,
     /// Coefficient of normal restitution, in (0, 1].
-    #[arg(long, default_value_t = 0.7, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = DEFAULT_ALPHA)]
     alpha: f64,
     /// Quantities: comma list of kappa, mu, eta.
     #[arg(long, default_value = "kappa,mu,eta", value_parser = quantities)]
@@ -26,9 +26,9 @@ pub struct ConvergeArgs {
     /// Basis range `min:max`.
     #[arg(long, default_value = "2:16", value_parser = basis_range)]
     basis: (usize, usize),
-    /// Basis scales, comma separated.
-    #[arg(long, default_value = "1", value_delimiter = ',', value_parser = theta)]
-    theta: Vec<f64>,
+    /// Basis scales, comma separated [default: 1,1.5,2, those of `transport --basis auto`].
+    #[arg(long, value_delimiter = ',', value_parser = theta)]
+    theta: Option<Vec<f64>>,
     /// Reference state: sonine1 or hcs:K.
     #[arg(long, default_value = "sonine1", value_parser = reference_spec)]
     reference: ReferenceSpec,
@@ -43,41 +43,56 @@ pub struct ConvergeArgs {
     quiet: bool,
 }
 
+/// The JSON output: the study's fields, with the one `dim` key of every CLI output (the study
+/// itself names it `d`, which is dropped, as is its duplicate `alpha`).
 #[derive(Serialize)]
 struct ConvergeOut {
     dim: usize,
     alpha: f64,
     reference: String,
     #[serde(flatten)]
-    study: sonine::convergence::Study,
+    study: serde_json::Map<String, serde_json::Value>,
 }
 
 pub fn run_converge(a: &ConvergeArgs) -> Result<String> {
     let refs = sonine::hcs::reference_state(&a.reference, a.dim, a.alpha)?;
     let q = a.quantities;
+    let thetas = a.theta.clone().unwrap_or_else(default_thetas);
+    let pb = progress(
+        thetas.len() * (a.basis.1 - a.basis.0 + 1),
+        a.quiet,
+        "converge",
+    );
     let req = sonine::convergence::StudyRequest {
         reference: refs,
         quantities: q,
         basis: a.basis,
-        thetas: a.theta.clone(),
+        thetas,
     };
-    let pb = progress(
-        a.theta.len() * (a.basis.1 - a.basis.0 + 1),
-        a.quiet,
-        "converge",
-    );
     let st = sonine::convergence::study(&req, &GaussEngine::default(), &|| pb.inc(1))?;
     pb.finish_and_clear();
     if a.json {
+        let study = match serde_json::to_value(&st) {
+            Ok(serde_json::Value::Object(mut m)) => {
+                m.remove("d");
+                m.remove("alpha");
+                m
+            }
+            _ => {
+                return Err(SonineError::InvalidParameter(
+                    "study is not a JSON object".into(),
+                ))
+            }
+        };
         return to_json(&ConvergeOut {
             dim: a.dim,
             alpha: a.alpha,
             reference: a.reference.to_string(),
-            study: st,
+            study,
         });
     }
     if a.csv {
-        return converge_csv(&st.rows);
+        return converge_csv(&st, &q);
     }
     use std::fmt::Write;
     let mut s = String::new();
@@ -157,8 +172,11 @@ fn change(r: &Row, q: Quantity) -> Option<f64> {
     .map(f64::abs)
 }
 
-fn converge_csv(rows: &[Row]) -> Result<String> {
-    let header = [
+/// One line per theta and N with the changes, margins and diagnostics, followed by the verdict
+/// of every requested quantity q (the same on every line): `q_status`, `q_value`, `q_err` and
+/// `q_in_window` (true on the lines of the theta and N window the value came from).
+fn converge_csv(st: &sonine::convergence::Study, q: &Quantities) -> Result<String> {
+    let mut header: Vec<String> = [
         "theta",
         "n",
         "kappa",
@@ -175,12 +193,22 @@ fn converge_csv(rows: &[Row]) -> Result<String> {
         "cond_l1",
         "cond_l2",
         "breakdown",
-    ];
+    ]
+    .map(String::from)
+    .to_vec();
+    let verdicts: Vec<&sonine::convergence::Verdict> =
+        q.list().into_iter().filter_map(|x| st.verdict(x)).collect();
+    for v in &verdicts {
+        for col in ["status", "value", "err", "in_window"] {
+            header.push(format!("{}_{col}", v.quantity.name()));
+        }
+    }
     let o = format::csv_opt;
-    let records: Vec<Vec<String>> = rows
+    let records: Vec<Vec<String>> = st
+        .rows
         .iter()
         .map(|r| {
-            vec![
+            let mut rec = vec![
                 format::csv_num(r.theta),
                 r.n.to_string(),
                 o(r.kappa),
@@ -201,8 +229,20 @@ fn converge_csv(rows: &[Row]) -> Result<String> {
                     .map(|q| q.name())
                     .collect::<Vec<_>>()
                     .join(" "),
-            ]
+            ];
+            for v in &verdicts {
+                let inside = v.theta == Some(r.theta)
+                    && v.window.is_some_and(|[lo, hi]| (lo..=hi).contains(&r.n));
+                rec.extend([
+                    v.status.as_str().to_string(),
+                    o(v.value),
+                    o(v.error),
+                    inside.to_string(),
+                ]);
+            }
+            rec
         })
         .collect();
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
     to_csv(&header, &records)
 }

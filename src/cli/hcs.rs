@@ -13,13 +13,13 @@ pub struct HcsArgs {
     #[arg(long, default_value = "3", value_parser = dim)]
     dim: usize,
     /// Coefficient of normal restitution, in (0, 1].
-    #[arg(long, default_value_t = 0.9, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = DEFAULT_ALPHA)]
     alpha: f64,
     /// Number of Sonine terms K (a_2..a_K).
     #[arg(long, default_value_t = 6)]
     terms: usize,
     /// Scale theta of the expansion.
-    #[arg(long, default_value = "1", value_parser = theta)]
+    #[arg(long, default_value_t = DEFAULT_THETA, value_parser = theta)]
     theta: f64,
     /// JSON output.
     #[arg(long)]

@@ -60,17 +60,55 @@ enum Command {
     Dsmc(DsmcArgs),
 }
 
-/// Print the error as one line and return exit status 2.
+/// Print the error as one line and return exit status 2. A clap error renders as several lines
+/// (the message, a blank line, `  tip: a similar argument exists: '--alpha'`, the usage): the
+/// message, the possible values and every `tip:` line are kept, joined on one line; the usage is
+/// dropped.
 fn fail(e: impl std::fmt::Display) -> i32 {
-    let msg = e.to_string();
-    eprintln!("error: {}", msg.lines().next().unwrap_or("unknown error"));
+    eprintln!("error: {}", one_line(&e.to_string()));
     2
+}
+
+/// The first line of a message followed by its `tip:` and `[possible values: ..]` lines,
+/// `first ([possible values: ..]; tip: ...)`.
+fn one_line(msg: &str) -> String {
+    let mut lines = msg.lines().map(str::trim).filter(|l| !l.is_empty());
+    let first = lines.next().unwrap_or("unknown error").to_string();
+    let tips: Vec<&str> = lines
+        .filter(|l| l.starts_with("tip:") || l.starts_with("[possible values:"))
+        .collect();
+    if tips.is_empty() {
+        first
+    } else {
+        format!("{first} ({})", tips.join("; "))
+    }
+}
+
+/// Let every option that takes a value accept a negative number as that value (`--theta -1`
+/// reaches the range check instead of being read as an unknown flag `-1`), in the command and
+/// all its subcommands. Only tokens that look like numbers are affected (`--theta --json` still
+/// reports the missing value), except for comma lists, whose values may start with a hyphen
+/// (`--auto-thetas -1,2` reaches the check of its first element).
+fn negative_numbers(cmd: clap::Command) -> clap::Command {
+    cmd.mut_args(|a| {
+        if !a.get_action().takes_values() {
+            a
+        } else if a.get_value_delimiter().is_some() {
+            a.allow_hyphen_values(true)
+        } else {
+            a.allow_negative_numbers(true)
+        }
+    })
+    .mut_subcommands(negative_numbers)
 }
 
 fn parse_or_exit<T: Parser>(
     args: impl IntoIterator<Item = std::ffi::OsString>,
 ) -> std::result::Result<T, i32> {
-    match T::try_parse_from(args) {
+    let parsed = negative_numbers(T::command())
+        .try_get_matches_from(args)
+        .and_then(|m| T::from_arg_matches(&m));
+    match parsed {
         Ok(c) => Ok(c),
         Err(e) => match e.kind() {
             clap::error::ErrorKind::DisplayHelp
@@ -111,12 +149,10 @@ pub fn main_sonine(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
         Command::Converge(a) => emit(run_converge(&a)),
         Command::BenchAccuracy(a) => emit(run_bench_accuracy(&a)),
         Command::Profile(a) => emit(run_profile(&a)),
-        Command::Modes(a) => emit(
-            a.common
-                .engine
-                .make(0, true)
-                .and_then(|e| run_modes(&a, e.as_ref())),
-        ),
+        Command::Modes(a) => emit(run_modes(
+            &a,
+            &sonine::collision::gauss::GaussEngine::default(),
+        )),
         Command::Dsmc(a) => emit(run_dsmc(&a)),
     }
 }

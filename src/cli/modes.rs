@@ -9,7 +9,7 @@ use sonine::collision::{require_exact, CollisionEngine};
 use sonine::error::{Result, SonineError};
 use sonine::modes::run::{BranchReport, Critical, K2Coefficient};
 use sonine::modes::study::{ModesQuantity, StudiedValue};
-use sonine::modes::{self, BranchName, FollowOptions, ModesRequest, ModesStudyRequest};
+use sonine::modes::{self, BranchName, FollowOptions, ModesStudyRequest};
 
 /// Arguments of `modes`.
 #[derive(Args, Debug, Clone)]
@@ -17,11 +17,13 @@ pub struct ModesArgs {
     #[command(flatten)]
     pub common: Common,
     /// Coefficient of normal restitution, in (0, 1].
-    #[arg(long, default_value_t = 0.9, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = DEFAULT_ALPHA)]
     alpha: f64,
-    /// Wavenumbers in units of 1/l: `k0:k1:dk` (k1 included) or `k1,k2,...`.
-    #[arg(long, default_value = "0:1.5:0.05", allow_negative_numbers = true)]
-    k: String,
+    /// Wavenumbers in units of 1/l: `k0:k1:dk` (k1 included) or `k1,k2,...` [default:
+    /// 0:K:0.05, K the smallest multiple of 0.5 that is >= 1.5 and >= 1.2 x the largest critical
+    /// wavenumber reported, kinetic or NS, so that the grid covers them].
+    #[arg(long, allow_hyphen_values = true)]
+    k: Option<String>,
     /// Radial functions per angular momentum, N.
     #[arg(long, default_value_t = 8)]
     basis: usize,
@@ -35,6 +37,18 @@ pub struct ModesArgs {
     /// CSV on stdout (one line per branch and k) instead of a table.
     #[arg(long, conflicts_with = "json")]
     csv: bool,
+}
+
+/// The default k grid: 0:K:0.05 with K the smallest multiple of 0.5 that is >= 1.5 and
+/// >= 1.2 k_max, k_max the largest critical wavenumber in `critical` (kinetic or NS).
+fn default_ks(critical: &Critical) -> Result<Vec<f64>> {
+    let kmax = [critical.shear, critical.longitudinal]
+        .iter()
+        .flat_map(|c| [c.kinetic, c.ns])
+        .flatten()
+        .fold(0.0_f64, f64::max);
+    let top = ((1.2 * kmax / 0.5).ceil() * 0.5).max(1.5);
+    parse_ks(&format!("0:{top}:0.05"))
 }
 
 /// Parse `k0:k1:dk` or a comma list into non-negative wavenumbers.
@@ -74,18 +88,22 @@ struct ModesOut {
 pub fn run_modes(a: &ModesArgs, engine: &dyn CollisionEngine) -> Result<String> {
     let c = &a.common;
     require_exact(engine, "following hydrodynamic branches in k")?;
-    let ks = parse_ks(&a.k)?;
+    let ks = a.k.as_deref().map(parse_ks).transpose()?;
+    modes::run::check_request(a.basis, a.lmax, ks.as_deref().unwrap_or(&[]))?;
     let reference = parse_reference(&c.reference, c.dim, a.alpha)?;
     let pb = progress(if a.study { 2 } else { 1 }, c.quiet, "modes");
-    let req = ModesRequest {
-        reference: reference.clone(),
-        basis: a.basis,
-        lmax: a.lmax,
-        theta: c.theta,
-        ks,
-        follow: FollowOptions::default(),
+    let follow = FollowOptions::default();
+    let asm = sonine::collision::assemble(
+        &modes::run::assembly_request(&reference, a.basis, a.lmax, c.theta),
+        engine,
+    )?;
+    let ks = match ks {
+        Some(ks) => ks,
+        None => {
+            default_ks(&modes::from_assembly(&asm, &reference, a.lmax, &[0.0], &follow)?.critical)?
+        }
     };
-    let mut r = modes::modes(&req, engine)?;
+    let mut r = modes::from_assembly(&asm, &reference, a.lmax, &ks, &follow)?;
     pb.inc(1);
     let study = if a.study {
         let s = modes::study(

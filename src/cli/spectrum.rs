@@ -6,28 +6,16 @@
 //! degrees of freedom ([`sonine::spectrum::batch_eigenvalues`]); the reported
 //! eigenvalues, vectors and matrices are those of the batch-mean block.
 
-use super::common::{parse_reference, progress};
-use super::format::{num, with_err, NOT_REQUESTED};
-use clap::{Args, ValueEnum};
+use super::common::{
+    parse_reference, progress, to_csv, EngineArgs, MonteCarloSettings, DEFAULT_ALPHA, DEFAULT_THETA,
+};
+use super::format::{csv_num, csv_opt, num, with_err, NOT_REQUESTED};
+use clap::Args;
 use serde::Serialize;
 use sonine::collision::gauss::GaussEngine;
-use sonine::collision::montecarlo::MonteCarloEngine;
 use sonine::collision::{assemble, Assembly, AssemblyRequest, CollisionEngine, QuadratureOrders};
 use sonine::error::{Result, SonineError};
 use sonine::spectrum::{self, HydroMode};
-
-/// Collision engine of `spectrum`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum SpectrumEngine {
-    /// Exact Gauss quadrature.
-    Gauss,
-    /// Monte Carlo sampling; eigenvalues with batch error bars.
-    Montecarlo,
-}
-
-const DEFAULT_SAMPLES: u64 = 1_000_000;
-const DEFAULT_BATCHES: usize = 8;
-const DEFAULT_SEED: u64 = 1;
 
 /// Arguments of `spectrum`.
 #[derive(Args, Debug, Clone)]
@@ -36,13 +24,13 @@ pub struct SpectrumArgs {
     #[arg(long, default_value_t = 3)]
     pub dim: usize,
     /// Coefficient of normal restitution, in (0, 1].
-    #[arg(long, default_value_t = 0.8, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = DEFAULT_ALPHA)]
     pub alpha: f64,
     /// Radial functions per block (n = 0..N-1).
     #[arg(long, default_value_t = 6)]
     pub basis: usize,
     /// Basis scale theta (trial Gaussian exp(-c^2/theta)).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = DEFAULT_THETA)]
     pub theta: f64,
     /// Reference state: `sonine1` (the seed's first-Sonine chi) or `hcs:K` (self-consistent HCS with K Sonine terms).
     #[arg(long, default_value = "sonine1")]
@@ -68,22 +56,16 @@ pub struct SpectrumArgs {
     /// Machine-readable JSON on stdout instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// CSV on stdout instead of a table: one line per eigenvalue (block or sector, index, real
+    /// and imaginary parts with their Monte Carlo errors, condition number, mode name).
+    #[arg(long, conflicts_with_all = ["json", "vectors", "matrix"])]
+    pub csv: bool,
     /// No progress output on stderr (Monte Carlo batches).
     #[arg(long)]
     pub quiet: bool,
-    /// Collision engine.
-    #[arg(long, value_enum, default_value_t = SpectrumEngine::Gauss)]
-    pub engine: SpectrumEngine,
-    /// Monte Carlo only: samples per block, over all batches [default: 1000000].
-    #[arg(long)]
-    pub samples: Option<u64>,
-    /// Monte Carlo only: independent batches B for the eigenvalue error bars (one standard error
-    /// s/sqrt(B); coverage Student's t with B - 1 degrees of freedom) [default: 8].
-    #[arg(long)]
-    pub batches: Option<usize>,
-    /// Monte Carlo only: random seed; the same seed gives the same numbers [default: 1].
-    #[arg(long)]
-    pub seed: Option<u64>,
+    /// Collision engine (Monte Carlo: eigenvalues with batch error bars).
+    #[command(flatten)]
+    pub engine: EngineArgs,
 }
 
 #[derive(Serialize)]
@@ -133,14 +115,6 @@ struct BranchOut {
 }
 
 #[derive(Serialize)]
-struct MonteCarloOut {
-    samples: u64,
-    batches: usize,
-    samples_per_batch: u64,
-    seed: u64,
-}
-
-#[derive(Serialize)]
 struct SpectrumOut {
     dim: usize,
     alpha: f64,
@@ -151,7 +125,7 @@ struct SpectrumOut {
     zeta0: f64,
     engine: String,
     #[serde(skip_serializing_if = "Option::is_none")]
-    monte_carlo: Option<MonteCarloOut>,
+    monte_carlo: Option<MonteCarloSettings>,
     blocks: Vec<BlockOut>,
 }
 
@@ -171,46 +145,9 @@ fn rows(m: &faer::Mat<f64>) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// The Monte Carlo settings, or an error naming a Monte Carlo option given with the Gauss engine.
-fn monte_carlo_settings(a: &SpectrumArgs) -> Result<Option<MonteCarloOut>> {
-    if a.engine == SpectrumEngine::Gauss {
-        for (given, name) in [
-            (a.samples.is_some(), "--samples"),
-            (a.batches.is_some(), "--batches"),
-            (a.seed.is_some(), "--seed"),
-        ] {
-            if given {
-                return Err(SonineError::InvalidParameter(format!(
-                    "{name} applies only to --engine montecarlo"
-                )));
-            }
-        }
-        return Ok(None);
-    }
-    let samples = a.samples.unwrap_or(DEFAULT_SAMPLES);
-    let batches = a.batches.unwrap_or(DEFAULT_BATCHES);
-    if batches < 2 {
-        return Err(SonineError::InvalidParameter(format!(
-            "--batches must be at least 2 for an error bar, got {batches}"
-        )));
-    }
-    if samples < 2 * batches as u64 {
-        return Err(SonineError::InvalidParameter(format!(
-            "--samples must be at least 2 x --batches = {}, got {samples}",
-            2 * batches
-        )));
-    }
-    Ok(Some(MonteCarloOut {
-        samples,
-        batches,
-        samples_per_batch: samples / batches as u64,
-        seed: a.seed.unwrap_or(DEFAULT_SEED),
-    }))
-}
-
 /// Run `spectrum` and return its output (table or JSON).
 pub fn run_spectrum(a: &SpectrumArgs) -> Result<String> {
-    let mc = monte_carlo_settings(a)?;
+    let mc = a.engine.monte_carlo()?;
     let reference = parse_reference(&a.reference, a.dim, a.alpha)?;
     let req = AssemblyRequest {
         d: a.dim,
@@ -246,9 +183,7 @@ pub fn run_spectrum(a: &SpectrumArgs) -> Result<String> {
         }
         Some(m) => {
             let pb = progress(m.batches, a.quiet, "spectrum (Monte Carlo batches)");
-            let make = |b: usize| -> Box<dyn CollisionEngine> {
-                Box::new(MonteCarloEngine::batch(m.samples, m.batches, m.seed, b))
-            };
+            let make = |b: usize| -> Box<dyn CollisionEngine> { Box::new(m.batch(b)) };
             let bs =
                 spectrum::batch_eigenvalues_with_progress(&req, m.batches, &make, &|| pb.inc(1))?;
             pb.finish_and_clear();
@@ -331,6 +266,9 @@ pub fn run_spectrum(a: &SpectrumArgs) -> Result<String> {
         return serde_json::to_string_pretty(&report)
             .map_err(|e| SonineError::InvalidParameter(e.to_string()));
     }
+    if a.csv {
+        return spectrum_csv(&report);
+    }
     Ok(spectrum_table(&report))
 }
 
@@ -403,6 +341,71 @@ fn finite_k_sectors(a: &SpectrumArgs, asm: &Assembly, k: f64) -> Result<Vec<Bloc
         });
     }
     Ok(out)
+}
+
+/// The name of eigenvalue i of a block: its hydrodynamic mode, or with --k its followed branch.
+fn mode_name(b: &BlockOut, i: usize) -> &str {
+    b.hydrodynamic
+        .iter()
+        .find(|h| h.index == i)
+        .map(|h| h.mode.as_str())
+        .or_else(|| {
+            b.branches
+                .iter()
+                .flatten()
+                .find(|h| h.index == i)
+                .map(|h| h.name)
+        })
+        .unwrap_or("")
+}
+
+/// `--csv`: one line per eigenvalue; `sector` and `k` are empty without --k, the errors empty
+/// for the exact engine, `condition` empty with --no-condition.
+fn spectrum_csv(r: &SpectrumOut) -> Result<String> {
+    let header = [
+        "dim",
+        "alpha",
+        "basis",
+        "theta",
+        "reference",
+        "engine",
+        "l",
+        "sector",
+        "k",
+        "i",
+        "re",
+        "im",
+        "re_err",
+        "im_err",
+        "condition",
+        "mode",
+    ];
+    let (n, o) = (csv_num, csv_opt);
+    let mut records = Vec::new();
+    for b in &r.blocks {
+        for (i, v) in b.eigenvalues.iter().enumerate() {
+            let e = b.eigenvalues_err.as_ref().map(|e| e[i]);
+            records.push(vec![
+                r.dim.to_string(),
+                n(r.alpha),
+                r.basis.to_string(),
+                n(r.theta),
+                r.reference.clone(),
+                r.engine.clone(),
+                b.l.to_string(),
+                b.sector.unwrap_or("").to_string(),
+                o(b.k),
+                i.to_string(),
+                n(v[0]),
+                n(v[1]),
+                o(e.map(|e| e[0])),
+                o(e.map(|e| e[1])),
+                o(b.condition.as_ref().map(|c| c[i])),
+                mode_name(b, i).to_string(),
+            ]);
+        }
+    }
+    to_csv(&header, &records)
 }
 
 /// Widest line of the human output.
@@ -530,19 +533,7 @@ fn spectrum_table(r: &SpectrumOut) -> String {
                 .as_ref()
                 .map(|c| num(c[i], 4))
                 .unwrap_or_else(|| NOT_REQUESTED.into());
-            let mode = b
-                .hydrodynamic
-                .iter()
-                .find(|h| h.index == i)
-                .map(|h| h.mode.as_str())
-                .or_else(|| {
-                    b.branches
-                        .iter()
-                        .flatten()
-                        .find(|h| h.index == i)
-                        .map(|h| h.name)
-                })
-                .unwrap_or("");
+            let mode = mode_name(b, i);
             let line = format!(
                 "{i:>4}  {:>24}  {:>24}  {cond:>10}  {mode}",
                 value_err(v[0], e.map(|e| e[0])),

@@ -5,6 +5,7 @@ use super::common::*;
 use super::format::{self, NOT_REQUESTED, NO_VALUE};
 use clap::Args;
 use serde::Serialize;
+use sonine::collision::CollisionEngine;
 use sonine::convergence::{AutoOptions, Study};
 use sonine::error::{Result, SonineError};
 use sonine::model::reference::ReferenceState;
@@ -18,7 +19,7 @@ pub struct TransportArgs {
     #[arg(long, default_value = "3", value_parser = dim)]
     dim: usize,
     /// alpha: one value, a list `0.5,0.7,0.9`, or a range `start:stop:step` (stop included).
-    #[arg(long, default_value = "0.8", allow_hyphen_values = true, value_parser = alpha_list)]
+    #[arg(long, default_value = DEFAULT_ALPHA_STR, allow_hyphen_values = true, value_parser = alpha_list)]
     alpha: AlphaList,
     /// `auto` (default: convergence study in N and theta under a deterministic budget) or a fixed
     /// number N of radial functions per block (judged against its sub-blocks N-1, N-2).
@@ -139,7 +140,7 @@ impl TransportRow {
             basis,
             theta: match basis {
                 BasisOut::Auto(_) => None,
-                BasisOut::Fixed(_) => Some(a.theta.unwrap_or(1.0)),
+                BasisOut::Fixed(_) => Some(a.theta.unwrap_or(DEFAULT_THETA)),
             },
             reference: a.reference.to_string(),
             a2: refs.a.first().copied().unwrap_or(0.0),
@@ -200,6 +201,16 @@ fn check_options(a: &TransportArgs, mc: bool) -> Result<()> {
             if a.curves.is_some() {
                 return bad("--curves needs a fixed --basis N");
             }
+            let d = AutoOptions::default();
+            let (first, max) = (
+                a.auto_first.unwrap_or(d.first_basis),
+                a.auto_max.unwrap_or(d.max_basis),
+            );
+            if first > max {
+                return Err(SonineError::InvalidParameter(format!(
+                    "--auto-first ({first}) must not exceed --auto-max ({max})"
+                )));
+            }
         }
         BasisChoice::Fixed(_) => {
             if a.auto_first.is_some() || a.auto_max.is_some() || a.auto_thetas.is_some() {
@@ -215,8 +226,8 @@ fn check_options(a: &TransportArgs, mc: bool) -> Result<()> {
 
 pub fn run_transport(a: &TransportArgs) -> Result<String> {
     use rayon::prelude::*;
-    let mc = a.engine.is_mc()?;
-    check_options(a, mc)?;
+    let mc = a.engine.monte_carlo()?;
+    check_options(a, mc.is_some())?;
     let curves = a.curves.as_deref().map(parse_curves).transpose()?;
     let q = &a.quantities;
     let refs: Vec<ReferenceState> = a
@@ -224,7 +235,7 @@ pub fn run_transport(a: &TransportArgs) -> Result<String> {
         .par_iter()
         .map(|&al| sonine::hcs::reference_state(&a.reference, a.dim, al))
         .collect::<Result<_>>()?;
-    let engine = a.engine.make(0, false)?;
+    let engine = a.engine.make(0)?;
     let rows: Vec<TransportRow> = match a.basis {
         BasisChoice::Auto => {
             let d = AutoOptions::default();
@@ -245,21 +256,16 @@ pub fn run_transport(a: &TransportArgs) -> Result<String> {
             pb.finish_and_clear();
             rows
         }
-        BasisChoice::Fixed(n) if mc => {
-            let theta = a.theta.unwrap_or(1.0);
-            let make = |b: usize| a.engine.make(b, false).expect("engine validated");
+        BasisChoice::Fixed(n) if mc.is_some() => {
+            let m = mc.expect("checked by the guard");
+            let theta = a.theta.unwrap_or(DEFAULT_THETA);
+            let make = |b: usize| -> Box<dyn CollisionEngine> { Box::new(m.batch(b)) };
             let pb = progress(refs.len(), a.quiet, "transport");
             let rows = refs
                 .par_iter()
                 .map(|r| {
-                    let est = sonine::transport::transport_batches(
-                        r,
-                        n,
-                        theta,
-                        q,
-                        a.engine.batches,
-                        &make,
-                    )?;
+                    let est =
+                        sonine::transport::transport_batches(r, n, theta, q, m.batches, &make)?;
                     pb.inc(1);
                     TransportRow::new(a, r, BasisOut::Fixed(n), engine.name(), &est.verdicts, None)
                 })
@@ -268,7 +274,7 @@ pub fn run_transport(a: &TransportArgs) -> Result<String> {
             rows
         }
         BasisChoice::Fixed(n) => {
-            let theta = a.theta.unwrap_or(1.0);
+            let theta = a.theta.unwrap_or(DEFAULT_THETA);
             // tabulated in beta when that is cheaper (transport::sweep)
             let ts =
                 sonine::transport::sweep(&refs, n, theta, q, curves.as_deref(), engine.as_ref())?;
@@ -307,12 +313,15 @@ fn transport_csv(rows: &[TransportRow]) -> Result<String> {
         "kappa_star",
         "kappa_star_err",
         "kappa_status",
+        "kappa_theta",
         "mu_star",
         "mu_star_err",
         "mu_status",
+        "mu_theta",
         "eta_star",
         "eta_star_err",
         "eta_status",
+        "eta_theta",
         "status",
         "first_sonine_kappa",
         "first_sonine_mu",
@@ -329,6 +338,8 @@ fn transport_csv(rows: &[TransportRow]) -> Result<String> {
     let o = format::csv_opt;
     let n = |x: f64| format::csv_num(x);
     let st = |s: Option<Status>| s.map(|s| s.as_str().to_string()).unwrap_or_default();
+    // the basis scale each verdict's value came from (with --basis auto, per quantity)
+    let theta = |r: &TransportRow, q: Quantity| o(r.verdict.get(&q).and_then(|v| v.theta));
     let records: Vec<Vec<String>> = rows
         .iter()
         .map(|r| {
@@ -346,12 +357,15 @@ fn transport_csv(rows: &[TransportRow]) -> Result<String> {
                 o(r.kappa_star),
                 o(r.kappa_star_err),
                 st(r.kappa_status),
+                theta(r, Quantity::Kappa),
                 o(r.mu_star),
                 o(r.mu_star_err),
                 st(r.mu_status),
+                theta(r, Quantity::Mu),
                 o(r.eta_star),
                 o(r.eta_star_err),
                 st(r.eta_status),
+                theta(r, Quantity::Eta),
                 r.status.as_str().to_string(),
                 n(ap.first_sonine.kappa_star),
                 n(ap.first_sonine.mu_star),
@@ -415,7 +429,7 @@ fn transport_table(a: &TransportArgs, rows: &[TransportRow]) -> String {
                 a.auto_max.unwrap_or(d.max_basis)
             )
         }
-        BasisChoice::Fixed(n) => format!("{n}, theta = {}", a.theta.unwrap_or(1.0)),
+        BasisChoice::Fixed(n) => format!("{n}, theta = {}", a.theta.unwrap_or(DEFAULT_THETA)),
     };
     let engine = rows.first().map_or("gauss", |r| r.engine);
     let _ = writeln!(

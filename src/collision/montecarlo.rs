@@ -487,22 +487,35 @@ mod tests {
         for chunk in [n, 64, 7 * 13, 1] {
             let m = moments(&xs, chunk);
             assert_eq!(m.count, n as u64);
-            assert!((m.mean[0] / 1e9 - 1.0).abs() < 1e-15, "chunk {chunk}: {}", m.mean[0]);
+            assert!(
+                (m.mean[0] / 1e9 - 1.0).abs() < 1e-15,
+                "chunk {chunk}: {}",
+                m.mean[0]
+            );
             let rel = (m.m2[0] / exact - 1.0).abs();
-            assert!(rel < 1e-4, "chunk {chunk}: M2 = {} against {exact}", m.m2[0]);
+            assert!(
+                rel < 1e-4,
+                "chunk {chunk}: M2 = {} against {exact}",
+                m.m2[0]
+            );
         }
         // the data are a real cancellation case: the one-pass formula is wrong by orders of
         // magnitude (or clipped to 0)
         let (s1, s2) = xs.iter().fold((0.0, 0.0), |(a, b), &x| (a + x, b + x * x));
         let one_pass = (s2 - s1 * (s1 / n as f64)).max(0.0);
-        assert!((one_pass / exact - 1.0).abs() > 0.5, "one-pass M2 = {one_pass}");
+        assert!(
+            (one_pass / exact - 1.0).abs() > 0.5,
+            "one-pass M2 = {one_pass}"
+        );
     }
 
     /// Merging is exact bookkeeping: an empty chunk changes nothing, and two halves merge to the
     /// moments of the whole (against a two-pass computation).
     #[test]
     fn merge_matches_two_pass() {
-        let xs: Vec<f64> = (0..1000).map(|i| ((i * 37) % 101) as f64 * 0.25 - 3.0).collect();
+        let xs: Vec<f64> = (0..1000)
+            .map(|i| ((i * 37) % 101) as f64 * 0.25 - 3.0)
+            .collect();
         let mean = xs.iter().sum::<f64>() / xs.len() as f64;
         let m2: f64 = xs.iter().map(|x| (x - mean) * (x - mean)).sum();
         let mut m = moments(&xs, 333);
