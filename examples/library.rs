@@ -1,4 +1,4 @@
-//! The library example of the README (docs/readme/transport.md): the default study and a fixed N,
+//! The example of the README's "Library" section: the default study and a fixed N,
 //! each coefficient with its value, error bar and verdict. Run with
 //! `cargo run --release --example library`.
 use sonine::collision::gauss::GaussEngine;

@@ -1,5 +1,9 @@
-//! Physics anchors (docs/theory.md sections 3, 6 and 7): exact identities between the full
-//! Galerkin operator and closed forms, and pinned hydrodynamic eigenvalues.
+//! Physics anchors (docs/theory.md sections 2, 3, 6 and 7): exact identities between the full
+//! Galerkin operator and closed forms, and hydrodynamic eigenvalues of an independent source.
+//!
+//! Kind: exact identities (items 1, 2 and 4) and independent anchors (item 3: the eigenvalues of
+//! the physics brief, computed by an independent prototype and confirmed by the brute-force
+//! quadrature of tests/independent_quadrature.rs). No value is pasted from this code's output.
 //!
 //! 1. At alpha = 1/sqrt(2) the first-Sonine a2 of the seed's (2.6) vanishes (factor 1 - 2 alpha^2),
 //!    so chi is the Maxwellian and (2.7) is its exact cooling rate. Then the l = 1 block with
@@ -13,6 +17,10 @@
 //!    depend on a2.
 //! 3. Hydrodynamic eigenvalues with first-Sonine chi, alpha = 0.8, N = 6: density 0 and momentum
 //!    +zeta0/2 exactly (conservation), temperature -0.2995157 (d = 3) and -0.2235782 (d = 2).
+//! 4. The energy balance of chi = M (1 + a2 S2), zeta0 = -(2/d) int c^2 J[chi, chi], assembled
+//!    exactly, is the seed's (2.7) times 1 + 3 a2/16 + 9 a2^2/1024 for every a2 (docs/theory.md
+//!    section 2: the pair average of |g|^3, computed by hand in centre-of-mass variables): (2.7)
+//!    is its linearisation in a2.
 
 use sonine::collision::{assemble, gauss::GaussEngine, Assembly, AssemblyRequest};
 use sonine::model::reference::ReferenceState;
@@ -156,5 +164,32 @@ fn hydrodynamic_eigenvalues_pinned() {
             (temp - temperature).abs() < 5e-8,
             "d={d}: temperature {temp:.10} vs {temperature}"
         );
+    }
+}
+
+/// Item 4: zeta0 = 2 F_1/G_1 from the exact l = 0 collision tensor, with F_1 = <phi_1, J[chi, chi]>
+/// and G_1 = <phi_1, div(c chi)>, against (2.7) with the a2 factor completed to second order,
+/// for values of a2 that need not be the first-Sonine one.
+#[test]
+fn energy_balance_is_2_7_plus_a_quadratic_term() {
+    use sonine::hcs::CollisionTensor;
+    use sonine::model::reference::zeta0_linear;
+    for d in [2, 3] {
+        for alpha in [0.3, 0.8, 0.95] {
+            let t = CollisionTensor::new(d, alpha, 2, 1.0).unwrap();
+            let pref = zeta0_linear(d, alpha, 0.0).unwrap();
+            for a2 in [-0.2, -0.01, 0.05, 0.3] {
+                let chi = [1.0, 0.0, a2];
+                let z = 2.0 * t.collision(&chi)[1] / t.drift(&chi)[1];
+                let want = pref * (1.0 + 3.0 * a2 / 16.0 + 9.0 * a2 * a2 / 1024.0);
+                assert!(
+                    (z / want - 1.0).abs() < 1e-13,
+                    "d={d} alpha={alpha} a2={a2}: {z} vs {want}"
+                );
+                // and the linear (2.7) alone misses the quadratic term
+                let lin = zeta0_linear(d, alpha, a2).unwrap();
+                assert!((z - lin).abs() > 0.5 * pref * 9.0 * a2 * a2 / 1024.0);
+            }
+        }
     }
 }

@@ -1,5 +1,10 @@
 //! The binaries: bad input gives one line on stderr and a non-zero exit, never a panic;
 //! JSON output carries the documented fields.
+//!
+//! Kind: contract tests of the command line (exit status, one-line errors, refusals, defaults,
+//! JSON and CSV keys, agreement between the output formats and between subcommands); they judge
+//! behaviour, not numbers. One labelled regression pin: `transport_default_is_a_deterministic_study`
+//! compares with the values of a larger study made by this code (N = 24, theta = 1..4).
 
 use std::process::Command;
 

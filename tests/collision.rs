@@ -1,4 +1,10 @@
 //! Tests of the exact Gauss assembly (docs/theory.md sections 3-5).
+//!
+//! Kind: exact identities (invariance under added quadrature nodes, the conservation rows,
+//! elastic symmetry, the drift matrix in closed form, beta tabulation against direct assembly,
+//! bit reproducibility) and independent anchors (the closed-form elastic collision frequencies,
+//! eigenvalues cross-checked with nalgebra, and the d = 2 hydrodynamic eigenvalues of the physics
+//! brief, which an independent prototype computed). No value is pasted from this code's output.
 
 use faer::Mat;
 use sonine::collision::{assemble, gauss::GaussEngine, Assembly, AssemblyRequest};

@@ -1,3 +1,6 @@
+//! Kind: independent anchor. The matrices of the Gauss engine are compared, to rounding, with a
+//! brute-force quadrature coded here that shares none of the engine's reductions.
+//!
 //! An independent, deliberately naive evaluation of the collision matrices, to check the
 //! reductions of the Gauss engine (m-average through zonal functions, g fixed along an axis,
 //! s in a plane, half-range centre-of-mass rule, mu^2 and |g|^2 substitutions, the recurrences

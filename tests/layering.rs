@@ -1,3 +1,5 @@
+//! Kind: structural test of the source tree (no numerics).
+//!
 //! The module layering stays free of circles: every library module's `crate::` references
 //! (outside comments) form an acyclic graph, the model layer uses only the numerics below it,
 //! and the collision engines use only the model layer. The command line (src/cli/, src/bin/) is

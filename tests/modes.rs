@@ -1,4 +1,11 @@
 //! Hydrodynamic modes at finite wavenumber: the spectrum of Lambda - i k c_z (seed (2.19)).
+//!
+//! Kind: exact identities (the streaming matrix against direct quadrature, the elastic branches
+//! against Navier-Stokes to third order, followed values as eigenvalues, NS crossings against
+//! their closed forms, perturbative k^2 coefficients against small-k eigenvalues and the
+//! Green-Kubo solve), independent anchors (the thresholds quoted for an independent prototype,
+//! shear k_c = 1.1071 kinetic and 1.0982 NS, and its Burnett gap of about 0.006), and
+//! self-consistency (a study's error bars against a much larger basis of the same code).
 
 use faer::c64;
 use sonine::collision::{assemble, gauss::GaussEngine, Assembly};

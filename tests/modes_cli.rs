@@ -1,4 +1,7 @@
 //! `sonine modes` and `spectrum --k`: JSON keys, one-line errors for bad input.
+//!
+//! Kind: contract tests of the command line (keys, refusals, agreement of `spectrum --k` with
+//! the library); they judge behaviour, not numbers.
 
 use std::process::Command;
 

@@ -1,5 +1,9 @@
 //! Tests of the Monte Carlo collision engine against the exact Gauss engine.
 //!
+//! Kind: statistical comparison with an independent route to the same matrices (the exact Gauss
+//! engine), exact identities of the estimator (the conserved rows), and reproducibility. The seeds
+//! are fixed, so every test is deterministic; the tolerances are stated in standard errors.
+//!
 //! The engine returns the symmetrised matrix A_k = <phi, J[chi_k, psi] + J[psi, chi_k]> in
 //! `first` (and zeros in `second`); every element of A_k of every Sonine component must lie
 //! within 4 standard errors (+1e-12) of the exact Gauss first + second; a wrong alpha must be

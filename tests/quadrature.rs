@@ -1,5 +1,9 @@
 //! Accuracy and contract tests for `sonine::quadrature`.
 //!
+//! Kind: independent anchors and exact identities only: exact moments from Gamma functions,
+//! orthonormality against recurrences coded here, double-double references computed here,
+//! closed-form small rules. No value is pasted from this code's output.
+//!
 //! What the moment tests compare. For a rule with nodes `x_i`, weights `w_i` and a scale `s`
 //! (a power of two, so `x_i / s` is exact), the computed scaled moment is
 //! `q_j = sum_i w_i (x_i / s)^j` (compensated sum) and the exact one is `e_j = m_j / s^j`,

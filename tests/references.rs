@@ -1,4 +1,9 @@
-//! Integration tests of the closed-form references (docs/theory.md sections 6 and 7).
+//! Integration tests of the closed-form references (docs/theory.md sections 2, 6 and 7).
+//!
+//! Kind: independent anchors (the check values of the seed and of the physics brief, the
+//! formulas typed in literally from the documents, first-order expansions and worked values
+//! derived by hand, the closed forms of the normalisation constants) and exact identities
+//! (elastic limits, continuity where a2 = 0). No value is pasted from this code's output.
 
 use approx::assert_relative_eq;
 use sonine::model::reference::{a2_first_sonine, zeta0_first_sonine};
@@ -65,6 +70,35 @@ fn normalisation_identities() {
             let z0 = zeta0_first_sonine(d, a).unwrap();
             assert!((s.zeta_star - z0 / n0).abs() <= 1e-14, "d={d} a={a}");
         }
+    }
+}
+
+// ---------------------------------------------------------------- first-Sonine HCS (2.6), (2.7)
+
+/// The worked values of docs/theory.md section 2, computed by hand from the printed (2.6) and
+/// (2.7): a2 = numerator/denominator, zeta0 = prefactor (1 - alpha^2)(1 + 3 a2/16) with the
+/// prefactor 2 sqrt(2 pi)/3 (d = 3) or sqrt(2 pi)/2 (d = 2), and the ten digits of the table.
+#[test]
+fn first_sonine_a2_and_zeta0_worked_values() {
+    let s = (2.0 * PI).sqrt();
+    for (d, alpha, num, den, pref, a2_printed, zeta0_printed) in [
+        (3, 0.8, -0.896, 71.24, 2.0 * s / 3.0, "-0.0125772038", "0.6001720990"),
+        (3, 0.5, 4.0, 76.25, 2.0 * s / 3.0, "0.0524590164", "1.2656418174"),
+        (2, 0.8, -0.896, 40.84, s / 2.0, "-0.0219392752", "0.4493370552"),
+        (2, 0.5, 4.0, 48.25, s / 2.0, "0.0829015544", "0.9545967782"),
+    ] {
+        let a2 = a2_first_sonine(d, alpha).unwrap();
+        assert_relative_eq!(a2, num / den, max_relative = 1e-14);
+        assert_printed(a2, a2_printed, "a2 (2.6)");
+        let z0 = zeta0_first_sonine(d, alpha).unwrap();
+        let want = pref * (1.0 - alpha * alpha) * (1.0 + 3.0 * (num / den) / 16.0);
+        assert_relative_eq!(z0, want, max_relative = 1e-14);
+        assert_printed(z0, zeta0_printed, "zeta0 (2.7)");
+    }
+    // the factor 1 - 2 alpha^2 of (2.6): chi is the Maxwellian at alpha = 1/sqrt(2)
+    for d in DIMS {
+        assert!(a2_first_sonine(d, FRAC_1_SQRT_2).unwrap().abs() < 1e-15);
+        assert_eq!(zeta0_first_sonine(d, 1.0).unwrap(), 0.0);
     }
 }
 
@@ -433,10 +467,3 @@ fn bad_input_is_an_error() {
     }
 }
 
-#[test]
-fn print_values() {
-    // Not an assertion: `cargo test -- --nocapture print_values` shows the check values.
-    for (d, a) in [(3, 0.7), (3, 0.5), (2, 0.5), (2, 0.7)] {
-        println!("{:?}", all_references(d, a).unwrap());
-    }
-}
