@@ -730,6 +730,8 @@ fn nonsense_options_are_refused() {
 #[test]
 fn negative_numbers_reach_the_range_checks() {
     let theta = "basis scale theta must be finite and in [1, 8], got -1";
+    let alpha = "alpha must lie in (0, 1], got -0.5";
+    let k = "wavenumber k must be finite and >= 0";
     for (args, want) in [
         (&["spectrum", "--theta", "-1"][..], theta),
         (&["transport", "--basis", "4", "--theta", "-1"], theta),
@@ -739,34 +741,16 @@ fn negative_numbers_reach_the_range_checks() {
         (&["converge", "--theta", "-1,2"], theta),
         (&["hcs", "--theta", "-1"], theta),
         (&["modes", "--theta", "-1"], theta),
-        (
-            &["spectrum", "--alpha", "-0.5"],
-            "alpha must lie in (0, 1], got -0.5",
-        ),
-        (
-            &["converge", "--alpha", "-0.5"],
-            "alpha must lie in (0, 1], got -0.5",
-        ),
-        (
-            &["hcs", "--alpha", "-0.5"],
-            "alpha must lie in (0, 1], got -0.5",
-        ),
-        (
-            &["modes", "--alpha", "-0.5"],
-            "alpha must lie in (0, 1], got -0.5",
-        ),
+        (&["spectrum", "--alpha", "-0.5"], alpha),
+        (&["converge", "--alpha", "-0.5"], alpha),
+        (&["hcs", "--alpha", "-0.5"], alpha),
+        (&["modes", "--alpha", "-0.5"], alpha),
         (
             &["transport", "--alpha", "-0.5:0.5:0.1"],
             "alpha must lie in (0, 1]",
         ),
-        (
-            &["modes", "--k", "-0.1:1:0.1"],
-            "wavenumber k must be finite and >= 0",
-        ),
-        (
-            &["spectrum", "--k", "-1"],
-            "wavenumber k must be finite and >= 0",
-        ),
+        (&["modes", "--k", "-0.1:1:0.1"], k),
+        (&["spectrum", "--k", "-1"], k),
         (
             &["spectrum", "--basis", "-3"],
             "invalid value '-3' for '--basis",
