@@ -31,6 +31,10 @@
 //! [`Scheme::Matching`] is the time-stepped alternative kept to show its bias: one random
 //! perfect matching per step, every pair accepted with probability q |g|/g_max, so a particle
 //! collides at most once per step.
+//!
+//! Every estimate is a block mean with its standard error; a run with fewer than two
+//! measurements (no error bar possible) is refused, and the run's [`Verdict`] flags any estimate
+//! left without a bar and a run too short for [`super::stats::MIN_BLOCKS`] blocks.
 
 // Velocity components are updated in lock-step across several arrays: index loops are clearer.
 #![allow(clippy::needless_range_loop)]

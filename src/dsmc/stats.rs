@@ -7,7 +7,9 @@
 //! length B = ceil(10 tau_int) (in samples) have means whose correlation with the next block is
 //! about tau_int / B <= 0.1, so the naive standard error of the block means,
 //! sqrt(var(block means) / n_blocks), is the error bar of the mean. At least [`MIN_BLOCKS`]
-//! blocks are kept; a run too short for that is flagged.
+//! blocks are kept; a run too short for that is flagged. Results are
+//! [`crate::estimate::Estimate`]s (value and one standard error), and a run's [`Verdict`] lists
+//! whatever it reports without a bar.
 
 use crate::estimate::Estimate;
 use serde::Serialize;

@@ -20,7 +20,7 @@
 //! alike, so no estimate is read back by its position in a vector.
 
 use super::{Grid, VibratedBlocking};
-use crate::dsmc::stats::{jackknife, tau_int, BLOCK_TAUS, MIN_BLOCKS};
+use crate::dsmc::stats::{jackknife, tau_int, Verdict, BLOCK_TAUS, MIN_BLOCKS};
 use crate::estimate::Estimate;
 use serde::Serialize;
 
@@ -426,6 +426,61 @@ impl Observables<f64> {
         let mut v = Vec::new();
         self.map(&mut |x| v.push(*x));
         v
+    }
+}
+
+impl Observables<Estimate> {
+    /// Flags for the run: no interior minimum (`minimum`), an estimate without a value or an
+    /// error bar, profile bins with gas but without bars, too few blocks.
+    pub fn verdict(&self, minimum: Option<&MinimumIssue>, blocking: &VibratedBlocking) -> Verdict {
+        let mut verdict = Verdict::new();
+        if let Some(issue) = minimum {
+            verdict.flag(issue.describe());
+        }
+        for (name, e) in [
+            ("T0", &self.t0),
+            ("z_m", &self.z_m),
+            ("T_m", &self.t_m),
+            ("q(z_m)", &self.q_m),
+            ("mu*", &self.mu_star),
+            ("mu* (Navier-Stokes line)", &self.mu_star_regression),
+            ("kappa* (Navier-Stokes line)", &self.kappa_star_regression),
+            ("injected power", &self.power_injected),
+            ("dissipated power", &self.power_dissipated),
+            ("power imbalance", &self.imbalance),
+            ("collision frequency", &self.collisions_per_particle_step),
+        ] {
+            verdict.require_bar(name, e);
+        }
+        let bad_windows: Vec<usize> = super::WINDOW_HALVES
+            .iter()
+            .zip(&self.mu_star_windows)
+            .filter(|(_, e)| !e.value.is_finite() || e.error.is_none())
+            .map(|(h, _)| *h)
+            .collect();
+        if !bad_windows.is_empty() {
+            verdict.flag(format!(
+                "mu* without a value or an error bar for the fit half-widths {bad_windows:?} (cells)"
+            ));
+        }
+        let unbarred = self
+            .profile
+            .iter()
+            .filter(|p| p[0].value > 0.0 && p.iter().any(|e| e.error.is_none()))
+            .count();
+        if unbarred > 0 {
+            verdict.flag(format!(
+                "{unbarred} of {} profile bins have no error bar",
+                self.profile.len()
+            ));
+        }
+        if blocking.short {
+            verdict.flag(format!(
+                "run too short: {} blocks, fewer than {MIN_BLOCKS} of {BLOCK_TAUS} integrated autocorrelation times",
+                blocking.blocks
+            ));
+        }
+        verdict
     }
 }
 

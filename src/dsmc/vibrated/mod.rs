@@ -412,52 +412,7 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
         .cloned()
         .zip(est.mu_star_windows.iter().cloned())
         .collect();
-    let mut verdict = Verdict::new();
-    if let Some(issue) = &minimum_issue {
-        verdict.flag(issue.describe());
-    }
-    for (name, e) in [
-        ("T0", &est.t0),
-        ("z_m", &est.z_m),
-        ("T_m", &est.t_m),
-        ("q(z_m)", &est.q_m),
-        ("mu*", &est.mu_star),
-        ("mu* (Navier-Stokes line)", &est.mu_star_regression),
-        ("kappa* (Navier-Stokes line)", &est.kappa_star_regression),
-        ("injected power", &est.power_injected),
-        ("dissipated power", &est.power_dissipated),
-        ("power imbalance", &est.imbalance),
-    ] {
-        verdict.require_bar(name, e);
-    }
-    let bad_windows: Vec<usize> = mu_star_windows
-        .iter()
-        .filter(|(_, e)| !e.value.is_finite() || e.error.is_none())
-        .map(|(h, _)| *h)
-        .collect();
-    if !bad_windows.is_empty() {
-        verdict.flag(format!(
-            "mu* without a value or an error bar for the fit half-widths {bad_windows:?} (cells)"
-        ));
-    }
-    let unbarred = profile
-        .iter()
-        .filter(|p| p.n > 0.0 && (p.n_err.is_none() || p.t_err.is_none() || p.q_err.is_none()))
-        .count();
-    if unbarred > 0 {
-        verdict.flag(format!(
-            "{unbarred} of {} profile bins have no error bar",
-            profile.len()
-        ));
-    }
-    if blocking.short {
-        verdict.flag(format!(
-            "run too short: {} blocks, fewer than {} of {} integrated autocorrelation times",
-            blocking.blocks,
-            super::stats::MIN_BLOCKS,
-            super::stats::BLOCK_TAUS
-        ));
-    }
+    let verdict = est.verdict(minimum_issue.as_ref(), &blocking);
     Ok(VibratedRun {
         config: cfg.clone(),
         grid,
