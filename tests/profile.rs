@@ -1,15 +1,35 @@
-//! The open vibrated gas (Brey & Ruiz-Montero, "Heat flux in a granular gas", section 5):
-//! the integrator's order conditions and accuracy on known solutions; the elastic barometric
-//! profile; energy and mass balance, q = mu* sqrt(T) at the minimum and the asymptotic laws;
-//! the worked example of docs/profile.md (d = 2, alpha = 0.9, Nz = 7) with the printed and with
-//! the library's own full-operator coefficients, next to first Sonine; interior boundary data;
-//! error propagation; typed errors and one-line CLI errors.
+//! The open vibrated gas (Brey & Ruiz-Montero, "Heat flux in a granular gas", section 5) and its
+//! integrator. What each group of tests stands on:
+//!
+//! - Integrator (exact and closed forms): the Dormand-Prince order conditions enumerated from the
+//!   rooted trees; the harmonic oscillator, y' = -2 t y^2, a blow-up, and a final step clipped to
+//!   the rounding of t1.
+//! - Profiles against exact results: the elastic barometric profile n = Nz e^(-z); the
+//!   light-column limit T = 1 + s z, q(0) = c Nz^2/(2 - s/2) (first order in the dissipation);
+//!   q = mu* sqrt(T) at the minimum and q = kappa* sqrt(T) at the density maximum; the
+//!   asymptotic laws far up (slope s, n ~ z^(-kappa*/mu*)); the exact scale invariance of
+//!   interior data; the closed-form derivatives of s and kappa*/mu* for the error bars; a
+//!   Gauss-Legendre quadrature of the mass and energy balances independent of both
+//!   integrations. Self-consistency: the integration tolerance, interior data that reproduce the
+//!   wall profile above them.
+//! - Independent anchor: the worked example (d = 2, alpha = 0.9, Nz = 7) against the values of an
+//!   independent prototype computation quoted in docs/profile.md (and the project's physics
+//!   notes, section 10): kappa* = 1.0701633, mu* = 0.1795397 give z_m = 0.3686, T_m = 0.0771,
+//!   n_max = 25.79 at z = 0.287, q(0) = 4.1537 to the quoted digits. No value in this file was
+//!   taken from this code's output.
+//! - Failures (each failed on the code before the checks were enforced): a collapse decided
+//!   by a proof, not a temperature floor (scale invariance down to T = 1e-30); integration
+//!   failures that are errors, not a "too large" flux; the shooting residual q(-inf); checks
+//!   above their tolerances flag the verdict; error propagation with a failed re-solve keeps
+//!   one-sided bars and flags it; typed errors and one-line CLI errors.
 
 use sonine::coefficients::CoefficientSource;
 use sonine::model::reference::zeta0_first_sonine;
 use sonine::model::reference::ReferenceSpec;
 use sonine::ode::{self, Options, Termination, A, B, BHAT, C};
-use sonine::profile::{self, compute, solve, solve_with_tolerance, Boundary, Parameters, Request};
+use sonine::profile::{
+    self, compute, solve, solve_with_tolerance, Boundary, Parameters, Request, Status, Verdict,
+};
 use sonine::SonineError;
 use std::process::Command;
 
@@ -155,10 +175,44 @@ fn integrator_is_accurate_on_known_solutions() {
     assert!(tr.last()[0] < 0.0 && tr.end() < std::f64::consts::PI);
 }
 
+#[test]
+fn a_final_step_clipped_to_rounding_is_not_an_underflow() {
+    // y' = 1 from 0 with a first step of 1 towards t1 = 1 + 4 eps: the last step is clipped to
+    // 4 eps, at the resolution of t. It ends the integration at t1 (it failed with
+    // StepUnderflow when the underflow test also applied to the clipped final step).
+    let o = Options {
+        initial_step: Some(1.0),
+        ..Options::default()
+    };
+    let t1 = 1.0 + 4.0 * f64::EPSILON;
+    let tr = ode::integrate(&|_t, _y: &[f64; 1]| [1.0], 0.0, [0.0], t1, &o, &|_, _| {
+        false
+    });
+    assert_eq!(tr.termination, Termination::Reached);
+    assert_eq!(tr.end(), t1);
+    assert!(
+        (tr.last()[0] - t1).abs() <= 2.0 * f64::EPSILON,
+        "{}",
+        tr.last()[0]
+    );
+    // a genuine underflow (the blow-up of y' = y^2 at t = 1) is still one
+    let tr = ode::integrate(
+        &|_t, y: &[f64; 1]| [y[0] * y[0]],
+        0.0,
+        [1.0],
+        1.0,
+        &Options::default(),
+        &|_, _| false,
+    );
+    assert_ne!(tr.termination, Termination::Reached);
+}
+
 // ---------------------------------------------------------------- profiles
 
 const NZ: f64 = 7.0;
 
+/// The worked example: the prototype's full-operator coefficients (docs/profile.md), d = 2,
+/// alpha = 0.9, zeta0 from (2.7).
 fn example() -> Parameters {
     Parameters::new(2, 1.0701633, 0.1795397, zeta0_first_sonine(2, 0.9).unwrap()).unwrap()
 }
@@ -167,9 +221,9 @@ fn wall() -> Boundary {
     Boundary::Wall { nz: NZ }
 }
 
-/// |x - printed| within half a unit of the printed value's last digit.
-fn to_printed(x: f64, printed: f64, decimals: i32) -> bool {
-    (x - printed).abs() <= 0.5 * 10f64.powi(-decimals)
+/// |x - quoted| within half a unit of the quoted value's last digit.
+fn to_quoted(x: f64, quoted: f64, decimals: i32) -> bool {
+    (x - quoted).abs() <= 0.5 * 10f64.powi(-decimals)
 }
 
 #[test]
@@ -202,6 +256,7 @@ fn balances_and_the_flux_at_the_minimum() {
     let s = solve(&example(), &wall(), None).unwrap();
     let top = s.default_top;
     let c = s.checks(top, 101).unwrap();
+    assert!(c.failures().is_empty(), "{c:?}");
     assert!(c.energy_balance < 1e-8, "{c:?}");
     assert!(c.mass_balance < 1e-10, "{c:?}");
     assert!(c.flux_at_minimum.unwrap() < 1e-10, "{c:?}");
@@ -299,27 +354,27 @@ fn far_above_the_minimum_t_is_linear_and_n_a_power_law() {
 }
 
 #[test]
-fn worked_example_with_printed_and_with_own_full_operator_coefficients() {
-    // printed full-operator coefficients, zeta0 from (2.7)
+fn worked_example_against_the_prototype_and_with_own_full_operator_coefficients() {
+    // the prototype's full-operator coefficients (docs/profile.md), zeta0 from (2.7)
     let s = solve(&example(), &wall(), None).unwrap();
     let m = s.minimum.unwrap();
     let x = s.density_maximum.unwrap();
-    assert!(to_printed(m.z, 0.3686, 4), "z_m = {}", m.z);
+    assert!(to_quoted(m.z, 0.3686, 4), "z_m = {}", m.z);
     assert!(
-        to_printed(m.temperature, 0.0771, 4),
+        to_quoted(m.temperature, 0.0771, 4),
         "T_m = {}",
         m.temperature
     );
-    assert!(to_printed(x.density, 25.79, 2), "n_max = {}", x.density);
-    assert!(to_printed(x.z, 0.287, 3), "z(n_max) = {}", x.z);
+    assert!(to_quoted(x.density, 25.79, 2), "n_max = {}", x.density);
+    assert!(to_quoted(x.z, 0.287, 3), "z(n_max) = {}", x.z);
     assert!(
-        to_printed(s.bottom.heat_flux, 4.1537, 4),
+        to_quoted(s.bottom.heat_flux, 4.1537, 4),
         "q(0) = {}",
         s.bottom.heat_flux
     );
 
-    // the library's own full-operator coefficients reproduce the printed ones within their error
-    // bars plus the rounding of the printed digits, and give the same profile
+    // the library's own full-operator coefficients reproduce the prototype's within their error
+    // bars plus the rounding of the quoted digits, and give the same profile
     let req = Request {
         d: 2,
         alpha: 0.9,
@@ -340,13 +395,13 @@ fn worked_example_with_printed_and_with_own_full_operator_coefficients() {
         "{mu:?}"
     );
     let (fs, fe) = (&full.summary, &full.errors);
-    assert!(to_printed(fs.z_min.unwrap(), 0.3686, 4));
-    assert!(to_printed(fs.temperature_min.unwrap(), 0.0771, 4));
-    assert!(to_printed(fs.density_max.unwrap(), 25.79, 2));
-    assert!(to_printed(fs.z_density_max.unwrap(), 0.287, 3));
-    assert!(to_printed(fs.q_bottom, 4.1537, 4));
-    // the printed-coefficient solution lies within the propagated error bars (plus the effect of
-    // the printed rounding, 5e-8 in kappa* and mu*, which is of the same size)
+    assert!(to_quoted(fs.z_min.unwrap(), 0.3686, 4));
+    assert!(to_quoted(fs.temperature_min.unwrap(), 0.0771, 4));
+    assert!(to_quoted(fs.density_max.unwrap(), 25.79, 2));
+    assert!(to_quoted(fs.z_density_max.unwrap(), 0.287, 3));
+    assert!(to_quoted(fs.q_bottom, 4.1537, 4));
+    // the prototype-coefficient solution lies within the propagated error bars (plus the effect
+    // of the quoted rounding, 5e-8 in kappa* and mu*)
     assert!((fs.z_min.unwrap() - m.z).abs() < 5.0 * fe.z_min.unwrap());
     assert!(
         (fs.temperature_min.unwrap() - m.temperature).abs() < 5.0 * fe.temperature_min.unwrap()
@@ -444,6 +499,225 @@ fn a_light_column_has_no_interior_minimum() {
     assert!(pr
         .windows(2)
         .all(|w| w[1].temperature > w[0].temperature && w[1].density < w[0].density));
+}
+
+#[test]
+fn light_column_limit_is_the_linear_temperature_profile() {
+    // Without dissipation (c Nz^2 -> 0) q = 0 solves T' = (mu* - q/sqrt(T))/(kappa* - mu*): then
+    // T = 1 + s z, m = Nz (1 + s z)^(-1/s), n = m/T, and the injection equals the dissipation of
+    // that profile, q(0) = c int n^2 T^(3/2) dz = c Nz^2/(2 - s/2). Both to first order in c Nz^2.
+    let p = example();
+    let (c, s) = (p.dissipation(), p.asymptotic_slope());
+    let deviation = |nz: f64| {
+        let sol = solve(&p, &Boundary::Wall { nz }, None).unwrap();
+        let q_limit = c * nz * nz / (2.0 - 0.5 * s);
+        let mut worst = ((sol.bottom.heat_flux - q_limit) / q_limit).abs();
+        for z in [0.5, 3.0, 20.0] {
+            let pt = sol.at(z).unwrap();
+            let t = 1.0 + s * z;
+            let n = nz * t.powf(-1.0 / s) / t;
+            worst = worst
+                .max(((pt.temperature - t) / t).abs())
+                .max(((pt.density - n) / n).abs());
+        }
+        worst
+    };
+    let (a, b) = (deviation(1e-3), deviation(1e-2));
+    assert!(a < 1e-5, "{a:e}");
+    // first order: ten times the column, a hundred times the deviation
+    assert!((b / a / 100.0 - 1.0).abs() < 0.05, "{a:e} {b:e}");
+}
+
+#[test]
+fn interior_data_are_scale_invariant_down_to_any_temperature() {
+    // The equations are invariant under T -> l T, z - z0 -> l (z - z0), n -> n/l, q -> sqrt(l) q:
+    // data T0 at z = 0 with n0 T0 = Nz give the wall profile scaled. The collapse of a trial is
+    // decided by a proof on its state, not a temperature floor: with the old floor T < 1e-24
+    // (absolute) the case T0 = 1e-23 failed ("final profile integration ended with
+    // StepUnderflow").
+    let p = example();
+    let w = solve(&p, &wall(), None).unwrap();
+    let (wm, wx) = (w.minimum.unwrap(), w.density_maximum.unwrap());
+    for t0 in [1e-30, 1e-23, 1e-6, 1e10] {
+        let b = Boundary::Interior {
+            z: 0.0,
+            temperature: t0,
+            density: NZ / t0,
+        };
+        let s = solve(&p, &b, None).unwrap();
+        let close = |x: f64, y: f64| ((x - y) / y).abs() < 1e-12;
+        assert!(
+            close(s.bottom.heat_flux / t0.sqrt(), w.bottom.heat_flux),
+            "{t0}"
+        );
+        let (m, x) = (s.minimum.unwrap(), s.density_maximum.unwrap());
+        assert!(
+            close(m.z / t0, wm.z) && close(m.temperature / t0, wm.temperature),
+            "{t0}"
+        );
+        assert!(close(x.density * t0, wx.density), "{t0}");
+        let c = s.checks(s.default_top, 21).unwrap();
+        assert!(c.failures().is_empty(), "{t0}: {:?}", c.failures());
+    }
+}
+
+#[test]
+fn integration_failures_are_errors_not_a_too_large_flux() {
+    // a column mass whose dissipation overflows: the first trial ends with non-finite values.
+    // That trial's failure is the error (before, it counted as "q(0) too large", hi = inf
+    // passed the bracket-width test, and the error came from the final integration).
+    let b = Boundary::Interior {
+        z: 0.0,
+        temperature: 1.0,
+        density: 1e200,
+    };
+    match solve(&example(), &b, None) {
+        Err(SonineError::NoConvergence(m)) => {
+            assert!(
+                m.contains("NonFinite") && m.contains("not a collapse"),
+                "{m}"
+            )
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn the_shooting_residual_is_checked() {
+    // A heavy column (Nz = 90): dq(-inf)/dq(0) ~ 1e15, so no double-precision q(0) makes
+    // q(-inf) vanish; the bracket closes on a jump of q(-inf). This returned a profile with
+    // q(-inf) = -166 (2.6 q(0)) and 18 "converged" iterations; it is an error.
+    match solve(&example(), &Boundary::Wall { nz: 90.0 }, None) {
+        Err(SonineError::NoConvergence(m)) => assert!(m.contains("q(top)"), "{m}"),
+        other => panic!("{other:?}"),
+    }
+    // the worked example: the residual is at rounding, and it is one of the checks
+    let s = solve(&example(), &wall(), None).unwrap();
+    assert!(
+        s.far_flux.abs() < 1e-13 * s.bottom.heat_flux,
+        "{}",
+        s.far_flux
+    );
+    assert!(s.far_flux_derivative > 1.0);
+    let c = s.checks(s.default_top, 11).unwrap();
+    assert_eq!(c.far_flux, (s.far_flux / s.bottom.heat_flux).abs());
+}
+
+#[test]
+fn a_check_above_its_tolerance_flags_the_verdict() {
+    let s = solve(&example(), &wall(), None).unwrap();
+    let c = s.checks(s.default_top, 21).unwrap();
+    let clean = profile::ErrorBars::default();
+    let v = Verdict::new(&c, &clean);
+    assert_eq!(v.status, Status::Checked);
+    assert!(v.flags.is_empty());
+    for (bad, name) in [
+        (
+            profile::Checks {
+                mass_balance: 1e3 * c.balance_tolerance,
+                ..c
+            },
+            "mass_balance",
+        ),
+        (
+            profile::Checks {
+                profile_agreement: f64::NAN,
+                ..c
+            },
+            "profile_agreement",
+        ),
+        (
+            profile::Checks {
+                far_flux: 1e-6,
+                ..c
+            },
+            "far_flux",
+        ),
+        (
+            profile::Checks {
+                density_exponent: Some(1e-3),
+                ..c
+            },
+            "density_exponent",
+        ),
+    ] {
+        let f = bad.failures();
+        assert_eq!(f.len(), 1, "{f:?}");
+        assert_eq!(f[0].check, name);
+        let v = Verdict::new(&bad, &clean);
+        assert_eq!(v.status, Status::Flagged);
+        assert!(v.flags[0].contains(name), "{:?}", v.flags);
+    }
+}
+
+#[test]
+fn error_propagation_keeps_what_it_can_and_flags_the_rest() {
+    // kappa* = 1 +- 0.6 with mu* = 0.5: kappa* - 0.6 < mu* has no profile. The kappa* shift is
+    // then one-sided, |Q(kappa* + e) - Q(kappa*)|, and flagged; before, one failed re-solve
+    // dropped every error bar (all None, no flag). Closed forms for s = mu*/(kappa* - mu*) and
+    // kappa*/mu*: bars 1 - 0.5/1.1 and 1.6/0.5 - 1/0.5.
+    let p = Parameters::new(2, 1.0, 0.5, example().zeta0).unwrap();
+    let e = profile::propagate(&p, &wall(), Some(0.6), None);
+    assert!(
+        (e.asymptotic_slope.unwrap() - (1.0 - 0.5 / 1.1)).abs() < 1e-14,
+        "{e:?}"
+    );
+    assert!((e.density_exponent.unwrap() - 1.2).abs() < 1e-14, "{e:?}");
+    for bar in [e.q_bottom, e.z_min, e.temperature_min, e.density_max] {
+        assert!(bar.unwrap() > 0.0, "{e:?}");
+    }
+    assert_eq!(e.flags.len(), 1, "{:?}", e.flags);
+    assert_eq!((e.flags[0].coefficient, e.flags[0].shift), ("kappa*", -0.6));
+    assert!(e.flags[0].reason.contains("no steady profile"));
+    // the verdict of such a profile is flagged even with clean checks
+    let s = solve(&p, &wall(), None).unwrap();
+    let v = Verdict::new(&s.checks(s.default_top, 11).unwrap(), &e);
+    assert_eq!(v.status, Status::Flagged);
+    assert!(v.flags[0].contains("kappa* -6.00e-1"), "{:?}", v.flags);
+    // both sides failing leave no bar for that shift: none for any quantity, all flagged
+    let e = profile::propagate(&p, &Boundary::Wall { nz: 90.0 }, Some(1e-3), None);
+    assert!(e.q_bottom.is_none() && e.asymptotic_slope.is_none());
+    assert!(!e.flags.is_empty());
+}
+
+#[test]
+fn from_interior_is_the_interior_solve_in_plain_numbers() {
+    let p = example();
+    let (z, t, n) = (0.5, 0.1, 1.6);
+    let heights = [0.5, 0.7, 1.3, 3.0];
+    let pts = profile::from_interior(&p, z, t, n, &heights).unwrap();
+    let b = Boundary::Interior {
+        z,
+        temperature: t,
+        density: n,
+    };
+    let s = solve(&p, &b, Some(3.0)).unwrap();
+    for (pt, &h) in pts.iter().zip(&heights) {
+        assert_eq!(*pt, s.at(h).unwrap());
+    }
+    assert_eq!(pts[0].temperature, t);
+    assert!(profile::from_interior(&p, z, t, n, &[0.4]).is_err());
+    assert!(profile::from_interior(&p, z, t, n, &[f64::NAN]).is_err());
+    assert!(profile::from_interior(&p, z, -1.0, n, &[1.0]).is_err());
+}
+
+#[test]
+fn the_default_top_lies_inside_the_computed_profile() {
+    // d = 3, alpha = 0.99, Nz = 45, first Sonine: the mass above underflows (MAX_DEPTH) at
+    // z = 0.060, below twice the minimum's height (0.107), which the default top used to be
+    // (compute failed with "height 0.107 outside the computed profile").
+    let r = compute(&Request {
+        d: 3,
+        alpha: 0.99,
+        boundary: Boundary::Wall { nz: 45.0 },
+        source: CoefficientSource::FirstSonine,
+        reference: ReferenceSpec::FirstSonine,
+        height: None,
+        points: 11,
+    })
+    .unwrap();
+    assert!(r.top <= r.solution.top());
+    assert!(r.top > r.summary.z_min.unwrap());
 }
 
 #[test]
@@ -585,8 +859,11 @@ fn cli_json_table_and_csv() {
     let first = &v["profile"][0];
     assert_eq!(first["temperature"], 1.0);
     assert_eq!(first["density"], 7.0);
-    assert!(to_printed(v["z_min"].as_f64().unwrap(), 0.3686, 4));
+    assert!(to_quoted(v["z_min"].as_f64().unwrap(), 0.3686, 4));
     assert!(v["checks"]["mass_balance"].as_f64().unwrap() < 1e-10);
+    assert!(v["checks"]["far_flux"].as_f64().unwrap() < 1e-12);
+    assert_eq!(v["verdict"]["status"], "checked");
+    assert_eq!(v["verdict"]["flags"].as_array().unwrap().len(), 0);
     // same inputs, same bytes
     assert_eq!(run(&["profile", "--json", "--points", "21"]).1, out);
     // a light column: no density maximum above the wall -> null
@@ -613,11 +890,28 @@ fn cli_json_table_and_csv() {
     assert_eq!(code, 0);
     assert!(out.lines().all(|l| l.chars().count() <= 100), "{out}");
     assert!(out.contains("T~ at the minimum") && !out.contains("e0"));
+    assert!(out.contains("verdict: checked") && !out.contains("FLAGGED"));
     let (code, out, _) = run(&["profile", "--csv", "--points", "5"]);
     assert_eq!(code, 0);
     let lines: Vec<&str> = out.trim_end().lines().collect();
     assert_eq!(lines[0], "z,temperature,density,heat_flux");
     assert_eq!(lines.len(), 6);
+}
+
+#[test]
+fn cli_flags_a_failed_error_propagation() {
+    // d = 2, alpha = 0.35: mu* + its error bar gives s > 4, no profile. The output says so and
+    // keeps the one-sided bars (before: every bar null, exit 0, nothing flagged).
+    let (code, out, err) = run(&["profile", "--alpha", "0.35", "--json", "--points", "3"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["verdict"]["status"], "flagged");
+    let flags = v["verdict"]["flags"].as_array().unwrap();
+    assert!(flags[0].as_str().unwrap().contains("mu* +"), "{flags:?}");
+    assert!(v["z_min_err"].as_f64().unwrap() > 0.0);
+    let (_, out, _) = run(&["profile", "--alpha", "0.35", "--points", "3"]);
+    assert!(out.starts_with("# FLAGGED") || out.lines().nth(1).unwrap().starts_with("# FLAGGED"));
+    assert!(out.contains("verdict: FLAGGED"), "{out}");
 }
 
 #[test]

@@ -136,7 +136,7 @@ impl Checks {
             ),
         ]
         .into_iter()
-        .filter(|&(_, value, tolerance)| !(value <= tolerance))
+        .filter(|&(_, value, tolerance)| value.is_nan() || value > tolerance)
         .map(|(check, value, tolerance)| CheckFailure {
             check,
             value,

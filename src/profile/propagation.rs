@@ -69,15 +69,18 @@ pub struct PropagationFlag {
     pub coefficient: &'static str,
     /// The signed shift of that coefficient.
     pub shift: f64,
-    /// What failed: the solver's error, or which quantity was absent.
+    /// What failed: "failed: " and the solver's error, or which quantity the solve did not give.
     pub reason: String,
 }
 
 impl std::fmt::Display for PropagationFlag {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.shift == 0.0 {
+            return write!(f, "error propagation, central solve: {}", self.reason);
+        }
         write!(
             f,
-            "error propagation: the solve at {} {:+.2e} failed: {}",
+            "error propagation, solve at {} {:+.2e}: {}",
             self.coefficient, self.shift, self.reason
         )
     }
@@ -150,7 +153,7 @@ pub fn propagate(
                 flags.push(PropagationFlag {
                     coefficient,
                     shift,
-                    reason: e.to_string(),
+                    reason: format!("failed: {e}"),
                 });
                 None
             }
@@ -176,7 +179,7 @@ pub fn propagate(
                     flags.push(PropagationFlag {
                         coefficient,
                         shift,
-                        reason: format!("{} absent", NAMES[i]),
+                        reason: format!("no {} (its error bar is one-sided or none)", NAMES[i]),
                     });
                 }
                 x[i]
