@@ -20,8 +20,9 @@ use crate::error::{Result, SonineError};
 use crate::model::basis::{check_theta, MAX_BASIS};
 use crate::model::reference::ReferenceState;
 use crate::transport::{evaluate, Diagnostics, Margins, Quantities};
+pub use crate::transport::{Quantity, Verdict};
+pub use crate::verdict::Status;
 use crate::verdict::{judge, Sequence};
-pub use crate::verdict::{Quantity, Status, Verdict};
 
 /// One (theta, N) row of a study.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]

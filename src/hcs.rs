@@ -14,6 +14,7 @@ use crate::model::reference::{
     a2_first_sonine, sonine_to_basis, ReferenceKind, ReferenceSpec, ReferenceState,
 };
 use crate::model::{check_alpha, check_dim};
+use crate::verdict::{judge, Point, Sequence, Summary};
 
 /// The projected collision tensor T_j[(i, k)] = <phi_i, J[chi_j, chi_k]> of the Sonine
 /// components chi_k = theta^(-d/2) M(c/sqrt theta) S_k(c^2/theta), i, j, k = 0..=K, and the
@@ -270,49 +271,41 @@ pub struct HcsRow {
     pub error: Option<String>,
 }
 
-/// Whether the K-sequence has settled; serialised as `settled` / `not_settled`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum HcsStatus {
-    /// a_2, a_3 and zeta0 vary by at most [`SETTLED_TOL`] over the last three K.
-    Settled,
-    /// They vary more, or Newton failed for some K, or fewer than three K were studied.
-    NotSettled,
+/// A quantity of the HCS K-study: a Sonine coefficient a_k or the cooling rate zeta0 (serialised
+/// as its [`HcsQuantity::name`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum HcsQuantity {
+    /// The Sonine coefficient a_k (k >= 2).
+    A(usize),
+    /// The cooling rate zeta0.
+    Zeta0,
 }
 
-impl HcsStatus {
-    /// The string used in JSON and tables.
-    pub fn as_str(&self) -> &'static str {
+impl HcsQuantity {
+    /// Output name ("a2", "a3", "zeta0").
+    pub fn name(&self) -> String {
         match self {
-            HcsStatus::Settled => "settled",
-            HcsStatus::NotSettled => "not_settled",
+            HcsQuantity::A(k) => format!("a{k}"),
+            HcsQuantity::Zeta0 => "zeta0".into(),
         }
     }
 }
 
-impl std::fmt::Display for HcsStatus {
+impl std::fmt::Display for HcsQuantity {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.as_str())
+        f.pad(&self.name())
     }
 }
 
-/// Whether the K-sequence has settled (docs/theory.md section 2).
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct HcsVerdict {
-    /// Settled or not.
-    pub status: HcsStatus,
-    /// Spread (max - min) of a_2 over the last three K.
-    pub spread_a2: Option<f64>,
-    /// Spread of a_3 over the last three K.
-    pub spread_a3: Option<f64>,
-    /// Relative spread of zeta0 over the last three K.
-    pub spread_zeta0: Option<f64>,
-    /// Human-readable explanation.
-    pub reason: String,
+impl serde::Serialize for HcsQuantity {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(&self.name())
+    }
 }
 
-/// Absolute tolerance on the spread of a_2, a_3 (and relative on zeta0) for "settled".
-pub const SETTLED_TOL: f64 = 5e-5;
+/// The verdict of the K-study (docs/verdicts.md): one [`crate::verdict::Verdict`] each for a_2,
+/// a_3 and zeta0 from their sequences in K, and the weakest of their labels.
+pub type HcsVerdict = Summary<HcsQuantity>;
 
 /// Solution at K plus the convergence-in-K table and verdict.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -321,14 +314,16 @@ pub struct HcsStudy {
     pub solution: Option<HcsSolution>,
     /// Rows for K = 2..=requested.
     pub by_terms: Vec<HcsRow>,
-    /// Verdict on the last three rows.
+    /// Verdicts on a_2, a_3 and zeta0 from their sequences in K.
     pub verdict: HcsVerdict,
 }
 
-/// Solve for every K = 2..=k (one tensor assembly) and judge whether the sequence settles:
-/// "settled" when a_2, a_3 vary by at most SETTLED_TOL and zeta0 by at most SETTLED_TOL relative
-/// over the last three K; otherwise "not settled" (the Sonine expansion breaking down, expected
-/// below alpha ~ 0.6).
+/// Solve for every K = 2..=k (one tensor assembly) and judge the sequences in K with the verdict
+/// engine ([`crate::verdict::judge`], docs/verdicts.md): a_2 over K = 2..k, a_3 over K = 3..k (it
+/// does not exist at K = 2), zeta0 over K = 2..k. A Newton failure at some K is a breakdown there.
+/// The a_k error bars are made relative to max(|a_2|, |a_3|) at the largest K solved (the size
+/// of the deviation from the Maxwellian; a_2 alone nearly vanishes near alpha = 1/sqrt 2), the
+/// zeta0 error bar to zeta0. The expansion is expected to stop settling below alpha ~ 0.6.
 pub fn study(d: usize, alpha: f64, k: usize, theta: f64) -> Result<HcsStudy> {
     let t = CollisionTensor::new(d, alpha, k, theta)?;
     let mut rows = Vec::new();
@@ -358,60 +353,29 @@ pub fn study(d: usize, alpha: f64, k: usize, theta: f64) -> Result<HcsStudy> {
             }),
         }
     }
-    let last: Vec<&HcsRow> = rows.iter().rev().take(3).collect();
-    let spread = |f: &dyn Fn(&HcsRow) -> Option<f64>| -> Option<f64> {
-        let v: Option<Vec<f64>> = last.iter().map(|r| f(r)).collect();
-        v.map(|v| {
-            v.iter().cloned().fold(f64::MIN, f64::max) - v.iter().cloned().fold(f64::MAX, f64::min)
-        })
-    };
-    let s2 = spread(&|r| r.a2);
-    let s3 = spread(&|r| r.a3);
-    let sz = spread(&|r| r.zeta0).and_then(|s| last[0].zeta0.map(|z| s / z.abs().max(1e-300)));
-    let verdict = if last.len() < 3 {
-        HcsVerdict {
-            status: HcsStatus::NotSettled,
-            spread_a2: s2,
-            spread_a3: s3,
-            spread_zeta0: sz,
-            reason: "need K >= 4 to judge convergence in K".into(),
-        }
-    } else if rows.iter().any(|r| r.error.is_some()) {
-        HcsVerdict {
-            status: HcsStatus::NotSettled,
-            spread_a2: s2,
-            spread_a3: s3,
-            spread_zeta0: sz,
-            reason: "Newton failed for some K: the Sonine expansion breaks down".into(),
-        }
-    } else {
-        let ok = [s2, s3, sz]
+    let deviation = rows
+        .iter()
+        .rev()
+        .find(|r| r.error.is_none())
+        .map_or(0.0, |r| {
+            r.a2.map_or(0.0, f64::abs).max(r.a3.map_or(0.0, f64::abs))
+        });
+    let judged = |q: HcsQuantity, from: usize, value: fn(&HcsRow) -> Option<f64>, scale: f64| {
+        let points = rows
             .iter()
-            .all(|s| s.is_some_and(|x| x <= SETTLED_TOL));
-        HcsVerdict {
-            status: if ok {
-                HcsStatus::Settled
-            } else {
-                HcsStatus::NotSettled
-            },
-            spread_a2: s2,
-            spread_a3: s3,
-            spread_zeta0: sz,
-            reason: if ok {
-                format!("a2, a3, zeta0 vary by <= {SETTLED_TOL:e} over the last three K")
-            } else {
-                if theta == 1.0 {
-                    format!(
-                        "a2, a3 or zeta0 vary by more than {SETTLED_TOL:e} over the last three K: the Sonine expansion is breaking down"
-                    )
-                } else {
-                    format!(
-                        "a2, a3 or zeta0 vary by more than {SETTLED_TOL:e} over the last three K: the Sonine expansion is breaking down, or the theta = {theta} expansion (whose a_k differ from the theta = 1 ones) converges slowly; compare with theta = 1"
-                    )
-                }
-            },
-        }
+            .filter(|r| r.terms >= from)
+            .map(|r| Point::new(r.terms, value(r)))
+            .collect();
+        let seq = Sequence::new(theta, points)
+            .with_scale(scale)
+            .with_index("K");
+        judge(q, &[seq])
     };
+    let verdict = Summary::of(vec![
+        judged(HcsQuantity::A(2), 2, |r| r.a2, deviation),
+        judged(HcsQuantity::A(3), 3, |r| r.a3, deviation),
+        judged(HcsQuantity::Zeta0, 2, |r| r.zeta0, 0.0),
+    ]);
     Ok(HcsStudy {
         solution,
         by_terms: rows,

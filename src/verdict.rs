@@ -1,40 +1,53 @@
-//! Verdicts on Galerkin sequences in the basis size N (docs/verdicts.md).
+//! The one verdict engine (docs/verdicts.md): value, error bar and label of every quantity sonine
+//! judges from a sequence of Galerkin truncations.
 //!
-//! The Maxwellian-weighted expansion is asymptotic, not convergent, for alpha < 1: spurious
-//! eigenvalues, pushed by the drift term (zeta0/2)(2n + l), approach and cross the plateau bounds
-//! as N grows. Every coefficient is therefore judged from its sequence x_n over the leading n x n
-//! sub-blocks of one assembly (exact: the basis is hierarchical), n = n_min..N at one basis scale
-//! theta.
+//! Three users hand over sequences x_n (ascending, contiguous n), one per basis scale theta, and
+//! the rules below know nothing else about x: the transport coefficients kappa*, mu*, eta* in the
+//! basis size N (the leading n x n sub-blocks of one assembly, exact: the basis is hierarchical),
+//! the self-consistent HCS a_2, a_3, zeta0 in the number of Sonine terms K, and the modes
+//! quantities (critical wavenumbers, k^2 coefficients) in N and in L.
 //!
-//! Breakdown at n ([`Breakdown`]): no plateau, plateau margin below [`MARGIN_FLOOR`], eigenvalue
-//! condition number above [`CONDITION_CEILING`], or a jump of a settled sequence
-//! (|x_n - x_(n-1)| above both [`JUMP_TOL`] |x_n| and [`JUMP_FACTOR`] times the smallest earlier
-//! change). No estimate ever uses an n at or past the first breakdown.
+//! Breakdown at n ([`Breakdown`]): no value at n (no plateau, no Newton solution, branch lost) or
+//! a non-finite one, plateau margin below [`MARGIN_FLOOR`], eigenvalue condition number above
+//! [`CONDITION_CEILING`], or a jump of a settled sequence (|x_n - x_(n-1)| above both
+//! [`JUMP_TOL`] |x_n| and [`JUMP_FACTOR`] times the smallest earlier change). No estimate ever
+//! uses an n at or past the first breakdown.
 //!
-//! Error bar of a window of [`WINDOW`] consecutive n ending at m:
+//! Estimates ([`Model`]) on the clean prefix x_(n0)..x_(m*) before the first breakdown:
 //!
-//!   err = max_w x - min_w x  [+ D1 r/(1 - r), r = min(D1/D0, 0.95), when the window ends at the
-//!   largest n of the sequence; D1 = |x_m - x_(m-1)|, D0 = |x_(m-1) - x_(m-2)|],
+//! - end window: the last [`END_WINDOW`] values, err = spread + D1 r/(1 - r),
+//!   r = min(D1/D0, [`TAIL_RATIO_CAP`]), D1 = |x_(m*) - x_(m*-1)|, D0 = |x_(m*-1) - x_(m*-2)|
+//!   (the spread plus the geometric estimate of the changes still to come);
+//! - inner window: [`WINDOW`] consecutive values ending at m <= m* - [`WINDOW`] (a plateau is
+//!   confirmed by at least as many later values as it spans), err = max(spread,
+//!   max_(m < j <= m*) |x_j - x_m|, |x_(m*) - x_m| + D1 r/(1 - r) while D1 < D0) (widened to
+//!   every later clean value, so that a false plateau at a turning point is exposed by what
+//!   follows, and, while the sequence is still converging at its end, to the geometric tail of
+//!   the limit it approaches).
 //!
-//! the spread of the window plus, at the end of the sequence, the geometric estimate of the
-//! changes still to come; never below 4 eps |x_m|. The value is x_m. Relative error
-//! rel = err/max(|x_m|, [`SCALE_FLOOR`]).
+//! The value is the window's last x_m; err >= 4 eps |x_m|; the relative error is
+//! rel = err/max(|x_m|, s) with the sequence's scale s >= [`SCALE_FLOOR`] (mu* vanishes at
+//! alpha = 1; an HCS a_k is judged against the size of the deviation from the Maxwellian).
 //!
-//! Statuses ([`Status`]): at a fixed basis size N the window ends at N ([`fixed`]):
-//! `converged` (rel <= [`CONVERGED_TOL`], or <= [`SHRINKING_TOL`] while D1 < D0), `unconverged`
-//! (a value with its error bar, rel <= [`ASYMPTOTIC_TOL`]), `no_plateau` (none at N) or
-//! `broken_down` (a breakdown at some n <= N, or rel > [`ASYMPTOTIC_TOL`]: no value). A study
-//! ([`judge`]) takes the window with the smallest relative error over every theta and position:
-//! `converged` (same tolerances; shrinking only counts at the end of a clean sequence),
-//! `asymptotic` (rel <= [`ASYMPTOTIC_TOL`]) or `broken_down`. Batch estimates of a statistical
-//! engine are `statistical` (mean +- standard error over independent batches).
+//! The label is a function of rel alone ([`grade`]): `converged` for rel <= [`CONVERGED_TOL`],
+//! `asymptotic` for rel <= [`ASYMPTOTIC_TOL`], otherwise `broken_down` (no value). [`judge`] takes,
+//! over every sequence and window, the estimate with the best label and then the smallest rel,
+//! where an inner window that later values leave (a possible stall at a turning point) competes
+//! as `asymptotic` at best. When even the best estimate is above [`ASYMPTOTIC_TOL`] the verdict is
+//! `unconverged` (no value) if some sequence is clean and still converging at its end (more basis
+//! sizes are needed), else `broken_down`; without any window (fewer
+//! than [`WINDOW`] clean values) the verdict is `broken_down` when a breakdown cut the sequence
+//! short and `unconverged` otherwise, both without a value. [`fixed`] (one basis size N) is the
+//! same judgement on the one sequence n <= N, except `no_plateau` when N itself has no value.
+//! [`combine`] joins two independent truncation directions (modes: N and L). Batch estimates of
+//! a statistical engine are `statistical` (mean +- standard error over independent batches).
 
 use serde::Serialize;
 
 /// Number of consecutive basis sizes in an estimation window inside a sequence.
 pub const WINDOW: usize = 3;
-/// Number of consecutive basis sizes in a window that ends at the largest N of a sequence (one
-/// more: a turning point just before N would otherwise pass for convergence).
+/// Number of consecutive basis sizes in a window that ends at the largest clean n of a sequence
+/// (one more: a turning point just before it would otherwise pass for convergence).
 pub const END_WINDOW: usize = 4;
 /// Plateau margin below which the expansion is declared broken down.
 pub const MARGIN_FLOOR: f64 = 0.02;
@@ -46,78 +59,37 @@ pub const JUMP_TOL: f64 = 0.05;
 pub const JUMP_FACTOR: f64 = 100.0;
 /// Smallest magnitude used to make error bars relative (mu* vanishes at alpha = 1).
 pub const SCALE_FLOOR: f64 = 1e-8;
-/// Largest relative error bar of a `converged` verdict.
-pub const CONVERGED_TOL: f64 = 1e-5;
-/// Largest relative error bar of a `converged` verdict whose sequence is still shrinking at the
-/// largest N studied (its error bar includes the geometric tail estimate).
-pub const SHRINKING_TOL: f64 = 1e-3;
-/// Largest relative error bar of an `asymptotic` (study) or `unconverged` (fixed N) verdict;
-/// beyond it there is no value (`broken_down`).
+/// Largest relative error bar labelled `converged`.
+pub const CONVERGED_TOL: f64 = 1e-3;
+/// Largest relative error bar labelled `asymptotic`; beyond it there is no value (`broken_down`).
 pub const ASYMPTOTIC_TOL: f64 = 5e-2;
 /// Largest ratio r of successive changes used in the geometric tail estimate.
 pub const TAIL_RATIO_CAP: f64 = 0.95;
 
-/// One transport coefficient.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Quantity {
-    /// Thermal conductivity kappa* (l = 1 block).
-    Kappa,
-    /// Diffusive heat conductivity mu* (l = 1 block).
-    Mu,
-    /// Shear viscosity eta* (l = 2 block).
-    Eta,
-}
-
-impl Quantity {
-    /// All three, in output order.
-    pub const ALL: [Quantity; 3] = [Quantity::Kappa, Quantity::Mu, Quantity::Eta];
-
-    /// Name used in output ("kappa", "mu", "eta").
-    pub fn name(&self) -> &'static str {
-        match self {
-            Quantity::Kappa => "kappa",
-            Quantity::Mu => "mu",
-            Quantity::Eta => "eta",
-        }
-    }
-
-    /// Smallest basis size with a value: kappa and mu need a heat-flux function in l = 1
-    /// (n = 0 is the momentum function), eta has one at N = 1.
-    pub fn min_basis(&self) -> usize {
-        match self {
-            Quantity::Kappa | Quantity::Mu => 2,
-            Quantity::Eta => 1,
-        }
-    }
-}
-
-impl std::fmt::Display for Quantity {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// How far a coefficient can be trusted. Serialised in snake_case (`converged`, ...).
+/// How far a value can be trusted. Serialised in snake_case (`converged`, ...). The labels with
+/// a value are a function of the relative error bar alone ([`grade`]); the others name a failure.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
-    /// Value with an error bar of at most [`CONVERGED_TOL`] relative (or [`SHRINKING_TOL`] while
-    /// the changes are still shrinking at the largest N).
+    /// Relative error bar at most [`CONVERGED_TOL`].
     Converged,
-    /// Study only: the best window stopped converging; value with an error bar of at most
-    /// [`ASYMPTOTIC_TOL`] relative.
+    /// Relative error bar above [`CONVERGED_TOL`] and at most [`ASYMPTOTIC_TOL`] (what an
+    /// asymptotic expansion gives at its best window).
     Asymptotic,
     /// Statistical engine: mean +- standard error of independent batches at one N (the basis
     /// truncation is not assessed).
     Statistical,
-    /// Fixed N only: value with its error bar, larger than the converged tolerances (no value at
-    /// the smallest basis size, where there is nothing to compare with).
+    /// No value at any basis size: the quantity does not exist for this state (modes: the
+    /// elastic gas has no unstable range, hence no critical wavenumber).
+    Absent,
+    /// Too few basis sizes: fewer than [`WINDOW`] without a breakdown, or no window within
+    /// [`ASYMPTOTIC_TOL`] while a clean sequence is still converging at its end; no value.
     Unconverged,
-    /// Fixed N only: no hydrodynamic plateau at N (a kinetic eigenvalue past the bound); no value.
+    /// Fixed N only: no value at N itself (transport: a kinetic eigenvalue past the plateau
+    /// bound); no value.
     NoPlateau,
-    /// The expansion broke down (breakdown at or below N, or no window agreeing to
-    /// [`ASYMPTOTIC_TOL`]); no value.
+    /// The expansion broke down: no window agrees to [`ASYMPTOTIC_TOL`] and no clean sequence is
+    /// still converging, or a breakdown left fewer than [`WINDOW`] clean basis sizes; no value.
     BrokenDown,
 }
 
@@ -128,6 +100,7 @@ impl Status {
             Status::Converged => "converged",
             Status::Asymptotic => "asymptotic",
             Status::Statistical => "statistical",
+            Status::Absent => "absent",
             Status::Unconverged => "unconverged",
             Status::NoPlateau => "no_plateau",
             Status::BrokenDown => "broken_down",
@@ -140,10 +113,19 @@ impl Status {
             Status::Converged => 0,
             Status::Asymptotic => 1,
             Status::Statistical => 2,
-            Status::Unconverged => 3,
-            Status::NoPlateau => 4,
-            Status::BrokenDown => 5,
+            Status::Absent => 3,
+            Status::Unconverged => 4,
+            Status::NoPlateau => 5,
+            Status::BrokenDown => 6,
         }
+    }
+
+    /// Whether a verdict with this status carries a value and an error bar.
+    pub fn has_value(&self) -> bool {
+        matches!(
+            self,
+            Status::Converged | Status::Asymptotic | Status::Statistical
+        )
     }
 
     /// The least trustworthy of several statuses (None for none).
@@ -154,7 +136,51 @@ impl Status {
 
 impl std::fmt::Display for Status {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.as_str())
+        f.pad(self.as_str())
+    }
+}
+
+/// The label of a relative error bar rel: `converged` (rel <= [`CONVERGED_TOL`]), `asymptotic`
+/// (rel <= [`ASYMPTOTIC_TOL`]) or `broken_down` (larger, or not a number). Monotone in rel.
+pub fn grade(rel: f64) -> Status {
+    if rel <= CONVERGED_TOL {
+        Status::Converged
+    } else if rel <= ASYMPTOTIC_TOL {
+        Status::Asymptotic
+    } else {
+        Status::BrokenDown
+    }
+}
+
+/// Which estimate carried a verdict (module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Model {
+    /// The last [`END_WINDOW`] clean values: their spread plus the geometric tail estimate.
+    EndTail,
+    /// [`WINDOW`] values inside the clean sequence, widened to cover every later clean value.
+    InnerWindow,
+    /// Mean and standard error of independent batches (statistical engines).
+    Batches,
+}
+
+impl Model {
+    /// A short description for reasons and tables.
+    pub fn describe(&self) -> &'static str {
+        match self {
+            Model::EndTail => "end window + geometric tail",
+            Model::InnerWindow => "inner window widened to later values",
+            Model::Batches => "batch mean +- standard error",
+        }
+    }
+
+    /// A one-word tag for tables (`tail`, `window`, `batches`).
+    pub fn tag(&self) -> &'static str {
+        match self {
+            Model::EndTail => "tail",
+            Model::InnerWindow => "window",
+            Model::Batches => "batches",
+        }
     }
 }
 
@@ -162,8 +188,8 @@ impl std::fmt::Display for Status {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Breakdown {
-    /// No hydrodynamic plateau (or a non-finite value).
-    NoPlateau,
+    /// No value at n (no plateau, no Newton solution, branch lost) or a non-finite one.
+    NoValue,
     /// Plateau margin below [`MARGIN_FLOOR`].
     Margin,
     /// Eigenvalue condition number above [`CONDITION_CEILING`].
@@ -175,7 +201,7 @@ pub enum Breakdown {
 impl Breakdown {
     fn describe(&self) -> &'static str {
         match self {
-            Breakdown::NoPlateau => "no plateau",
+            Breakdown::NoValue => "no value (no plateau or no solution)",
             Breakdown::Margin => "plateau margin below 0.02",
             Breakdown::Condition => "eigenvalue condition number above 1e8",
             Breakdown::Jump => "jump of a settled sequence",
@@ -183,46 +209,118 @@ impl Breakdown {
     }
 }
 
-/// The verdict on one quantity: value, error bar, status and where they come from.
+/// The verdict on one quantity `Q` (transport: [`crate::transport::Quantity`]; HCS and modes
+/// have their own): value, error bar, label and where they come from.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Verdict {
+pub struct Verdict<Q> {
     /// The quantity.
-    pub quantity: Quantity,
+    pub quantity: Q,
     /// How far the value can be trusted.
     pub status: Status,
-    /// Best estimate (None for `broken_down` and `no_plateau`).
+    /// Best estimate (None exactly when the status carries no value).
     pub value: Option<f64>,
     /// Error bar (absolute; None exactly when `value` is None).
     pub error: Option<f64>,
     /// Basis scale of the estimate (for `broken_down`: of the best, rejected, window).
     pub theta: Option<f64>,
-    /// The window of N the estimate comes from (for `broken_down`: the best, rejected, window;
-    /// None when no window of valid N existed).
+    /// The window of basis sizes (N, K or L) the estimate comes from (for `broken_down`: the
+    /// best, rejected, window; None when no window existed).
     pub window: Option<[usize; 2]>,
-    /// First N at which a breakdown was detected for the chosen theta (None: none seen).
+    /// Which estimate carried the verdict (None when no window existed).
+    pub model: Option<Model>,
+    /// First basis size at which a breakdown was detected for the chosen theta (None: none).
     pub breakdown_at: Option<usize>,
+    /// The raw Galerkin value at the largest basis size of the sequence judged (at a fixed N:
+    /// at N itself), whatever the label; None where that basis size has no value.
+    pub galerkin: Option<f64>,
     /// Explanation.
     pub reason: String,
 }
 
-impl Verdict {
+impl<Q> Verdict<Q> {
     /// Whether `x` lies within the error bar (false without a value).
     pub fn contains(&self, x: f64) -> bool {
         matches!((self.value, self.error), (Some(v), Some(e)) if (x - v).abs() <= e)
+    }
+
+    /// A verdict without a value, estimate or window (status and reason only).
+    pub fn none(quantity: Q, status: Status, reason: String) -> Self {
+        Verdict {
+            quantity,
+            status,
+            value: None,
+            error: None,
+            theta: None,
+            window: None,
+            model: None,
+            breakdown_at: None,
+            galerkin: None,
+            reason,
+        }
+    }
+}
+
+/// Several verdicts and their weakest label: the headline of a study of several quantities.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary<Q> {
+    /// The weakest status of `verdicts` (`broken_down` for none).
+    pub status: Status,
+    /// The reasons of the verdicts that are not `converged`, each prefixed with its quantity
+    /// ("every quantity converged" when all are).
+    pub reason: String,
+    /// One verdict per quantity.
+    pub verdicts: Vec<Verdict<Q>>,
+}
+
+impl<Q: std::fmt::Display> Summary<Q> {
+    /// The summary of `verdicts`.
+    pub fn of(verdicts: Vec<Verdict<Q>>) -> Self {
+        let status =
+            Status::weakest(verdicts.iter().map(|v| v.status)).unwrap_or(Status::BrokenDown);
+        let reasons: Vec<String> = verdicts
+            .iter()
+            .filter(|v| v.status != Status::Converged)
+            .map(|v| format!("{}: {}", v.quantity, v.reason))
+            .collect();
+        let reason = if reasons.is_empty() {
+            format!(
+                "every quantity converged (relative error bars <= {})",
+                fmt_rel(CONVERGED_TOL)
+            )
+        } else {
+            reasons.join("; ")
+        };
+        Summary {
+            status,
+            reason,
+            verdicts,
+        }
     }
 }
 
 /// What one basis size n says about one quantity.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Point {
-    /// Basis size.
+    /// Basis size (N, K or L).
     pub n: usize,
-    /// Reduced coefficient (None: no plateau at n).
+    /// The value at n (None: none, e.g. no plateau or no solution).
     pub value: Option<f64>,
-    /// Plateau margin (bound minus leading kinetic real part).
+    /// Plateau margin (bound minus leading kinetic real part), where there is one.
     pub margin: Option<f64>,
-    /// Worst eigenvalue condition number of the block.
+    /// Worst eigenvalue condition number of the block, where there is one.
     pub condition: Option<f64>,
+}
+
+impl Point {
+    /// A point with a value (or none) and no spectral diagnostics.
+    pub fn new(n: usize, value: Option<f64>) -> Self {
+        Point {
+            n,
+            value,
+            margin: None,
+            condition: None,
+        }
+    }
 }
 
 /// A sequence x_n at one theta (ascending, contiguous n) with its breakdown flags.
@@ -234,6 +332,11 @@ pub struct Sequence {
     pub points: Vec<Point>,
     /// Breakdown detected at each point (None: clean).
     pub breaks: Vec<Option<Breakdown>>,
+    /// Magnitude error bars are made relative to when |x| is smaller ([`SCALE_FLOOR`] unless
+    /// set with [`Sequence::with_scale`]).
+    pub scale: f64,
+    /// Name of the basis size in reasons ("N" unless set with [`Sequence::with_index`]).
+    pub index: &'static str,
 }
 
 impl Sequence {
@@ -256,7 +359,7 @@ impl Sequence {
                 _ => false,
             };
             let b = if p.value.is_none_or(|x| !x.is_finite()) {
-                Some(Breakdown::NoPlateau)
+                Some(Breakdown::NoValue)
             } else if p.margin.is_some_and(|m| m < MARGIN_FLOOR) {
                 Some(Breakdown::Margin)
             } else if p.condition.is_some_and(|c| c > CONDITION_CEILING) {
@@ -273,7 +376,25 @@ impl Sequence {
             theta,
             points,
             breaks,
+            scale: SCALE_FLOOR,
+            index: "N",
         }
+    }
+
+    /// Make error bars relative to max(|x|, `scale`) (never below [`SCALE_FLOOR`]).
+    pub fn with_scale(mut self, scale: f64) -> Self {
+        self.scale = if scale.is_finite() {
+            scale.abs().max(SCALE_FLOOR)
+        } else {
+            SCALE_FLOOR
+        };
+        self
+    }
+
+    /// Name the basis size in reasons ("N", "K", "L").
+    pub fn with_index(mut self, index: &'static str) -> Self {
+        self.index = index;
+        self
     }
 
     /// Index and cause of the first breakdown.
@@ -284,6 +405,29 @@ impl Sequence {
             .find_map(|(i, b)| b.map(|b| (i, b)))
     }
 
+    /// The basis size of the first breakdown.
+    fn breakdown_n(&self) -> Option<usize> {
+        self.first_breakdown().map(|(i, _)| self.points[i].n)
+    }
+
+    /// The value at the largest basis size (None when it has none or a non-finite one).
+    fn last_value(&self) -> Option<f64> {
+        self.points
+            .last()
+            .and_then(|p| p.value)
+            .filter(|x| x.is_finite())
+    }
+
+    /// Clean to its end, with its last change smaller than the one before: more basis sizes
+    /// would continue its approach.
+    fn still_converging(&self) -> bool {
+        let x: Vec<f64> = self.valid().into_iter().map(|v| v.1).collect();
+        let k = x.len();
+        self.first_breakdown().is_none()
+            && k >= 3
+            && (x[k - 1] - x[k - 2]).abs() < (x[k - 2] - x[k - 3]).abs()
+    }
+
     /// The valid prefix before the first breakdown: (n, x_n).
     fn valid(&self) -> Vec<(usize, f64)> {
         let end = self.first_breakdown().map_or(self.points.len(), |b| b.0);
@@ -292,6 +436,22 @@ impl Sequence {
             .filter_map(|p| p.value.map(|v| (p.n, v)))
             .collect()
     }
+
+    /// Every window estimate of the clean prefix (none with fewer than [`WINDOW`] values).
+    fn estimates(&self) -> Vec<Estimate> {
+        let valid = self.valid();
+        if valid.len() < WINDOW {
+            return Vec::new();
+        }
+        let end = estimate_end(&valid, self.scale);
+        // an inner window is confirmed by at least WINDOW later values
+        let inner = (valid.len() + 1).saturating_sub(2 * WINDOW);
+        let mut out: Vec<Estimate> = (0..inner)
+            .map(|i| estimate_inner(&valid, i, self.scale, end.tail))
+            .collect();
+        out.push(end);
+        out
+    }
 }
 
 /// A window estimate (module docs).
@@ -299,264 +459,329 @@ impl Sequence {
 struct Estimate {
     value: f64,
     error: f64,
+    rel: f64,
     window: [usize; 2],
-    /// The changes are still shrinking regularly (see [`regular`]); only for end windows.
-    shrinking: bool,
-    /// May be called converged: an end window, or an inner window that every later value of
-    /// its clean sequence stays within.
-    eligible: bool,
+    model: Model,
+    /// End window: the tail ratio r used (None: too few values or D0 = 0). Inner window: None.
+    ratio: Option<f64>,
+    /// End window: the geometric tail D1 r/(1 - r) while the changes still shrink (D1 < D0),
+    /// else None. Inner window: whether that tail widened its error bar.
+    tail: Option<f64>,
+    /// Inner window: the last clean n its error bar was widened to.
+    last: usize,
+    /// A genuine plateau: the end window, or an inner window that every later clean value stays
+    /// within (its spread is not widened by them).
+    plateau: bool,
 }
 
 impl Estimate {
-    fn rel(&self) -> f64 {
-        self.error / self.value.abs().max(SCALE_FLOOR)
+    fn new(value: f64, error: f64, scale: f64, window: [usize; 2], model: Model) -> Self {
+        // rounding floor
+        let error = error.max(4.0 * f64::EPSILON * value.abs());
+        Estimate {
+            value,
+            error,
+            rel: error / value.abs().max(scale).max(SCALE_FLOOR),
+            window,
+            model,
+            ratio: None,
+            tail: None,
+            last: window[1],
+            plateau: true,
+        }
+    }
+
+    /// Selection order of [`judge`]: the label, except that an inner window which later values
+    /// leave counts as no better than `asymptotic` (its small spread may be a stall at a turning
+    /// point), then the relative error bar.
+    fn key(&self) -> (u8, f64) {
+        let rank = grade(self.rel).rank();
+        let rank = if self.plateau {
+            rank
+        } else {
+            rank.max(Status::Asymptotic.rank())
+        };
+        (rank, self.rel)
+    }
+
+    /// How the error bar was made, for reasons.
+    fn describe(&self, index: &str, theta: f64) -> String {
+        let [w0, w1] = self.window;
+        match self.model {
+            Model::EndTail => format!(
+                "end window {index} = {w0}..{w1} (theta = {theta}): spread of the last {} values plus the geometric tail{} give a relative error bar {}",
+                w1 + 1 - w0,
+                self.ratio
+                    .map(|r| format!(" (ratio {r:.2})"))
+                    .unwrap_or_default(),
+                fmt_rel(self.rel)
+            ),
+            _ => format!(
+                "window {index} = {w0}..{w1} (theta = {theta}), widened to cover the later values up to {index} = {}{}, gives a relative error bar {}",
+                self.last,
+                if self.tail.is_some() {
+                    " and their geometric tail"
+                } else {
+                    ""
+                },
+                fmt_rel(self.rel)
+            ),
+        }
     }
 }
 
-/// The last three changes of `x` shrink in magnitude and are either of one sign (monotone) or
-/// strictly alternating: the regular approach a geometric tail describes.
-fn regular(x: &[f64]) -> bool {
-    let k = x.len();
-    if k < 4 {
-        return false;
-    }
-    let c = [
-        x[k - 3] - x[k - 4],
-        x[k - 2] - x[k - 3],
-        x[k - 1] - x[k - 2],
-    ];
-    let shrink = c[2].abs() < c[1].abs() && c[1].abs() < c[0].abs();
-    let s = c.map(|v| v > 0.0);
-    shrink && ((s[0] == s[1] && s[1] == s[2]) || (s[0] != s[1] && s[1] != s[2]))
+fn spread(x: impl Iterator<Item = f64> + Clone) -> f64 {
+    let hi = x.clone().fold(f64::MIN, f64::max);
+    let lo = x.fold(f64::MAX, f64::min);
+    hi - lo
 }
 
 /// Estimate at the end of a clean prefix `vals` (at least 2 values): the spread of the last
 /// [`END_WINDOW`] values plus the geometric tail D1 r/(1 - r), r = min(D1/D0, cap).
-fn estimate_end(vals: &[(usize, f64)]) -> Estimate {
+fn estimate_end(vals: &[(usize, f64)], scale: f64) -> Estimate {
     let k = vals.len();
     let x: Vec<f64> = vals.iter().map(|v| v.1).collect();
     let m = k.min(END_WINDOW);
-    let win = &x[k - m..];
-    let hi = win.iter().copied().fold(f64::MIN, f64::max);
-    let lo = win.iter().copied().fold(f64::MAX, f64::min);
-    let last = x[k - 1];
-    let mut error = hi - lo;
+    let mut error = spread(x[k - m..].iter().copied());
+    let (mut ratio, mut tail) = (None, None);
     if k >= 3 {
         let d1 = (x[k - 1] - x[k - 2]).abs();
         let d0 = (x[k - 2] - x[k - 3]).abs();
         if d0 > 0.0 {
             let r = (d1 / d0).min(TAIL_RATIO_CAP);
-            error += d1 * r / (1.0 - r);
+            let t = d1 * r / (1.0 - r);
+            error += t;
+            ratio = Some(r);
+            tail = (d1 < d0).then_some(t);
         }
     }
-    Estimate {
-        value: last,
-        // rounding floor
-        error: error.max(4.0 * f64::EPSILON * last.abs()),
-        window: [vals[k - m].0, vals[k - 1].0],
-        shrinking: regular(&x),
-        eligible: true,
-    }
+    let mut e = Estimate::new(
+        x[k - 1],
+        error,
+        scale,
+        [vals[k - m].0, vals[k - 1].0],
+        Model::EndTail,
+    );
+    e.ratio = ratio;
+    e.tail = tail;
+    e
 }
 
 /// Estimate from the inner window `vals[i..i + WINDOW]`: its spread, widened to cover every
-/// later clean value (a false plateau at a turning point is then exposed by what follows).
-fn estimate_inner(vals: &[(usize, f64)], i: usize) -> Estimate {
+/// later clean value (a false plateau at a turning point is then exposed by what follows) and,
+/// while the changes still shrink at the end of the prefix, the geometric `tail` beyond its last
+/// value (the limit the sequence is still approaching).
+fn estimate_inner(vals: &[(usize, f64)], i: usize, scale: f64, tail: Option<f64>) -> Estimate {
     let win = &vals[i..i + WINDOW];
-    let hi = win.iter().map(|x| x.1).fold(f64::MIN, f64::max);
-    let lo = win.iter().map(|x| x.1).fold(f64::MAX, f64::min);
     let last = win[WINDOW - 1].1;
-    let spread = hi - lo;
     let later = vals[i + WINDOW..]
         .iter()
         .map(|x| (x.1 - last).abs())
         .fold(0.0, f64::max);
-    Estimate {
-        value: last,
-        error: spread.max(later).max(4.0 * f64::EPSILON * last.abs()),
-        window: [win[0].0, win[WINDOW - 1].0],
-        shrinking: false,
-        eligible: later <= spread,
-    }
+    let end = vals.last().map_or(last, |x| x.1);
+    let reach = tail.map_or(0.0, |t| (end - last).abs() + t);
+    let width = spread(win.iter().map(|x| x.1));
+    let mut e = Estimate::new(
+        last,
+        width.max(later).max(reach),
+        scale,
+        [win[0].0, win[WINDOW - 1].0],
+        Model::InnerWindow,
+    );
+    e.last = vals.last().map_or(e.last, |x| x.0);
+    e.tail = tail.filter(|_| reach > 0.0);
+    e.plateau = later <= width;
+    e
 }
 
 fn fmt_rel(x: f64) -> String {
     format!("{x:.1e}")
 }
 
-/// The verdict at a fixed basis size: the last point of `seq` is N (module docs). A breakdown at
-/// any n <= N, or a window spread above [`ASYMPTOTIC_TOL`], leaves no value; with only one basis
-/// size (no smaller one to compare with) the status is `unconverged` without a value.
-pub fn fixed(q: Quantity, seq: &Sequence) -> Verdict {
-    let theta = seq.theta;
-    let n_last = seq.points.last().map_or(0, |p| p.n);
-    let mut v = Verdict {
-        quantity: q,
-        status: Status::BrokenDown,
-        value: None,
-        error: None,
-        theta: Some(theta),
-        window: None,
-        breakdown_at: seq.first_breakdown().map(|(i, _)| seq.points[i].n),
-        reason: String::new(),
-    };
-    if seq.points.last().is_none_or(|p| p.value.is_none()) {
-        v.status = Status::NoPlateau;
-        v.reason = format!("no hydrodynamic plateau at N = {n_last} (theta = {theta})");
-        return v;
-    }
-    if let Some((i, b)) = seq.first_breakdown() {
-        v.reason = format!(
-            "breakdown at N = {} (theta = {theta}: {}); no value at N = {n_last} >= {}",
-            seq.points[i].n,
-            b.describe(),
-            seq.points[i].n
-        );
-        return v;
-    }
-    let valid = seq.valid();
-    if valid.len() < 2 {
-        v.status = Status::Unconverged;
-        v.reason = format!(
-            "N = {n_last} is the smallest basis size: no smaller one to estimate an error from"
-        );
-        return v;
-    }
-    let e = estimate_end(&valid);
-    let rel = e.rel();
-    v.window = Some(e.window);
-    let converged =
-        valid.len() >= WINDOW && (rel <= CONVERGED_TOL || (e.shrinking && rel <= SHRINKING_TOL));
-    if converged {
-        v.status = Status::Converged;
-        v.reason = format!(
-            "changes over N = {}..{} (theta = {theta}) give a relative error bar {}{}",
-            e.window[0],
-            e.window[1],
-            fmt_rel(rel),
-            if rel > CONVERGED_TOL {
-                " including the geometric tail of the still shrinking changes"
-            } else {
-                ""
-            }
-        );
-    } else if rel <= ASYMPTOTIC_TOL {
-        v.status = Status::Unconverged;
-        v.reason = format!(
-            "changes over N = {}..{} (theta = {theta}) give a relative error bar {}, above {} (converged); a convergence study (--basis auto) can do better",
-            e.window[0],
-            e.window[1],
-            fmt_rel(rel),
-            fmt_rel(if e.shrinking { SHRINKING_TOL } else { CONVERGED_TOL })
-        );
-    } else {
-        v.reason = format!(
-            "changes over N = {}..{} (theta = {theta}) give a relative error bar of {}, above {}: the expansion does not settle",
-            e.window[0],
-            e.window[1],
-            fmt_rel(rel),
-            fmt_rel(ASYMPTOTIC_TOL)
-        );
-        return v;
-    }
-    v.value = Some(e.value);
-    v.error = Some(e.error);
-    v
-}
-
-/// Status a study estimate earns (module docs).
-fn study_status(e: &Estimate, clean: bool) -> Status {
-    let rel = e.rel();
-    if e.eligible && (rel <= CONVERGED_TOL || (clean && e.shrinking && rel <= SHRINKING_TOL)) {
-        Status::Converged
-    } else if rel <= ASYMPTOTIC_TOL {
-        Status::Asymptotic
-    } else {
-        Status::BrokenDown
-    }
-}
-
-/// The verdict of a study: over every theta and window before the first breakdown of its theta,
-/// the estimate with the best status, and among those the smallest relative error bar (module
-/// docs).
-pub fn judge(q: Quantity, seqs: &[Sequence]) -> Verdict {
-    let mut best: Option<(f64, Estimate, Option<usize>, Status)> = None;
-    let mut first_break = None;
-    for s in seqs {
-        let bd = s.first_breakdown().map(|(i, _)| s.points[i].n);
-        if first_break.is_none() {
-            first_break = bd;
-        }
-        let valid = s.valid();
-        if valid.len() < WINDOW {
-            continue;
-        }
-        let mut cands: Vec<Estimate> = (0..valid.len() - WINDOW)
-            .map(|i| estimate_inner(&valid, i))
-            .collect();
-        cands.push(estimate_end(&valid));
-        for e in cands {
-            // still converging at the largest N studied only counts without a breakdown
-            let st = study_status(&e, bd.is_none());
-            let better = best
-                .as_ref()
-                .is_none_or(|b| (st.rank(), e.rel()) < (b.3.rank(), b.1.rel()));
-            if better {
-                best = Some((s.theta, e, bd, st));
-            }
-        }
-    }
-    let Some((th, e, bd, status)) = best else {
-        return Verdict {
-            quantity: q,
-            status: Status::BrokenDown,
-            value: None,
-            error: None,
-            theta: None,
-            window: None,
-            breakdown_at: first_break,
-            reason: format!(
-                "fewer than {WINDOW} basis sizes before the breakdown{}",
-                first_break
-                    .map(|n| format!(" at N = {n}"))
-                    .unwrap_or_default()
-            ),
-        };
-    };
-    let rel = e.rel();
-    let [w0, w1] = e.window;
-    let reason = match status {
-        Status::Converged if rel <= CONVERGED_TOL => format!(
-            "changes over N = {w0}..{w1} (theta = {th}) below {CONVERGED_TOL:e} relative{}",
-            if e.shrinking { " and still shrinking" } else { "" }
-        ),
-        Status::Converged => format!(
-            "still converging at N = {w1} (theta = {th}); the error bar {} (relative) includes the geometric tail estimate, more N would shrink it",
-            fmt_rel(rel)
-        ),
+/// Why a relative error bar earns its label.
+fn label_reason(rel: f64) -> String {
+    match grade(rel) {
+        Status::Converged => format!(" <= {} (converged)", fmt_rel(CONVERGED_TOL)),
         Status::Asymptotic => format!(
-            "best window N = {w0}..{w1} (theta = {th}) has relative error {}; the expansion is asymptotic{}",
-            fmt_rel(rel),
-            bd.map(|n| format!(", breaking down at N = {n}"))
-                .unwrap_or_default()
+            " (asymptotic: above {} for converged, at most {})",
+            fmt_rel(CONVERGED_TOL),
+            fmt_rel(ASYMPTOTIC_TOL)
         ),
         _ => format!(
-            "no window of {WINDOW} basis sizes agrees to {ASYMPTOTIC_TOL:e} (best {}){}",
-            fmt_rel(rel),
-            bd.map(|n| format!("; breakdown at N = {n}"))
-                .unwrap_or_default()
+            ", above {}: the expansion does not settle",
+            fmt_rel(ASYMPTOTIC_TOL)
         ),
+    }
+}
+
+/// The verdict of a study: over every sequence (theta) and every window before the first
+/// breakdown of its sequence, the estimate with the best label and, among equal labels, the
+/// smallest relative error bar, labelled by [`grade`] of its relative error bar (module docs; an
+/// inner window that later values leave competes as `asymptotic` at best).
+pub fn judge<Q>(q: Q, seqs: &[Sequence]) -> Verdict<Q> {
+    let mut best: Option<(usize, Estimate)> = None;
+    for (k, s) in seqs.iter().enumerate() {
+        for e in s.estimates() {
+            if best.as_ref().is_none_or(|b| e.key() < b.1.key()) {
+                best = Some((k, e));
+            }
+        }
+    }
+    let Some((k, e)) = best else {
+        // no window anywhere: too few clean values
+        let cut = seqs
+            .iter()
+            .find_map(|s| s.first_breakdown().map(|(i, b)| (s, s.points[i].n, b)));
+        let one = (seqs.len() == 1).then(|| &seqs[0]);
+        let index = seqs.first().map_or("N", |s| s.index);
+        let mut v = match cut {
+            Some((s, n, b)) => Verdict::none(
+                q,
+                Status::BrokenDown,
+                format!(
+                    "fewer than {WINDOW} basis sizes before the breakdown at {index} = {n} (theta = {}: {})",
+                    s.theta,
+                    b.describe()
+                ),
+            ),
+            None => Verdict::none(
+                q,
+                Status::Unconverged,
+                format!(
+                    "{} basis size(s) {index} = {}: {WINDOW} are needed to estimate an error bar",
+                    seqs.iter().map(|s| s.points.len()).max().unwrap_or(0),
+                    one.and_then(|s| Some((s.points.first()?.n, s.points.last()?.n)))
+                        .map(|(a, b)| format!("{a}..{b}"))
+                        .unwrap_or_else(|| "-".into())
+                ),
+            ),
+        };
+        v.breakdown_at = cut.map(|c| c.1);
+        v.theta = one.map(|s| s.theta);
+        v.galerkin = one.and_then(Sequence::last_value);
+        return v;
     };
-    let ok = status != Status::BrokenDown;
+    let s = &seqs[k];
+    let bd = s.first_breakdown();
+    let mut status = grade(e.rel);
+    let mut why = label_reason(e.rel);
+    if status == Status::BrokenDown {
+        // too few basis sizes rather than a failure to settle
+        if let Some(c) = seqs.iter().find(|s| s.still_converging()) {
+            status = Status::Unconverged;
+            why = format!(
+                ", above {}, but the sequence at theta = {} is still converging at {} = {}: more basis sizes are needed",
+                fmt_rel(ASYMPTOTIC_TOL),
+                c.theta,
+                c.index,
+                c.points.last().map_or(0, |p| p.n)
+            );
+        }
+    }
+    let ok = status.has_value();
     Verdict {
         quantity: q,
         status,
         value: ok.then_some(e.value),
         error: ok.then_some(e.error),
-        theta: Some(th),
+        theta: Some(s.theta),
         window: Some(e.window),
-        breakdown_at: bd,
+        model: Some(e.model),
+        breakdown_at: bd.map(|(i, _)| s.points[i].n),
+        galerkin: s.last_value(),
+        reason: format!(
+            "{}{why}{}",
+            e.describe(s.index, s.theta),
+            bd.map(|(i, b)| format!(
+                "; breakdown at {} = {} ({})",
+                s.index,
+                s.points[i].n,
+                b.describe()
+            ))
+            .unwrap_or_default()
+        ),
+    }
+}
+
+/// The verdict at a fixed basis size N, the last point of `seq`: the [`judge`]ment of the one
+/// sequence n <= N (the same rule as a study of it), except `no_plateau` (no value) when N itself
+/// has no value. `galerkin` is the raw value at N.
+pub fn fixed<Q>(q: Q, seq: &Sequence) -> Verdict<Q> {
+    if seq.last_value().is_none() {
+        let n = seq.points.last().map_or(0, |p| p.n);
+        let mut v = Verdict::none(
+            q,
+            Status::NoPlateau,
+            format!(
+                "no value at {} = {n} (theta = {}): no hydrodynamic plateau",
+                seq.index, seq.theta
+            ),
+        );
+        v.theta = Some(seq.theta);
+        v.breakdown_at = seq.breakdown_n();
+        return v;
+    }
+    judge(q, std::slice::from_ref(seq))
+}
+
+/// The verdict on a quantity truncated in two independent directions (modes: the basis size N
+/// and the angular cut-off L), from the verdicts of its two sequences, whose directions are named
+/// `names`: the value, theta, window and model of `first`, the error bar the sum of both, the
+/// label [`grade`]d on the combined relative error err/max(|value|, `scale`). Without a value
+/// in either direction, the weaker verdict of the two (with its direction named in the reason).
+pub fn combine<Q>(
+    first: Verdict<Q>,
+    second: &Verdict<Q>,
+    scale: f64,
+    names: [&str; 2],
+) -> Verdict<Q> {
+    let (Some((x, e1)), Some(e2)) = (first.value.zip(first.error), second.error) else {
+        // no value in some direction: that failure (the weaker one if both failed)
+        let take_first = first.value.is_none()
+            && (second.value.is_some() || first.status.rank() >= second.status.rank());
+        if take_first {
+            return Verdict {
+                reason: format!("{} sequence: {}", names[0], first.reason),
+                ..first
+            };
+        }
+        return Verdict {
+            status: second.status,
+            value: None,
+            error: None,
+            window: second.window,
+            model: second.model,
+            breakdown_at: second.breakdown_at,
+            reason: format!("{} sequence: {}", names[1], second.reason),
+            ..first
+        };
+    };
+    let err = e1 + e2;
+    let rel = err / x.abs().max(scale.abs()).max(SCALE_FLOOR);
+    let status = grade(rel);
+    let ok = status.has_value();
+    let part = |name: &str, v: &Verdict<Q>| {
+        format!(
+            "{name} window {} ({}, error {:.1e})",
+            v.window
+                .map_or_else(|| "-".into(), |w| format!("{}..{}", w[0], w[1])),
+            v.model.map_or("-", |m| m.describe()),
+            v.error.unwrap_or(f64::NAN)
+        )
+    };
+    let reason = format!(
+        "{}, {}: combined relative error bar {}{}",
+        part(names[0], &first),
+        part(names[1], second),
+        fmt_rel(rel),
+        label_reason(rel)
+    );
+    Verdict {
+        status,
+        value: ok.then_some(x),
+        error: ok.then_some(err),
         reason,
+        ..first
     }
 }
 
@@ -578,56 +803,71 @@ mod tests {
         Sequence::new(1.0, pts)
     }
 
-    /// A geometric sequence x_n = 1 + 0.5^n: the tail estimate is exact, so the error bar is the
-    /// spread of the last four values plus exactly the remaining distance to the limit.
+    fn valid(vals: &[f64]) -> Vec<(usize, f64)> {
+        vals.iter().enumerate().map(|(i, &v)| (i + 2, v)).collect()
+    }
+
+    /// A geometric sequence x_n = 1 + 0.5^n: the tail estimate of the end window is exact, so
+    /// its error bar is the spread of the last four values plus exactly the remaining distance
+    /// to the limit; the verdict (whichever window wins) contains the limit.
     #[test]
     fn geometric_tail_is_exact() {
         let vals: Vec<f64> = (2..=30).map(|n| 1.0 + 0.5f64.powi(n)).collect();
-        let v = fixed(Quantity::Kappa, &seq(&vals));
+        let e = estimate_end(&valid(&vals), SCALE_FLOOR);
         let last = vals[vals.len() - 1];
         let spread = vals[vals.len() - END_WINDOW] - last;
-        assert!((v.error.unwrap() - (spread + (last - 1.0))).abs() < 1e-15);
+        assert!((e.error - (spread + (last - 1.0))).abs() < 1e-15);
+        assert_eq!(e.model, Model::EndTail);
+        let v = fixed("x", &seq(&vals));
         assert_eq!(v.status, Status::Converged);
-        assert!(v.contains(1.0));
+        assert!(v.contains(1.0), "{v:?}");
+        assert_eq!(v.galerkin, Some(last));
     }
 
-    /// A turning point just before N (the changes shrink, then flip sign) is not convergence,
-    /// and the error bar spans the last four values.
+    /// A turning point just before N (the changes shrink, then flip sign): the error bar spans
+    /// the values either side of the turn, not the last tiny change.
     #[test]
-    fn turning_point_is_not_converged() {
-        let v = fixed(Quantity::Kappa, &seq(&[1.0, 1.01, 1.0105, 1.0106, 1.01059]));
-        assert_eq!(v.status, Status::Unconverged, "{v:?}");
-        assert_eq!(v.window, Some([3, 6]));
-        assert!(v.error.unwrap() >= 1.0106 - 1.01);
+    fn turning_point_error_bar_spans_the_turn() {
+        let v = fixed("x", &seq(&[1.0, 1.01, 1.0105, 1.0106, 1.01059]));
+        assert!(v.error.unwrap() >= 1.0106 - 1.01, "{v:?}");
     }
 
-    /// An inner window that later values leave is widened to cover them and cannot be
-    /// `converged`; a clean regular end window wins over it.
+    /// An inner window that later values leave is widened to cover them: the plateau
+    /// 1.25, 1.25000001, 1.25000002 does not win with its spread of 2e-8.
     #[test]
     fn false_plateau_is_exposed_by_later_values() {
         let vals = [
             1.2, 1.25, 1.25000001, 1.25000002, 1.2501, 1.2502, 1.24, 1.235, 1.2345,
         ];
-        let v = judge(Quantity::Kappa, &[seq(&vals)]);
+        let v = judge("x", &[seq(&vals)]);
         assert_ne!(v.window, Some([3, 5]), "{v:?}");
         assert!(v.contains(1.2345), "{v:?}");
     }
 
     #[test]
     fn growing_oscillation_is_broken_down() {
-        let v = fixed(Quantity::Kappa, &seq(&[1.6, 1.5, 1.7, 1.4, 2.0, 0.8]));
+        let v = fixed("x", &seq(&[1.6, 1.5, 1.7, 1.4, 2.0, 0.8]));
         assert_eq!(v.status, Status::BrokenDown);
         assert!(v.value.is_none() && v.error.is_none());
+        assert_eq!(v.galerkin, Some(0.8));
     }
 
+    /// A breakdown at n <= N: the estimate uses only the clean prefix (as a study does), and
+    /// names the breakdown; with fewer than three clean values there is no value.
     #[test]
-    fn breakdown_below_n_leaves_no_value() {
+    fn breakdown_below_n_limits_the_estimate() {
+        let mut s = seq(&[1.0, 1.1, 1.11, 1.111, 1.1111, 1.11111]);
+        s.points[4].margin = Some(0.01);
+        let s = Sequence::new(1.0, s.points);
+        assert_eq!(s.breaks[4], Some(Breakdown::Margin));
+        let v = fixed("x", &s);
+        assert_eq!(v.breakdown_at, Some(6));
+        assert!(v.window.unwrap()[1] < 6, "{v:?}");
         let mut s = seq(&[1.0, 1.1, 1.11, 1.111, 1.1111]);
         s.points[2].margin = Some(0.01);
-        let s = Sequence::new(1.0, s.points);
-        assert_eq!(s.breaks[2], Some(Breakdown::Margin));
-        let v = fixed(Quantity::Kappa, &s);
+        let v = fixed("x", &Sequence::new(1.0, s.points));
         assert_eq!((v.status, v.breakdown_at), (Status::BrokenDown, Some(4)));
+        assert!(v.value.is_none());
     }
 
     #[test]
@@ -637,21 +877,36 @@ mod tests {
         assert!(s.breaks[..4].iter().all(Option::is_none));
     }
 
+    /// One or two basis sizes without a breakdown: too few for an error bar.
     #[test]
-    fn single_point_has_no_value() {
-        let v = fixed(Quantity::Kappa, &seq(&[1.0]));
-        assert_eq!(v.status, Status::Unconverged);
-        assert!(v.value.is_none());
+    fn short_sequences_are_unconverged() {
+        for vals in [&[1.0][..], &[1.0, 1.1]] {
+            let v = fixed("x", &seq(vals));
+            assert_eq!(v.status, Status::Unconverged, "{v:?}");
+            assert!(v.value.is_none() && v.galerkin.is_some());
+        }
+    }
+
+    /// The label depends on the relative error bar alone, and is monotone in it.
+    #[test]
+    fn label_is_monotone_in_the_relative_error() {
+        let mut last = 0;
+        for k in 0..200 {
+            let rel = 1e-12 * 10f64.powf(k as f64 * 0.06);
+            let r = grade(rel).rank();
+            assert!(r >= last, "rel {rel:e}");
+            last = r;
+        }
+        assert_eq!(grade(CONVERGED_TOL), Status::Converged);
+        assert_eq!(grade(2.0 * CONVERGED_TOL), Status::Asymptotic);
+        assert_eq!(grade(2.0 * ASYMPTOTIC_TOL), Status::BrokenDown);
+        assert_eq!(grade(f64::NAN), Status::BrokenDown);
     }
 
     #[test]
     fn statuses_serialise_as_before() {
         let s = serde_json::to_string(&[Status::Converged, Status::BrokenDown, Status::NoPlateau]);
         assert_eq!(s.unwrap(), r#"["converged","broken_down","no_plateau"]"#);
-        assert_eq!(
-            serde_json::to_string(&Quantity::Kappa).unwrap(),
-            r#""kappa""#
-        );
         assert_eq!(
             Status::weakest([Status::Converged, Status::Unconverged, Status::Asymptotic]),
             Some(Status::Unconverged)

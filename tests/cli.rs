@@ -244,10 +244,10 @@ fn hcs_json_fields() {
     }
     assert_eq!(v["a"].as_array().unwrap().len(), 5);
     assert_eq!(v["by_terms"].as_array().unwrap().len(), 5);
-    assert_eq!(v["verdict"]["status"], "settled");
+    assert_eq!(v["verdict"]["status"], "converged");
     let (_, out, _) = run(SONINE, &["hcs", "--alpha", "0.3", "--terms", "8", "--json"]);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    assert_eq!(v["verdict"]["status"], "not_settled");
+    assert_eq!(v["verdict"]["status"], "broken_down");
 }
 
 #[test]

@@ -589,13 +589,14 @@ fn study_gives_verdicts_with_honest_error_bars() {
         &GaussEngine::default(),
     )
     .unwrap();
-    let k2 = s.get(Q::K2(BranchName::Shear)).unwrap();
+    let k2 = &s.get(Q::K2(BranchName::Shear)).unwrap().verdict;
     assert_ne!(k2.status, Status::BrokenDown, "{k2:?}");
     // the shear threshold still changes by ~1e-3 between L = 3 and 4: not converged in L
-    let crit = s.get(Q::CriticalShear).unwrap();
-    assert!(crit.value.is_some(), "{crit:?}");
-    assert_ne!(crit.status, Status::Converged, "{crit:?}");
-    assert!(crit.error.unwrap() > 5e-4, "{crit:?}");
+    // (the label follows the relative error bar alone, docs/verdicts.md)
+    let crit = &s.get(Q::CriticalShear).unwrap().verdict;
+    let (kc, kc_err) = (crit.value.unwrap(), crit.error.unwrap());
+    assert_eq!(crit.status, sonine::verdict::grade(kc_err / kc), "{crit:?}");
+    assert!(kc_err > 5e-4, "{crit:?}");
     // reference at N = 12 (l <= 2 suffices for the k^2 coefficients)
     let a = asm(&refs, 12, 2, 1.0);
     let t = ns_coefficients(&a, &refs).unwrap().unwrap();
@@ -608,7 +609,7 @@ fn study_gives_verdicts_with_honest_error_bars() {
     .unwrap();
     let gap12 = get(&ex, BranchName::Temperature).lambda2.re
         - get(&nex, BranchName::Temperature).lambda2.re;
-    let g = s.get(Q::BurnettCooling).unwrap();
+    let g = &s.get(Q::BurnettCooling).unwrap().verdict;
     let (v, e) = (g.value.unwrap(), g.error.unwrap());
     assert!((v - gap12).abs() <= e, "gap {v} +- {e} vs N = 12: {gap12}");
     assert!(e < 1e-3 * 0.5, "{g:?}");

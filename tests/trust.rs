@@ -1,12 +1,22 @@
-//! Trustworthy by default (docs/verdicts.md): no value the library calls `converged` (or, from a
-//! study, `asymptotic`) lies outside its own error bar of the converged value.
+//! Trustworthy by default (docs/verdicts.md): no value the library gives with an error bar lies
+//! outside that error bar, and every label is the grade of its relative error bar.
 //!
-//! The converged values come from the largest study the project runs (N up to 24 at
-//! theta = 1, 1.5, 2, 3, 4), committed in tests/data/transport_reference.csv with the command that
-//! produced it; the ignored test `reference_table_is_reproduced` reruns that study and compares.
-//! The sweep covers d = 2, 3 and alpha = 0.1, 0.2, ..., 1: every fixed N = 4..16 at theta = 1
-//! and 2 (one assembly per (d, alpha, theta) at N = 16, truncated: the basis is hierarchical)
-//! and the default study of `sonine transport`.
+//! Two kinds of test here:
+//! - Independent anchors (`anchors_lie_inside_every_error_bar`, `reference_table_matches_anchors`):
+//!   values known independently of this code, from the project brief
+//!   (/work/shared/docs/physics.md): the elastic converged kappa*, eta* of section 8 (d = 3:
+//!   1.0252182, 1.0160339; d = 2: 1.029724, 1.021971), mu* = 0 at alpha = 1 (no diffusive heat
+//!   conductivity for elastic collisions), and the full-operator d = 2, alpha = 0.9 values
+//!   kappa* = 1.0701633, mu* = 0.1795397 of section 10 (checked there with an independent
+//!   prototype). They must lie inside every error bar of every fixed N = 4..16 at theta = 1 and 2
+//!   and of the default study, within half a unit of their last quoted digit.
+//! - A regression pin (`no_trusted_value_outside_its_error_bar`): the sweep over d = 2, 3 and
+//!   alpha = 0.1, 0.2, ..., 1 (every fixed N = 4..16 at theta = 1 and 2, one assembly per
+//!   (d, alpha, theta) at N = 16, truncated: the basis is hierarchical; and the default study of
+//!   `sonine transport`) is compared with tests/data/transport_reference.csv, which is this
+//!   code's own largest study (N up to 24 at theta = 1, 1.5, 2, 3, 4), not an independent
+//!   reference: it checks that small and large studies agree within their error bars. The
+//!   ignored test `reference_table_is_reproduced` reruns that study and compares.
 
 use rayon::prelude::*;
 use sonine::collision::gauss::GaussEngine;
@@ -14,6 +24,7 @@ use sonine::collision::{assemble, AssemblyRequest};
 use sonine::convergence::{auto, study, AutoOptions, Quantity, Status, StudyRequest, Verdict};
 use sonine::model::reference::ReferenceState;
 use sonine::transport::{certify, Quantities};
+use sonine::verdict::grade;
 
 const TABLE: &str = include_str!("data/transport_reference.csv");
 const ALPHAS: [f64; 10] = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0];
@@ -76,25 +87,95 @@ fn check(what: &str, v: &Verdict, r: &Reference, trusted: &[Status]) -> Result<b
     }
 }
 
-/// The table itself agrees with independent anchors: the elastic converged values (1.0252182,
-/// 1.0160339 for d = 3; 1.029724, 1.021971 for d = 2), mu* = 0 at alpha = 1, and the d = 3,
-/// alpha = 0.9 values found earlier by the project (kappa* 1.097409354 +- 3.6e-9,
-/// eta* 1.052448104 +- 7.3e-11).
+/// Independent anchors (module docs): (d, alpha, quantity, value, tolerance). The tolerance is
+/// half a unit of the last quoted digit for section 8; one unit for section 10, whose prototype
+/// values carry their own last-digit error (the converged mu* is 0.17953964...).
+const ANCHORS: [(usize, f64, Quantity, f64, f64); 8] = [
+    (3, 1.0, Quantity::Kappa, 1.0252182, 5e-8),
+    (3, 1.0, Quantity::Eta, 1.0160339, 5e-8),
+    (3, 1.0, Quantity::Mu, 0.0, 0.0),
+    (2, 1.0, Quantity::Kappa, 1.029724, 5e-7),
+    (2, 1.0, Quantity::Eta, 1.021971, 5e-7),
+    (2, 1.0, Quantity::Mu, 0.0, 0.0),
+    (2, 0.9, Quantity::Kappa, 1.0701633, 1e-7),
+    (2, 0.9, Quantity::Mu, 0.1795397, 1e-7),
+];
+
+/// Every verdict the fixed-N route (N = 4..16, theta = 1 and 2) and the default study give for
+/// (d, alpha): (what, verdict).
+fn all_verdicts(d: usize, alpha: f64) -> Vec<(String, Verdict)> {
+    let g = GaussEngine::default();
+    let chi = ReferenceState::first_sonine(d, alpha).unwrap();
+    let mut out = Vec::new();
+    for theta in [1.0, 2.0] {
+        let req = AssemblyRequest {
+            d,
+            alpha,
+            reference: chi.clone(),
+            blocks: vec![1, 2],
+            basis: 16,
+            theta,
+        };
+        let full = assemble(&req, &g).unwrap();
+        for n in 4..=16 {
+            let tr = certify(&full.truncate(n).unwrap(), &chi, &Quantities::ALL, None).unwrap();
+            for v in tr.verdicts {
+                out.push((
+                    format!("d={d} alpha={alpha} theta={theta} N={n} {}", v.quantity),
+                    v,
+                ));
+            }
+        }
+    }
+    let st = auto(&chi, &Quantities::ALL, &AutoOptions::default(), &g).unwrap();
+    for v in st.verdicts {
+        out.push((format!("d={d} alpha={alpha} default {}", v.quantity), v));
+    }
+    out
+}
+
+/// The independent anchors lie inside every error bar the library gives for them, and most of
+/// those verdicts have a value (the check is not vacuous: of the 216, those without a value are
+/// small N at theta = 2, still converging, and mu* at alpha = 1, theta = 2, whose Galerkin value
+/// approaches 0 and so has no relative accuracy).
+#[test]
+fn anchors_lie_inside_every_error_bar() {
+    let cases = [(3, 1.0), (2, 1.0), (2, 0.9)];
+    let results: Vec<(Vec<String>, usize, usize)> = cases
+        .par_iter()
+        .map(|&(d, alpha)| {
+            let (mut bad, mut checked, mut total) = (Vec::new(), 0, 0);
+            for (what, v) in all_verdicts(d, alpha) {
+                let Some(&(.., want, digits)) = ANCHORS
+                    .iter()
+                    .find(|a| a.0 == d && a.1 == alpha && a.2 == v.quantity)
+                else {
+                    continue;
+                };
+                total += 1;
+                if let (Some(x), Some(e)) = (v.value, v.error) {
+                    checked += 1;
+                    if (x - want).abs() > e + digits {
+                        bad.push(format!("{what}: {} {x} +- {e} vs anchor {want}", v.status));
+                    }
+                }
+            }
+            (bad, checked, total)
+        })
+        .collect();
+    let bad: Vec<&String> = results.iter().flat_map(|r| &r.0).collect();
+    assert!(bad.is_empty(), "{bad:#?}");
+    let (checked, total) = results.iter().fold((0, 0), |a, r| (a.0 + r.1, a.1 + r.2));
+    println!("anchored verdicts with a value: {checked} of {total}");
+    assert!(total == 216 && checked >= 150, "{checked} of {total}");
+}
+
+/// The reference table agrees with the independent anchors.
 #[test]
 fn reference_table_matches_anchors() {
     let t = table();
     assert_eq!(t.len(), 2 * ALPHAS.len() * 3);
-    let anchors = [
-        (3, 1.0, Quantity::Kappa, 1.0252182, 5e-8),
-        (3, 1.0, Quantity::Eta, 1.0160339, 5e-8),
-        (2, 1.0, Quantity::Kappa, 1.029724, 5e-7),
-        (2, 1.0, Quantity::Eta, 1.021971, 5e-7),
-        (3, 1.0, Quantity::Mu, 0.0, 0.0),
-        (2, 1.0, Quantity::Mu, 0.0, 0.0),
-        (3, 0.9, Quantity::Kappa, 1.097409354, 3.6e-9 + 5e-10),
-        (3, 0.9, Quantity::Eta, 1.052448104, 7.3e-11 + 5e-10),
-    ];
-    for (d, alpha, q, want, tol) in anchors {
+    for (d, alpha, q, want, tol) in ANCHORS {
         let r = reference(&t, d, alpha, q);
         let (x, e) = r.value.unwrap();
         assert_eq!(r.status, "converged", "{r:?}");
@@ -102,7 +183,8 @@ fn reference_table_matches_anchors() {
     }
 }
 
-/// The alpha/N sweep: no trusted value outside its error bar of the converged value.
+/// The alpha/N sweep (regression pin, module docs): no value with an error bar outside its error
+/// bar of the reference study's value, and every label the grade of its relative error bar.
 #[test]
 fn no_trusted_value_outside_its_error_bar() {
     let t = table();
@@ -110,47 +192,29 @@ fn no_trusted_value_outside_its_error_bar() {
         .iter()
         .flat_map(|&d| ALPHAS.iter().map(move |&a| (d, a)))
         .collect();
-    let g = GaussEngine::default();
+    let trusted = [Status::Converged, Status::Asymptotic];
     let results: Vec<(Vec<String>, [usize; 3])> = cases
         .par_iter()
         .map(|&(d, alpha)| {
-            let chi = ReferenceState::first_sonine(d, alpha).unwrap();
             let mut bad = Vec::new();
-            // [fixed-N converged values checked, fixed-N values with no value, default trusted]
+            // [fixed-N values checked, fixed-N verdicts without value, default values checked]
             let mut counts = [0usize; 3];
-            for theta in [1.0, 2.0] {
-                let req = AssemblyRequest {
-                    d,
-                    alpha,
-                    reference: chi.clone(),
-                    blocks: vec![1, 2],
-                    basis: 16,
-                    theta,
-                };
-                let full = assemble(&req, &g).unwrap();
-                for n in 4..=16 {
-                    let tr =
-                        certify(&full.truncate(n).unwrap(), &chi, &Quantities::ALL, None).unwrap();
-                    for v in &tr.verdicts {
-                        let r = reference(&t, d, alpha, v.quantity);
-                        let what =
-                            format!("d={d} alpha={alpha} theta={theta} N={n} {}", v.quantity);
-                        match check(&what, v, r, &[Status::Converged]) {
-                            Ok(true) => counts[0] += 1,
-                            Ok(false) => counts[1] += v.value.is_none() as usize,
-                            Err(e) => bad.push(e),
-                        }
-                        assert_eq!(v.value.is_some(), v.error.is_some());
+            for (what, v) in all_verdicts(d, alpha) {
+                let default = what.contains("default");
+                assert_eq!(v.value.is_some(), v.error.is_some(), "{what}");
+                if let (Some(x), Some(e)) = (v.value, v.error) {
+                    let rel = e / x.abs().max(sonine::verdict::SCALE_FLOOR);
+                    if grade(rel) != v.status {
+                        bad.push(format!(
+                            "{what}: label {} for relative error {rel:e}",
+                            v.status
+                        ));
                     }
                 }
-            }
-            let st = auto(&chi, &Quantities::ALL, &AutoOptions::default(), &g).unwrap();
-            for v in &st.verdicts {
                 let r = reference(&t, d, alpha, v.quantity);
-                let what = format!("d={d} alpha={alpha} default {}", v.quantity);
-                match check(&what, v, r, &[Status::Converged, Status::Asymptotic]) {
-                    Ok(true) => counts[2] += 1,
-                    Ok(false) => {}
+                match check(&what, &v, r, &trusted) {
+                    Ok(true) => counts[if default { 2 } else { 0 }] += 1,
+                    Ok(false) => counts[1] += (!default) as usize,
                     Err(e) => bad.push(e),
                 }
             }
@@ -162,7 +226,7 @@ fn no_trusted_value_outside_its_error_bar() {
         .iter()
         .fold([0; 3], |a, r| [a[0] + r.1[0], a[1] + r.1[1], a[2] + r.1[2]]);
     println!(
-        "fixed N converged and checked: {}, fixed N without value: {}, default trusted and checked: {} of {}",
+        "fixed N with a value and checked: {}, fixed N without value: {}, default checked: {} of {}",
         total[0],
         total[1],
         total[2],
@@ -177,17 +241,15 @@ fn no_trusted_value_outside_its_error_bar() {
             .collect::<Vec<_>>()
             .join("\n")
     );
-    // the sweep is not vacuous: most fixed-N values at moderate alpha converge, and the default
-    // certifies every quantity for alpha >= 0.6
-    assert!(total[0] > 300, "{total:?}");
+    // the sweep is not vacuous: most fixed-N values at moderate alpha have a value, and the
+    // default gives every quantity a value for alpha >= 0.6
+    assert!(total[0] > 600, "{total:?}");
+    let g = GaussEngine::default();
     for &(d, alpha) in cases.iter().filter(|c| c.1 >= 0.6) {
         let chi = ReferenceState::first_sonine(d, alpha).unwrap();
         let st = auto(&chi, &Quantities::ALL, &AutoOptions::default(), &g).unwrap();
         for v in &st.verdicts {
-            assert!(
-                matches!(v.status, Status::Converged | Status::Asymptotic),
-                "d={d} alpha={alpha}: {v:?}"
-            );
+            assert!(trusted.contains(&v.status), "d={d} alpha={alpha}: {v:?}");
         }
     }
 }

@@ -127,10 +127,24 @@ pub fn run_hcs(a: &HcsArgs) -> Result<String> {
             res
         );
     }
-    let _ = writeln!(
-        s,
-        "\nverdict: {} ({})",
-        out.verdict.status, out.verdict.reason
-    );
+    let _ = writeln!(s, "\nverdict: {}", out.verdict.status);
+    for v in &out.verdict.verdicts {
+        let val = match (v.value, v.error) {
+            (Some(x), Some(e)) => format::with_err(x, e),
+            _ => NO_VALUE.into(),
+        };
+        let _ = writeln!(
+            s,
+            "{:>6}: {:<11} {val}\n        {}",
+            v.quantity, v.status, v.reason
+        );
+    }
+    if out.theta != 1.0 && out.verdict.status != sonine::verdict::Status::Converged {
+        let _ = writeln!(
+            s,
+            "(the theta = {} expansion, whose a_k differ from the theta = 1 ones, may converge slowly: compare with theta = 1)",
+            out.theta
+        );
+    }
     Ok(s.trim_end().to_string())
 }

@@ -98,7 +98,7 @@ pub fn run_modes(a: &ModesArgs, engine: &dyn CollisionEngine) -> Result<String> 
             },
             engine,
         )?;
-        let err = |q: ModesQuantity| s.get(q).and_then(|v| v.error);
+        let err = |q: ModesQuantity| s.get(q).and_then(|v| v.verdict.error);
         r.critical.shear.kinetic_err = err(ModesQuantity::CriticalShear);
         r.critical.longitudinal.kinetic_err = err(ModesQuantity::CriticalLongitudinal);
         for k2 in r.k2_coefficients.iter_mut() {
@@ -343,16 +343,12 @@ impl ModesOut {
         let mut s = String::new();
         let _ = writeln!(s, "\n## convergence study");
         let _ = writeln!(s, "{:<34} {:<12} {:>28}", "quantity", "verdict", "value");
-        for v in st {
+        for v in st.iter().map(|v| &v.verdict) {
             let val = match (v.value, v.error) {
                 (Some(x), Some(e)) => with_err(x, e),
                 _ => NO_VALUE.into(),
             };
-            let verdict = serde_json::to_value(v.status)
-                .ok()
-                .and_then(|x| x.as_str().map(str::to_string))
-                .unwrap_or_default();
-            let _ = writeln!(s, "{:<34} {:<12} {:>28}", v.quantity, verdict, val);
+            let _ = writeln!(s, "{:<34} {:<12} {:>28}", v.quantity, v.status, val);
         }
         Some(s)
     }

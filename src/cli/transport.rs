@@ -9,6 +9,7 @@ use sonine::convergence::{AutoOptions, Study};
 use sonine::error::{Result, SonineError};
 use sonine::model::reference::ReferenceState;
 use sonine::transport::{Evaluation, Quantities, Quantity, ReferenceSpec, Status, Verdict};
+use sonine::verdict::Summary;
 use std::collections::BTreeMap;
 
 /// Arguments of `transport`.
@@ -99,6 +100,10 @@ struct TransportRow {
     kappa_status: Option<Status>,
     mu_status: Option<Status>,
     eta_status: Option<Status>,
+    /// Fixed N: the raw Galerkin value at N of each quantity, also where the verdict withholds
+    /// the coefficient (null without a plateau at N and for batch estimates).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    galerkin: Option<BTreeMap<Quantity, Option<f64>>>,
     verdict: BTreeMap<Quantity, Verdict>,
     status: Status,
     reason: Option<String>,
@@ -124,11 +129,7 @@ impl TransportRow {
         let val = |q: Quantity| get(q).and_then(|v| v.value);
         let err = |q: Quantity| get(q).and_then(|v| v.error);
         let st = |q: Quantity| get(q).map(|v| v.status);
-        let reasons: Vec<String> = verdicts
-            .iter()
-            .filter(|v| v.status != Status::Converged)
-            .map(|v| format!("{}: {}", v.quantity, v.reason))
-            .collect();
+        let summary = Summary::of(verdicts.to_vec());
         let (margins, momentum_eigenvalue, curves) = match raw {
             Some(t) => (Some(t.margins), t.momentum_eigenvalue, t.curves),
             None => (None, None, None),
@@ -155,10 +156,11 @@ impl TransportRow {
             kappa_status: st(Quantity::Kappa),
             mu_status: st(Quantity::Mu),
             eta_status: st(Quantity::Eta),
+            galerkin: matches!(basis, BasisOut::Fixed(_))
+                .then(|| verdicts.iter().map(|v| (v.quantity, v.galerkin)).collect()),
             verdict: verdicts.iter().map(|v| (v.quantity, v.clone())).collect(),
-            status: Status::weakest(verdicts.iter().map(|v| v.status))
-                .unwrap_or(Status::BrokenDown),
-            reason: (!reasons.is_empty()).then(|| reasons.join("; ")),
+            status: summary.status,
+            reason: (summary.status != Status::Converged).then_some(summary.reason),
             studied: None,
             margins,
             momentum_eigenvalue,
@@ -376,6 +378,7 @@ fn code(s: Status) -> &'static str {
         Status::Converged => "C",
         Status::Asymptotic => "A",
         Status::Statistical => "S",
+        Status::Absent => "-",
         Status::Unconverged => "U",
         Status::NoPlateau => "P",
         Status::BrokenDown => "B",
@@ -396,6 +399,29 @@ fn cell(v: Option<&Verdict>) -> String {
             format!("{s:<CELL$} {}", code(v.status))
         }
     }
+}
+
+/// Where the value of a cell came from: theta, window of N and the estimate (`tail`: end window
+/// with the geometric tail, `window`: inner window widened to later values).
+fn source(v: Option<&Verdict>) -> String {
+    let s = match v {
+        Some(Verdict {
+            value: Some(_),
+            theta: Some(t),
+            window: Some([w0, w1]),
+            model: Some(m),
+            ..
+        }) => {
+            let n = if w0 == w1 {
+                w0.to_string()
+            } else {
+                format!("{w0}..{w1}")
+            };
+            format!("theta {t} N {n} {}", m.tag())
+        }
+        _ => String::new(),
+    };
+    format!("{s:<w$}", w = CELL + 2)
 }
 
 fn transport_table(a: &TransportArgs, rows: &[TransportRow]) -> String {
@@ -426,7 +452,11 @@ fn transport_table(a: &TransportArgs, rows: &[TransportRow]) -> String {
     let _ = writeln!(
         s,
         "# full operator: value +- error bar and verdict C converged, A asymptotic, S statistical,\n\
-         # U unconverged; {NO_VALUE} = no value (P no plateau, B broken down); {NOT_REQUESTED} = not requested"
+         # U unconverged; {NO_VALUE} = no value (P no plateau, B broken down); {NOT_REQUESTED} = not requested;\n\
+         # C: relative error bar <= {}, A: <= {}; second line: theta and N window of each value\n\
+         # (tail = end window + geometric tail, window = inner window widened to later values)",
+        format::num(sonine::verdict::CONVERGED_TOL, 1),
+        format::num(sonine::verdict::ASYMPTOTIC_TOL, 1)
     );
     let q = a.quantities;
     let head = format!(
@@ -449,6 +479,8 @@ fn transport_table(a: &TransportArgs, rows: &[TransportRow]) -> String {
             cell(r.verdict.get(&Quantity::Mu)),
             cell(r.verdict.get(&Quantity::Eta)),
         );
+        let src = [Quantity::Kappa, Quantity::Mu, Quantity::Eta].map(|q| source(r.verdict.get(&q)));
+        let _ = writeln!(s, "{:17}{}  {}  {}", "", src[0], src[1], src[2].trim_end());
     }
     // closed forms, only for the requested quantities
     let f = |x: f64| format!("{:>8}", format::num(x, 5));

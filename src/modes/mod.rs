@@ -23,11 +23,12 @@ pub mod perturbation;
 pub mod run;
 pub mod study;
 
+pub use crate::verdict::Status;
 pub use cz::{cz_matrix, Sector};
 pub use follow::{follow, Branch, Crossing, FollowOptions, Followed};
 pub use perturbation::{expand, BranchName, Expansion, Pencil, StartMode};
 pub use run::{from_assembly, modes, ModesRequest, ModesResult};
-pub use study::{study, ModesStudy, ModesStudyRequest, Status};
+pub use study::{study, ModesStudy, ModesStudyRequest};
 
 use crate::collision::Assembly;
 use crate::error::{Result, SonineError};

@@ -3,17 +3,13 @@
 //! The blocks are assembled once at (N1, L1); every smaller (N, L) is an exact truncation. Each
 //! quantity q (kinetic critical wavenumbers, NS thresholds, kinetic k^2 coefficients, the
 //! Burnett gap) is evaluated on the N-sequence N0..=N1 at L = L1 and on the L-sequence
-//! L0..=L1 at N = N1. On each sequence the window of [`WINDOW`] consecutive values with the
-//! smallest spread gives an estimate (its last value) and an error (the spread, plus the
-//! geometric tail Delta_last r/(1-r) when the window ends at the largest size and the changes
-//! shrink with ratio r), as in [`crate::convergence`]. The reported value is the N-sequence
-//! estimate, its error bar the sum of both errors, and the verdict (relative error e):
-//! `converged` for e <= [`CONVERGED_TOL`] (or e <= [`SHRINKING_TOL`] while both sequences are
-//! still shrinking at their largest size), `asymptotic` for e <= [`ASYMPTOTIC_TOL`], otherwise
-//! `broken_down`; a sequence with fewer than [`WINDOW`] values (a branch lost, no plateau) is
-//! `broken_down`, a quantity without a value at any (N, L) is `absent` (the elastic gas has no
-//! critical wavenumber). A kinetic - NS difference is made relative to the branch's k^2
-//! coefficient, since the difference itself may vanish.
+//! L0..=L1 at N = N1, and judged by the one verdict engine ([`crate::verdict`],
+//! docs/verdicts.md): each sequence by [`crate::verdict::judge`] (breakdown flags, end window with
+//! the geometric tail, inner windows widened to later values), the two joined by
+//! [`crate::verdict::combine`] (the N estimate, its error bar the sum of both, the label graded
+//! on the combined relative error). A quantity without a value at any (N, L) is `absent` (the
+//! elastic gas has no critical wavenumber). A kinetic - NS difference is made relative to the
+//! branch's k^2 coefficient, since the difference itself may vanish.
 
 use super::cz::Sector;
 use super::follow::FollowOptions;
@@ -24,7 +20,7 @@ use super::ModeOperator;
 use crate::collision::{assemble, CollisionEngine};
 use crate::error::{Result, SonineError};
 use crate::model::reference::ReferenceState;
-use crate::verdict::{ASYMPTOTIC_TOL, CONVERGED_TOL, SCALE_FLOOR, SHRINKING_TOL, WINDOW};
+use crate::verdict::{combine, judge, Point, Sequence, Status, Verdict};
 use rayon::prelude::*;
 
 /// What to study.
@@ -42,24 +38,8 @@ pub struct ModesStudyRequest {
     pub follow: FollowOptions,
 }
 
-/// Verdict of one quantity.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Status {
-    /// Error bar within the converged tolerance.
-    Converged,
-    /// Error bar within the asymptotic tolerance.
-    Asymptotic,
-    /// No usable window.
-    BrokenDown,
-    /// No value at any (N, L): the quantity does not exist for this state (the elastic gas has
-    /// no unstable range, hence no critical wavenumber).
-    Absent,
-}
-
-/// The quantities studied.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
+/// The quantities studied (serialised as their [`ModesQuantity::name`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ModesQuantity {
     /// Kinetic shear critical wavenumber.
     CriticalShear,
@@ -92,23 +72,28 @@ impl ModesQuantity {
     }
 }
 
-/// Study result of one quantity.
+impl std::fmt::Display for ModesQuantity {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(&self.name())
+    }
+}
+
+impl serde::Serialize for ModesQuantity {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(&self.name())
+    }
+}
+
+/// Study result of one quantity: its verdict and the two sequences it was judged from.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct StudiedValue {
-    /// Quantity.
-    pub quantity: String,
-    /// Verdict.
-    pub status: Status,
-    /// Estimate (None when broken down).
-    pub value: Option<f64>,
-    /// Error bar (absolute).
-    pub error: Option<f64>,
+    /// The verdict (quantity, status, value, error bar, theta, N window, model, reason).
+    #[serde(flatten)]
+    pub verdict: Verdict<ModesQuantity>,
     /// Values on the N-sequence at L = L1: (N, value).
     pub by_basis: Vec<(usize, Option<f64>)>,
     /// Values on the L-sequence at N = N1: (L, value).
     pub by_lmax: Vec<(usize, Option<f64>)>,
-    /// Explanation.
-    pub reason: String,
 }
 
 /// A full study.
@@ -133,8 +118,7 @@ pub struct ModesStudy {
 impl ModesStudy {
     /// The entry of a quantity.
     pub fn get(&self, q: ModesQuantity) -> Option<&StudiedValue> {
-        let name = q.name();
-        self.values.iter().find(|v| v.quantity == name)
+        self.values.iter().find(|v| v.verdict.quantity == q)
     }
 }
 
@@ -207,106 +191,34 @@ fn evaluate(
     Ok(out)
 }
 
-/// Window estimate of a sequence: (value, error, shrinking at the end, window).
-fn window(seq: &[(usize, Option<f64>)]) -> Option<(f64, f64, bool, [usize; 2])> {
-    let stop = seq.iter().position(|x| x.1.is_none_or(|v| !v.is_finite()));
-    let valid: Vec<(usize, f64)> = seq[..stop.unwrap_or(seq.len())]
-        .iter()
-        .map(|x| (x.0, x.1.unwrap_or(f64::NAN)))
-        .collect();
-    if valid.len() < WINDOW {
-        return None;
-    }
-    let mut best: Option<(f64, f64, bool, [usize; 2])> = None;
-    for w in 0..=valid.len() - WINDOW {
-        let win = &valid[w..w + WINDOW];
-        let hi = win.iter().map(|x| x.1).fold(f64::MIN, f64::max);
-        let lo = win.iter().map(|x| x.1).fold(f64::MAX, f64::min);
-        let last = win[WINDOW - 1].1;
-        let at_end = w + WINDOW == valid.len() && stop.is_none();
-        let d1 = (win[WINDOW - 1].1 - win[WINDOW - 2].1).abs();
-        let d0 = (win[WINDOW - 2].1 - win[WINDOW - 3].1).abs();
-        let mut err = hi - lo;
-        if at_end && d0 > 0.0 {
-            let r = (d1 / d0).min(0.95);
-            err += d1 * r / (1.0 - r);
-        }
-        err = err.max(4.0 * f64::EPSILON * last.abs());
-        let shrinking = at_end && d1 < d0;
-        if best.as_ref().is_none_or(|b| err < b.1) {
-            best = Some((last, err, shrinking, [win[0].0, win[WINDOW - 1].0]));
-        }
-    }
-    best
-}
-
-/// `scale`: magnitude the error bar is made relative to besides the value itself (for a
-/// kinetic - NS difference, which may vanish, the branch's k^2 coefficient).
-fn judge(
+/// The verdict of `q` from its N- and L-sequences (module docs); `scale`: magnitude the error
+/// bar is made relative to besides the value itself (for a kinetic - NS difference, which may
+/// vanish, the branch's k^2 coefficient).
+fn judged(
     q: ModesQuantity,
+    theta: f64,
     by_n: Vec<(usize, Option<f64>)>,
     by_l: Vec<(usize, Option<f64>)>,
     scale: Option<f64>,
 ) -> StudiedValue {
-    let (wn, wl) = (window(&by_n), window(&by_l));
-    if by_n.iter().chain(&by_l).all(|x| x.1.is_none()) {
-        return StudiedValue {
-            quantity: q.name(),
-            status: Status::Absent,
-            value: None,
-            error: None,
-            by_basis: by_n,
-            by_lmax: by_l,
-            reason: "no value at any (N, L)".into(),
-        };
-    }
-    let (status, value, error, reason) = match (wn, wl) {
-        (Some(a), Some(b)) => {
-            let err = a.1 + b.1;
-            let rel = err / a.0.abs().max(scale.unwrap_or(0.0).abs()).max(SCALE_FLOOR);
-            let shrinking = a.2 && b.2;
-            let status = if rel <= CONVERGED_TOL || (shrinking && rel <= SHRINKING_TOL) {
-                Status::Converged
-            } else if rel <= ASYMPTOTIC_TOL {
-                Status::Asymptotic
-            } else {
-                Status::BrokenDown
-            };
-            let reason = format!(
-                "N window {}..{} (error {:.1e}), L window {}..{} (error {:.1e}); relative error {rel:.1e}{}",
-                a.3[0],
-                a.3[1],
-                a.1,
-                b.3[0],
-                b.3[1],
-                b.1,
-                if shrinking && rel > CONVERGED_TOL {
-                    " including the geometric tail of still shrinking changes"
-                } else {
-                    ""
-                }
-            );
-            let ok = status != Status::BrokenDown;
-            (status, ok.then_some(a.0), ok.then_some(err), reason)
-        }
-        _ => (
-            Status::BrokenDown,
-            None,
-            None,
-            format!(
-                "fewer than {WINDOW} valid values on the {} sequence (branch lost, no crossing, or no plateau)",
-                if wn.is_none() { "N" } else { "L" }
-            ),
-        ),
+    let scale = scale.unwrap_or(0.0);
+    let seq = |v: &[(usize, Option<f64>)], index| {
+        let points = v.iter().map(|&(n, x)| Point::new(n, x)).collect();
+        Sequence::new(theta, points)
+            .with_scale(scale)
+            .with_index(index)
+    };
+    let verdict = if by_n.iter().chain(&by_l).all(|x| x.1.is_none()) {
+        Verdict::none(q, Status::Absent, "no value at any (N, L)".into())
+    } else {
+        let n = judge(q, &[seq(&by_n, "N")]);
+        let l = judge(q, &[seq(&by_l, "L")]);
+        combine(n, &l, scale, ["N", "L"])
     };
     StudiedValue {
-        quantity: q.name(),
-        status,
-        value,
-        error,
+        verdict,
         by_basis: by_n,
         by_lmax: by_l,
-        reason,
     }
 }
 
@@ -351,7 +263,7 @@ pub fn study(req: &ModesStudyRequest, engine: &dyn CollisionEngine) -> Result<Mo
                 ModesQuantity::K2Difference(b) => get(nn - 1, ModesQuantity::K2(b)),
                 _ => None,
             };
-            judge(q, by_n, by_l, scale)
+            judged(q, req.theta, by_n, by_l, scale)
         })
         .collect();
     Ok(ModesStudy {

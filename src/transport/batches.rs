@@ -5,6 +5,7 @@ use super::{raw, Quantities, Quantity, Status, Verdict};
 use crate::collision::{CollisionEngine, EngineKind};
 use crate::error::{Result, SonineError};
 use crate::model::reference::ReferenceState;
+use crate::verdict::Model;
 
 /// A coefficient estimate with a statistical error from independent batches (Monte Carlo).
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
@@ -121,7 +122,9 @@ pub fn transport_batches(
                 error: est[i].map(|e| e.1),
                 theta: Some(theta),
                 window: Some([basis, basis]),
+                model: est[i].map(|_| Model::Batches),
                 breakdown_at: None,
+                galerkin: None,
                 reason,
             }
         })

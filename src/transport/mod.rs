@@ -36,9 +36,12 @@ mod quantities;
 mod sweep;
 
 pub use crate::model::reference::ReferenceSpec;
-pub use crate::verdict::{Quantity, Status, Verdict};
+pub use crate::verdict::Status;
 pub use batches::{transport_batches, BatchEstimate};
 pub use certify::{certify, check_basis, raw, transport, Transport};
 pub use greenkubo::{evaluate, Curves, Evaluation};
-pub use quantities::{Coefficient, Diagnostics, Margins, Quantities};
+pub use quantities::{Coefficient, Diagnostics, Margins, Quantities, Quantity};
+
+/// The verdict on one transport coefficient (docs/verdicts.md).
+pub type Verdict = crate::verdict::Verdict<Quantity>;
 pub use sweep::sweep;

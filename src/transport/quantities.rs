@@ -2,8 +2,48 @@
 //! requested [`Quantities`] (and hence the blocks l = 1, 2 to assemble), a [`Coefficient`] or the
 //! reason there is none, the plateau [`Margins`] and the spectral [`Diagnostics`].
 
-use super::Quantity;
 use crate::error::{Result, SonineError};
+
+/// One transport coefficient (the quantity of a transport [`super::Verdict`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Quantity {
+    /// Thermal conductivity kappa* (l = 1 block).
+    Kappa,
+    /// Diffusive heat conductivity mu* (l = 1 block).
+    Mu,
+    /// Shear viscosity eta* (l = 2 block).
+    Eta,
+}
+
+impl Quantity {
+    /// All three, in output order.
+    pub const ALL: [Quantity; 3] = [Quantity::Kappa, Quantity::Mu, Quantity::Eta];
+
+    /// Name used in output ("kappa", "mu", "eta").
+    pub fn name(&self) -> &'static str {
+        match self {
+            Quantity::Kappa => "kappa",
+            Quantity::Mu => "mu",
+            Quantity::Eta => "eta",
+        }
+    }
+
+    /// Smallest basis size with a value: kappa and mu need a heat-flux function in l = 1
+    /// (n = 0 is the momentum function), eta has one at N = 1.
+    pub fn min_basis(&self) -> usize {
+        match self {
+            Quantity::Kappa | Quantity::Mu => 2,
+            Quantity::Eta => 1,
+        }
+    }
+}
+
+impl std::fmt::Display for Quantity {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(self.name())
+    }
+}
 
 /// Which coefficients to compute (and hence which blocks to assemble).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
