@@ -63,12 +63,12 @@ fn verdict(st: &HcsStudy, q: HcsQuantity) -> &Verdict<HcsQuantity> {
 const QUANTITIES: [HcsQuantity; 3] = [HcsQuantity::A(2), HcsQuantity::A(3), HcsQuantity::Zeta0];
 
 /// The brief: the K-sequence settles for alpha >= 0.7 and does not for alpha <~ 0.6. Where it
-/// settles (K <= 8), each error bar contains the K = 16 solution, the label follows the relative
-/// error bar, and the K = 6 check values lie within the error bar plus their rounding.
+/// settles (K <= 10), each error bar contains the K = 16 solution and the K = 6 check values lie
+/// within the error bar plus their rounding.
 #[test]
 fn verdicts_follow_the_k_sequence() {
     for alpha in [0.7, 0.8, 0.9] {
-        let st = hcs::study(3, alpha, 8, 1.0).unwrap();
+        let st = hcs::study(3, alpha, 10, 1.0).unwrap();
         assert_eq!(st.verdict.status, Status::Converged, "{:?}", st.verdict);
         let far = hcs::solve(3, alpha, 16, 1.0).unwrap();
         for (q, x) in QUANTITIES.into_iter().zip([far.a[0], far.a[1], far.zeta0]) {

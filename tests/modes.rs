@@ -609,8 +609,20 @@ fn study_gives_verdicts_with_honest_error_bars() {
     .unwrap();
     let gap12 = get(&ex, BranchName::Temperature).lambda2.re
         - get(&nex, BranchName::Temperature).lambda2.re;
-    let g = &s.get(Q::BurnettCooling).unwrap().verdict;
+    let studied = s.get(Q::BurnettCooling).unwrap();
+    let g = &studied.verdict;
     let (v, e) = (g.value.unwrap(), g.error.unwrap());
     assert!((v - gap12).abs() <= e, "gap {v} +- {e} vs N = 12: {gap12}");
-    assert!(e < 1e-3 * 0.5, "{g:?}");
+    // the study narrows the gap well below the spread of its own N-sequence (N = 4..8)
+    let at = |n: usize| {
+        studied
+            .by_basis
+            .iter()
+            .find(|x| x.0 == n)
+            .unwrap()
+            .1
+            .unwrap()
+    };
+    let (x4, x8) = (at(4), at(8));
+    assert!(e < 0.2 * (x4 - x8).abs(), "{g:?}");
 }

@@ -1,4 +1,11 @@
 //! Transport coefficients from the full operator (docs/theory.md sections 6-8).
+//!
+//! Kind of test: independent anchors where they exist (the exact elastic fractions and converged
+//! elastic values of the project brief, physics.md section 8; mu* = 0 at alpha = 1; the plateau
+//! bound; curves reaching their plateau), verdict behaviour (no value for oscillating sequences,
+//! no plateau, too few basis sizes), and labelled regression values: the raw d = 3,
+//! alpha = 0.5, N = 13 kappa* = 0.827, the d = 2, alpha = 0.3, N = 8 eta* = 0.971 and the
+//! d = 3, alpha = 0.8 kappa* = 1.196865849 of a study up to N = 24 are this code's own output.
 
 use sonine::collision::gauss::GaussEngine;
 use sonine::collision::montecarlo::MonteCarloEngine;
@@ -268,7 +275,8 @@ fn fixed_n_no_plateau_and_broken_eta() {
     assert_eq!(e.status, Status::BrokenDown, "{e:?}");
 }
 
-/// The smallest basis size has nothing to compare with: no value, status `unconverged`.
+/// Fewer than three basis sizes have nothing to estimate an error bar from: no value, status
+/// `unconverged`.
 #[test]
 fn smallest_basis_has_no_error_estimate() {
     let chi = ReferenceState::first_sonine(3, 0.9).unwrap();
@@ -283,10 +291,12 @@ fn smallest_basis_has_no_error_estimate() {
     .unwrap();
     let k = t.verdict(Quantity::Kappa).unwrap();
     assert_eq!((k.status, k.value), (Status::Unconverged, None));
-    // eta has N = 1 below it: a two-point estimate, never `converged`
+    // eta has N = 1 below it: two values, still too few for an error bar (three are needed)
     let e = t.verdict(Quantity::Eta).unwrap();
-    assert_eq!(e.status, Status::Unconverged);
-    assert!(e.value.is_some() && e.error.unwrap() > 0.0);
+    assert_eq!((e.status, e.value), (Status::Unconverged, None));
+    // the raw Galerkin values at N are kept in the verdicts
+    assert_eq!(k.galerkin, t.raw.kappa.as_ref().unwrap().value());
+    assert_eq!(e.galerkin, t.raw.eta.as_ref().unwrap().value());
 }
 
 /// Statistical engines are refused where their errors would be lost (fixed-N verdicts over
