@@ -6,6 +6,9 @@
 //! normalisation), solved by Newton with the exact projected collision tensor
 //! <phi_i, J[chi_j, chi_k]> from the Gauss engine; zeta0 = -(2/d) int c^2 J[chi, chi] comes from
 //! the energy equation. The reference state itself lives in [`crate::model::reference`].
+//!
+//! [`study`] solves every K' <= K from one tensor and judges a_2, a_3 and zeta0 as sequences in K
+//! with the one verdict engine ([`crate::verdict`], docs/verdicts.md).
 
 use crate::collision::{gauss::GaussEngine, BlockSpec, CollisionEngine};
 use crate::error::Result;

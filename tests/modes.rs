@@ -1,4 +1,11 @@
 //! Hydrodynamic modes at finite wavenumber: the spectrum of Lambda - i k c_z (seed (2.19)).
+//!
+//! Kind of test: mostly exact or independent anchors (the c_z matrix against a direct velocity
+//! quadrature, the elastic branches against Navier-Stokes, the k^2 coefficients against
+//! Green-Kubo and small-k eigenvalues, the NS crossings against closed forms, the kinetic
+//! thresholds against an independent prototype); the modes study's error bars are checked
+//! against a larger basis of the same solver (a consistency check of the verdict engine,
+//! docs/verdicts.md).
 
 use faer::c64;
 use sonine::collision::{assemble, gauss::GaussEngine, Assembly};
@@ -581,7 +588,7 @@ fn study_gives_verdicts_with_honest_error_bars() {
     let s = study(
         &ModesStudyRequest {
             reference: refs.clone(),
-            basis: (4, 8),
+            basis: (6, 10),
             lmax: (2, 4),
             theta: 1.0,
             follow: FollowOptions::default(),
@@ -597,8 +604,8 @@ fn study_gives_verdicts_with_honest_error_bars() {
     let (kc, kc_err) = (crit.value.unwrap(), crit.error.unwrap());
     assert_eq!(crit.status, sonine::verdict::grade(kc_err / kc), "{crit:?}");
     assert!(kc_err > 5e-4, "{crit:?}");
-    // reference at N = 12 (l <= 2 suffices for the k^2 coefficients)
-    let a = asm(&refs, 12, 2, 1.0);
+    // reference at N = 14 (l <= 2 suffices for the k^2 coefficients)
+    let a = asm(&refs, 14, 2, 1.0);
     let t = ns_coefficients(&a, &refs).unwrap().unwrap();
     let op = ModeOperator::new(&a, Sector::Longitudinal, 2).unwrap();
     let ex = expand(&op.pencil(), &op.start_modes().unwrap()).unwrap();
@@ -607,22 +614,13 @@ fn study_gives_verdicts_with_honest_error_bars() {
         &ns::start_modes(Sector::Longitudinal, a.zeta0),
     )
     .unwrap();
-    let gap12 = get(&ex, BranchName::Temperature).lambda2.re
+    let gap14 = get(&ex, BranchName::Temperature).lambda2.re
         - get(&nex, BranchName::Temperature).lambda2.re;
     let studied = s.get(Q::BurnettCooling).unwrap();
     let g = &studied.verdict;
     let (v, e) = (g.value.unwrap(), g.error.unwrap());
-    assert!((v - gap12).abs() <= e, "gap {v} +- {e} vs N = 12: {gap12}");
-    // the study narrows the gap well below the spread of its own N-sequence (N = 4..8)
-    let at = |n: usize| {
-        studied
-            .by_basis
-            .iter()
-            .find(|x| x.0 == n)
-            .unwrap()
-            .1
-            .unwrap()
-    };
-    let (x4, x8) = (at(4), at(8));
-    assert!(e < 0.2 * (x4 - x8).abs(), "{g:?}");
+    assert!((v - gap14).abs() <= e, "gap {v} +- {e} vs N = 14: {gap14}");
+    // the study resolves the gap (judged relative to itself) to 1 %
+    assert!(e < 1e-2 * v.abs(), "{g:?}");
+    assert_eq!(studied.by_basis.len(), 5);
 }

@@ -8,9 +8,10 @@
 //! the geometric tail, inner windows widened to later values), the two joined by
 //! [`crate::verdict::combine`] (the N estimate, its error bar the sum of both, the label graded
 //! on the combined relative error). A quantity without a value at any (N, L) is `absent` (the
-//! elastic gas has no critical wavenumber). A kinetic - NS difference (and the Burnett gap, the
-//! temperature branch's difference) is made relative to the branch's k^2 coefficient, since the
-//! difference itself may vanish.
+//! elastic gas has no critical wavenumber). A kinetic - NS difference is made relative to the
+//! branch's k^2 coefficient, since the difference itself may vanish (it measures how far the
+//! kinetic coefficient departs from NS); the Burnett gap, reported as a coefficient of its own, is
+//! made relative to itself.
 
 use super::cz::Sector;
 use super::follow::FollowOptions;
@@ -262,11 +263,6 @@ pub fn study(req: &ModesStudyRequest, engine: &dyn CollisionEngine) -> Result<Mo
             by_l.push((l1, get(nn - 1, q)));
             let scale = match q {
                 ModesQuantity::K2Difference(b) => get(nn - 1, ModesQuantity::K2(b)),
-                // the gap is the temperature (or heat) branch's kinetic - NS difference
-                ModesQuantity::BurnettCooling => {
-                    get(nn - 1, ModesQuantity::K2(super::BranchName::Temperature))
-                        .or_else(|| get(nn - 1, ModesQuantity::K2(super::BranchName::Heat)))
-                }
                 _ => None,
             };
             judged(q, req.theta, by_n, by_l, scale)

@@ -111,7 +111,7 @@ fn request(refs: &ReferenceState, basis: usize, theta: f64, q: &Quantities) -> A
 /// The requested coefficients at one alpha and a fixed basis size N, each with its value, error
 /// bar and verdict (see [`certify`]); assembles only the blocks they need. Needs an exact engine:
 /// the verdict compares sub-blocks of the same assembly, which for a statistical engine share its
-/// samples (use [`transport_batches`] there).
+/// samples (use [`transport_batches`](super::transport_batches) there).
 ///
 /// ```
 /// use sonine::collision::gauss::GaussEngine;

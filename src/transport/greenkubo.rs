@@ -30,7 +30,7 @@ pub struct Curves {
 }
 
 /// The raw Galerkin values at one basis size N, before any verdict (the low-level result of
-/// [`evaluate`] and [`raw`]; [`Transport`] adds the verdicts).
+/// [`evaluate`] and [`raw`](super::raw); [`Transport`](super::Transport) adds the verdicts).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Evaluation {
     /// Dimension.
@@ -256,7 +256,7 @@ fn curve(e: &Eigen, skip: Option<usize>, shift: f64, b: &[f64], y: &[f64], s: &[
 }
 
 /// Raw transport coefficients at the assembly's basis size from already assembled blocks
-/// (l = 1 for kappa/mu, l = 2 for eta); no verdict (see [`certify`]).
+/// (l = 1 for kappa/mu, l = 2 for eta); no verdict (see [`certify`](super::certify)).
 pub fn evaluate(
     asm: &Assembly,
     refs: &ReferenceState,
