@@ -833,15 +833,16 @@ mod tests {
     }
 
     /// An inner window that later values leave is widened to cover them: the plateau
-    /// 1.25, 1.25000001, 1.25000002 does not win with its spread of 2e-8.
+    /// 1.25, 1.25000001, 1.25000002 does not keep its spread of 2e-8.
     #[test]
     fn false_plateau_is_exposed_by_later_values() {
         let vals = [
             1.2, 1.25, 1.25000001, 1.25000002, 1.2501, 1.2502, 1.24, 1.235, 1.2345,
         ];
         let v = judge("x", &[seq(&vals)]);
-        assert_ne!(v.window, Some([3, 5]), "{v:?}");
+        assert!(v.error.unwrap() >= 1.25000002 - 1.2345, "{v:?}");
         assert!(v.contains(1.2345), "{v:?}");
+        assert_eq!(v.status, Status::Asymptotic, "{v:?}");
     }
 
     #[test]

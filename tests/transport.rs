@@ -231,7 +231,8 @@ fn fixed_n_carries_verdicts() {
 }
 
 /// d = 3, alpha = 0.5, theta = 1: the raw N = 13 values (kappa* = 0.827, mu* = -0.514) are off
-/// by a factor; the oscillation over N = 11..13 leaves no value.
+/// by a factor; the oscillation over N = 7..13 leaves no value, and the raw values stay in the
+/// verdicts (`galerkin`).
 #[test]
 fn fixed_n_rejects_oscillating_values() {
     let chi = ReferenceState::first_sonine(3, 0.5).unwrap();
@@ -250,6 +251,14 @@ fn fixed_n_rejects_oscillating_values() {
         let v = t.verdict(q).unwrap();
         assert_eq!(v.status, Status::BrokenDown, "{v:?}");
         assert!(v.value.is_none() && v.error.is_none());
+    }
+    // the verdicts withhold the coefficients but keep the raw Galerkin value at N
+    for v in &t.verdicts {
+        assert_eq!(
+            v.galerkin,
+            t.raw.coefficient(v.quantity).unwrap().value(),
+            "{v:?}"
+        );
     }
 }
 

@@ -109,12 +109,8 @@ fn all_verdicts(d: usize, alpha: f64) -> Vec<(String, Verdict)> {
     let mut out = Vec::new();
     for theta in [1.0, 2.0] {
         let req = AssemblyRequest {
-            d,
-            alpha,
-            reference: chi.clone(),
-            blocks: vec![1, 2],
-            basis: 16,
             theta,
+            ..AssemblyRequest::first_sonine(d, alpha, &[1, 2], 16).unwrap()
         };
         let full = assemble(&req, &g).unwrap();
         for n in 4..=16 {

@@ -15,16 +15,13 @@ use sonine::model::reference::ReferenceState;
 use sonine::transport::{certify, transport, Quantities, Quantity, Status, Verdict};
 use sonine::verdict::grade;
 
-const HEAT: Quantities = Quantities {
-    kappa: true,
-    mu: true,
-    eta: false,
-};
-const SHEAR: Quantities = Quantities {
-    kappa: false,
-    mu: false,
-    eta: true,
-};
+fn heat() -> Quantities {
+    Quantities::parse("kappa,mu").unwrap()
+}
+
+fn shear() -> Quantities {
+    Quantities::parse("eta").unwrap()
+}
 
 fn study_of(
     chi: &ReferenceState,
@@ -73,12 +70,12 @@ fn fixed_n_and_study_of_the_same_sequence_agree() {
         &GaussEngine::default(),
     )
     .unwrap();
-    let s = study_of(&chi, HEAT, (2, 10), 2.0);
+    let s = study_of(&chi, heat(), (2, 10), 2.0);
     for v in &s {
         let f = t.verdict(v.quantity).unwrap();
         assert!(same(f, v), "fixed {f:?}\nstudy {v:?}");
     }
-    let e = &study_of(&chi, SHEAR, (1, 10), 2.0)[0];
+    let e = &study_of(&chi, shear(), (1, 10), 2.0)[0];
     assert!(same(t.verdict(Quantity::Eta).unwrap(), e), "{e:?}");
     let mu = t.verdict(Quantity::Mu).unwrap();
     assert!(!mu.reason.contains("does not settle"), "{}", mu.reason);
@@ -99,19 +96,15 @@ fn fixed_n_is_the_study_of_its_sub_blocks() {
             let chi = ReferenceState::first_sonine(d, alpha).unwrap();
             for theta in [1.0, 2.0] {
                 let req = AssemblyRequest {
-                    d,
-                    alpha,
-                    reference: chi.clone(),
-                    blocks: vec![1, 2],
-                    basis: 14,
                     theta,
+                    ..AssemblyRequest::first_sonine(d, alpha, &[1, 2], 14).unwrap()
                 };
                 let full = assemble(&req, &g).unwrap();
                 for n in [4, 6, 10, 14] {
                     let t =
                         certify(&full.truncate(n).unwrap(), &chi, &Quantities::ALL, None).unwrap();
-                    let mut s = study_of(&chi, HEAT, (2, n), theta);
-                    s.extend(study_of(&chi, SHEAR, (1, n), theta));
+                    let mut s = study_of(&chi, heat(), (2, n), theta);
+                    s.extend(study_of(&chi, shear(), (1, n), theta));
                     for v in &s {
                         let f = t.verdict(v.quantity).unwrap();
                         if f.status == Status::NoPlateau {
@@ -129,30 +122,6 @@ fn fixed_n_is_the_study_of_its_sub_blocks() {
         }
     }
     assert!(compared > 150, "{compared}");
-}
-
-/// A fixed-N result carries the raw Galerkin value at N for every quantity, also where the
-/// verdict withholds the coefficient (d = 3, alpha = 0.5, theta = 1, N = 13 oscillates: no value).
-#[test]
-fn fixed_n_keeps_the_galerkin_value() {
-    let chi = ReferenceState::first_sonine(3, 0.5).unwrap();
-    let t = transport(
-        &chi,
-        13,
-        1.0,
-        &Quantities::ALL,
-        None,
-        &GaussEngine::default(),
-    )
-    .unwrap();
-    let mut withheld = 0;
-    for v in &t.verdicts {
-        let raw = t.raw.coefficient(v.quantity).unwrap().value();
-        assert!(raw.is_some());
-        assert_eq!(v.galerkin, raw, "{v:?}");
-        withheld += v.value.is_none() as usize;
-    }
-    assert!(withheld >= 2, "{:?}", t.verdicts);
 }
 
 /// The label is the grade of the relative error bar, so equal bars get equal labels and a more

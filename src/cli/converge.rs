@@ -135,14 +135,10 @@ pub fn run_converge(a: &ConvergeArgs) -> Result<String> {
     }
     let _ = writeln!(s);
     for v in &st.verdicts {
-        let val = match (v.value, v.error) {
-            (Some(x), Some(e)) => format::with_err(x, e),
-            _ => NO_VALUE.into(),
-        };
         let _ = writeln!(
             s,
-            "{:>5}*: {:<11} {val}\n        {}",
-            v.quantity, v.status, v.reason
+            "{}",
+            format::verdict_lines(&format!("{}*", v.quantity), v)
         );
     }
     Ok(s.trim_end().to_string())

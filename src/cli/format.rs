@@ -53,6 +53,15 @@ pub fn csv_num(x: f64) -> String {
     format!("{x}")
 }
 
+/// One verdict for people: `name: status value +- error`, the reason on the next line.
+pub fn verdict_lines<Q>(name: &str, v: &sonine::verdict::Verdict<Q>) -> String {
+    let val = match (v.value, v.error) {
+        (Some(x), Some(e)) => with_err(x, e),
+        _ => NO_VALUE.into(),
+    };
+    format!("{name:>6}: {:<11} {val}\n        {}", v.status, v.reason)
+}
+
 /// An optional number for CSV: empty when absent.
 pub fn csv_opt(x: Option<f64>) -> String {
     x.map(csv_num).unwrap_or_default()

@@ -129,15 +129,7 @@ pub fn run_hcs(a: &HcsArgs) -> Result<String> {
     }
     let _ = writeln!(s, "\nverdict: {}", out.verdict.status);
     for v in &out.verdict.verdicts {
-        let val = match (v.value, v.error) {
-            (Some(x), Some(e)) => format::with_err(x, e),
-            _ => NO_VALUE.into(),
-        };
-        let _ = writeln!(
-            s,
-            "{:>6}: {:<11} {val}\n        {}",
-            v.quantity, v.status, v.reason
-        );
+        let _ = writeln!(s, "{}", format::verdict_lines(&v.quantity.name(), v));
     }
     if out.theta != 1.0 && out.verdict.status != sonine::verdict::Status::Converged {
         let _ = writeln!(
