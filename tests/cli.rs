@@ -244,7 +244,9 @@ fn hcs_json_fields() {
     }
     assert_eq!(v["a"].as_array().unwrap().len(), 5);
     assert_eq!(v["by_terms"].as_array().unwrap().len(), 5);
-    assert_eq!(v["verdict"]["status"], "converged");
+    // K = 6 judges a2, a3 from K = 3..6, which still spread by about 1e-4 (docs/verdicts.md)
+    assert_eq!(v["verdict"]["status"], "asymptotic");
+    assert_eq!(v["verdict"]["verdicts"][0]["quantity"], "a2");
     let (_, out, _) = run(SONINE, &["hcs", "--alpha", "0.3", "--terms", "8", "--json"]);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["verdict"]["status"], "broken_down");
