@@ -588,7 +588,7 @@ fn study_gives_verdicts_with_honest_error_bars() {
     let s = study(
         &ModesStudyRequest {
             reference: refs.clone(),
-            basis: (4, 8),
+            basis: (6, 10),
             lmax: (2, 4),
             theta: 1.0,
             follow: FollowOptions::default(),
@@ -596,15 +596,16 @@ fn study_gives_verdicts_with_honest_error_bars() {
         &GaussEngine::default(),
     )
     .unwrap();
-    let k2 = s.get(Q::K2(BranchName::Shear)).unwrap();
+    let k2 = &s.get(Q::K2(BranchName::Shear)).unwrap().verdict;
     assert_ne!(k2.status, Status::BrokenDown, "{k2:?}");
     // the shear threshold still changes by ~1e-3 between L = 3 and 4: not converged in L
-    let crit = s.get(Q::CriticalShear).unwrap();
-    assert!(crit.value.is_some(), "{crit:?}");
-    assert_ne!(crit.status, Status::Converged, "{crit:?}");
-    assert!(crit.error.unwrap() > 5e-4, "{crit:?}");
-    // reference at N = 12 (l <= 2 suffices for the k^2 coefficients)
-    let a = asm(&refs, 12, 2, 1.0);
+    // (the label follows the relative error bar alone, docs/verdicts.md)
+    let crit = &s.get(Q::CriticalShear).unwrap().verdict;
+    let (kc, kc_err) = (crit.value.unwrap(), crit.error.unwrap());
+    assert_eq!(crit.status, sonine::verdict::grade(kc_err / kc), "{crit:?}");
+    assert!(kc_err > 5e-4, "{crit:?}");
+    // reference at N = 14 (l <= 2 suffices for the k^2 coefficients)
+    let a = asm(&refs, 14, 2, 1.0);
     let t = ns_coefficients(&a, &refs).unwrap().unwrap();
     let op = ModeOperator::new(&a, Sector::Longitudinal, 2).unwrap();
     let ex = expand(&op.pencil(), &op.start_modes().unwrap()).unwrap();
@@ -613,10 +614,13 @@ fn study_gives_verdicts_with_honest_error_bars() {
         &ns::start_modes(Sector::Longitudinal, a.zeta0),
     )
     .unwrap();
-    let gap12 = get(&ex, BranchName::Temperature).lambda2.re
+    let gap14 = get(&ex, BranchName::Temperature).lambda2.re
         - get(&nex, BranchName::Temperature).lambda2.re;
-    let g = s.get(Q::BurnettCooling).unwrap();
+    let studied = s.get(Q::BurnettCooling).unwrap();
+    let g = &studied.verdict;
     let (v, e) = (g.value.unwrap(), g.error.unwrap());
-    assert!((v - gap12).abs() <= e, "gap {v} +- {e} vs N = 12: {gap12}");
-    assert!(e < 1e-3 * 0.5, "{g:?}");
+    assert!((v - gap14).abs() <= e, "gap {v} +- {e} vs N = 14: {gap14}");
+    // the study resolves the gap (judged relative to itself) to 1 %
+    assert!(e < 1e-2 * v.abs(), "{g:?}");
+    assert_eq!(studied.by_basis.len(), 5);
 }

@@ -127,10 +127,16 @@ pub fn run_hcs(a: &HcsArgs) -> Result<String> {
             res
         );
     }
-    let _ = writeln!(
-        s,
-        "\nverdict: {} ({})",
-        out.verdict.status, out.verdict.reason
-    );
+    let _ = writeln!(s, "\nverdict: {}", out.verdict.status);
+    for v in &out.verdict.verdicts {
+        let _ = writeln!(s, "{}", format::verdict_lines(&v.quantity.name(), v));
+    }
+    if out.theta != 1.0 && out.verdict.status != sonine::verdict::Status::Converged {
+        let _ = writeln!(
+            s,
+            "(the theta = {} expansion, whose a_k differ from the theta = 1 ones, may converge slowly: compare with theta = 1)",
+            out.theta
+        );
+    }
     Ok(s.trim_end().to_string())
 }
