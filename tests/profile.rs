@@ -826,7 +826,8 @@ fn run(args: &[&str]) -> (i32, String, String) {
 
 #[test]
 fn cli_json_table_and_csv() {
-    let (code, out, err) = run(&["profile", "--json", "--points", "21"]);
+    // alpha = 0.9 (not the default 0.8): the z_min anchor below is quoted at alpha = 0.9
+    let (code, out, err) = run(&["profile", "--alpha", "0.9", "--json", "--points", "21"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     for key in [
@@ -865,7 +866,7 @@ fn cli_json_table_and_csv() {
     assert_eq!(v["verdict"]["status"], "checked");
     assert_eq!(v["verdict"]["flags"].as_array().unwrap().len(), 0);
     // same inputs, same bytes
-    assert_eq!(run(&["profile", "--json", "--points", "21"]).1, out);
+    assert_eq!(run(&["profile", "--alpha", "0.9", "--json", "--points", "21"]).1, out);
     // a light column: no density maximum above the wall -> null
     let (_, out, _) = run(&[
         "profile",
@@ -900,16 +901,19 @@ fn cli_json_table_and_csv() {
 
 #[test]
 fn cli_flags_a_failed_error_propagation() {
-    // d = 2, alpha = 0.35: mu* + its error bar gives s > 4, no profile. The output says so and
-    // keeps the one-sided bars (before: every bar null, exit 0, nothing flagged).
-    let (code, out, err) = run(&["profile", "--alpha", "0.35", "--json", "--points", "3"]);
+    // d = 3, alpha = 0.25: the re-solve at mu* + its error bar does not fix q(top) to working
+    // precision, so that side of the bar has no profile. The output says so and keeps the
+    // one-sided bars (before: every bar null, exit 0, nothing flagged).
+    let (code, out, err) = run(&[
+        "profile", "--dim", "3", "--alpha", "0.25", "--json", "--points", "3",
+    ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["verdict"]["status"], "flagged");
     let flags = v["verdict"]["flags"].as_array().unwrap();
     assert!(flags[0].as_str().unwrap().contains("mu* +"), "{flags:?}");
     assert!(v["z_min_err"].as_f64().unwrap() > 0.0);
-    let (_, out, _) = run(&["profile", "--alpha", "0.35", "--points", "3"]);
+    let (_, out, _) = run(&["profile", "--dim", "3", "--alpha", "0.25", "--points", "3"]);
     assert!(out.starts_with("# FLAGGED") || out.lines().nth(1).unwrap().starts_with("# FLAGGED"));
     assert!(out.contains("verdict: FLAGGED"), "{out}");
 }

@@ -43,7 +43,7 @@ pub struct DsmcHcsArgs {
     #[arg(long, default_value_t = 3)]
     dim: usize,
     /// Coefficient of normal restitution, in (0, 1].
-    #[arg(long, default_value_t = 0.9, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = super::common::DEFAULT_ALPHA, allow_negative_numbers = true)]
     alpha: f64,
     /// Number of particles (split into independent cells of --cell-size).
     #[arg(long, default_value_t = 200_000)]
@@ -87,7 +87,7 @@ pub struct DsmcVibratedArgs {
     #[arg(long, default_value_t = 2)]
     dim: usize,
     /// Coefficient of normal restitution, in (0, 1].
-    #[arg(long, default_value_t = 0.9, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = super::common::DEFAULT_ALPHA, allow_negative_numbers = true)]
     alpha: f64,
     /// Column density Nz = N sigma^(d-1)/W^(d-1) (the seed's Fig. 3: 7).
     #[arg(long, default_value_t = 7.0, allow_negative_numbers = true)]

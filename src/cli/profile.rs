@@ -50,7 +50,7 @@ pub struct ProfileArgs {
     #[arg(long, default_value_t = 2)]
     dim: usize,
     /// Coefficient of normal restitution, in (0, 1].
-    #[arg(long, default_value_t = 0.9, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = super::common::DEFAULT_ALPHA, allow_negative_numbers = true)]
     alpha: f64,
     /// Column mass Nz = int n sigma^(d-1) dz (the wall has T~ = 1, n~ = Nz).
     #[arg(
