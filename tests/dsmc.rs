@@ -478,9 +478,12 @@ fn cli_hcs_json_keys_and_reproducible() {
         let out = std::process::Command::new(bin).args(args).output().unwrap();
         assert!(out.status.success());
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-        v
+        (v, out.stdout)
     };
-    let (a, b) = (run(), run());
+    let ((a, bytes_a), (b, bytes_b)) = (run(), run());
+    // same inputs, same bytes: the wall time goes to stderr, not into the JSON
+    assert_eq!(bytes_a, bytes_b);
+    assert!(a.get("elapsed_s").is_none() && a.get("collisions_per_second").is_none());
     for k in [
         "a2",
         "a2_err",
@@ -489,7 +492,7 @@ fn cli_hcs_json_keys_and_reproducible() {
         "zeta0",
         "zeta0_err",
         "histogram",
-        "collisions_per_second",
+        "acceptance",
         "burn_in",
         "verdict",
     ] {

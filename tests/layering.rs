@@ -162,3 +162,30 @@ fn applications_stand_on_the_coefficients_not_on_each_other() {
         "wall-clock timing belongs to the CLI"
     );
 }
+
+#[test]
+fn the_library_does_physics_not_timing() {
+    // issue 19 item 3: no library module reads the wall clock (the CLI and benches time runs,
+    // and a result never carries a wall time, so the same inputs give the same bytes)
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut all = Vec::new();
+    files(&src, &mut all);
+    let mut seen = 0;
+    for p in all {
+        if module_of(&p, &src).is_none() {
+            continue;
+        }
+        seen += 1;
+        let text = std::fs::read_to_string(&p).unwrap();
+        for (i, line) in text.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            assert!(
+                !code.contains("Instant") && !code.contains("SystemTime"),
+                "{}:{} reads the wall clock: {line}",
+                p.display(),
+                i + 1
+            );
+        }
+    }
+    assert!(seen > 20, "the scanner saw only {seen} library files");
+}

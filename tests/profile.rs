@@ -866,7 +866,10 @@ fn cli_json_table_and_csv() {
     assert_eq!(v["verdict"]["status"], "checked");
     assert_eq!(v["verdict"]["flags"].as_array().unwrap().len(), 0);
     // same inputs, same bytes
-    assert_eq!(run(&["profile", "--alpha", "0.9", "--json", "--points", "21"]).1, out);
+    assert_eq!(
+        run(&["profile", "--alpha", "0.9", "--json", "--points", "21"]).1,
+        out
+    );
     // a light column: no density maximum above the wall -> null
     let (_, out, _) = run(&[
         "profile",

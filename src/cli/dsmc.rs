@@ -69,6 +69,9 @@ pub struct DsmcHcsArgs {
     /// JSON output.
     #[arg(long)]
     json: bool,
+    /// No wall-time and throughput line on stderr.
+    #[arg(long)]
+    quiet: bool,
 }
 
 /// Bottom wall of `dsmc vibrated`.
@@ -119,6 +122,9 @@ pub struct DsmcVibratedArgs {
     /// JSON output.
     #[arg(long)]
     json: bool,
+    /// No wall-time and throughput line on stderr.
+    #[arg(long)]
+    quiet: bool,
 }
 
 fn est_err(e: &Estimate) -> Option<f64> {
@@ -183,8 +189,6 @@ struct DsmcHcsOut {
     histogram_overflow: f64,
     acceptance: f64,
     log10_temperature_ratio: f64,
-    collisions_per_second: f64,
-    elapsed_s: f64,
     /// Flags of the simulation's own numbers (`ok` when there is none).
     verdict: Verdict,
     spectral: SpectralOut,
@@ -204,7 +208,16 @@ fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
     };
     cfg.validate()?;
     let study = sonine::hcs::study(a.dim, a.alpha, a.terms, 1.0)?;
+    let start = std::time::Instant::now();
     let r = sonine::dsmc::hcs::run(&cfg)?;
+    let wall = start.elapsed().as_secs_f64();
+    if !a.quiet {
+        eprintln!(
+            "dsmc hcs: {} s wall time, {} collisions/s",
+            num(wall, 3),
+            num(r.accepted as f64 / wall.max(1e-9), 3)
+        );
+    }
     let per = r.block_collisions / r.blocking.block_len as f64;
     let out = DsmcHcsOut {
         dim: a.dim,
@@ -250,8 +263,6 @@ fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
         histogram_overflow: r.histogram_overflow,
         acceptance: r.accepted as f64 / r.candidates as f64,
         log10_temperature_ratio: r.log10_temperature_ratio,
-        collisions_per_second: r.collisions_per_second,
-        elapsed_s: r.elapsed_s,
         verdict: r.verdict.clone(),
         spectral: SpectralOut {
             first_sonine_a2: sonine::model::reference::a2_first_sonine(a.dim, a.alpha)?,
@@ -295,13 +306,7 @@ fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
         pm(&r.zeta0_pairs)
     );
     let _ = writeln!(s, "nu            {}", pm(&r.nu));
-    let _ = writeln!(
-        s,
-        "throughput    {} collisions/s ({} s wall); acceptance {}",
-        num(out.collisions_per_second, 3),
-        num(out.elapsed_s, 3),
-        num(out.acceptance, 3)
-    );
+    let _ = writeln!(s, "acceptance    {}", num(out.acceptance, 3));
     write_verdict(&mut s, &out.verdict);
     let _ = writeln!(
         s,
@@ -454,7 +459,6 @@ struct DsmcVibratedOut {
     collision_frequency_err: Option<f64>,
     blocking: sonine::dsmc::vibrated::VibratedBlocking,
     steps: usize,
-    elapsed_s: f64,
     profile: Vec<ProfilePoint>,
     profile_raw: Vec<ProfilePoint>,
     /// Navier-Stokes profile started from the simulated n~, T~ above the wall's boundary layer
@@ -487,7 +491,14 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
     };
     cfg.validate()?;
     let refs = sonine::dsmc::vibrated::mu_star_references(a.dim, a.alpha)?;
+    let start = std::time::Instant::now();
     let r = sonine::dsmc::vibrated::run(&cfg)?;
+    if !a.quiet {
+        eprintln!(
+            "dsmc vibrated: {} s wall time",
+            num(start.elapsed().as_secs_f64(), 3)
+        );
+    }
     let mut verdict = r.verdict.clone();
     if refs.full_operator.is_none() {
         verdict.flag("no certified full-operator mu* to compare with");
@@ -546,7 +557,6 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
         collision_frequency_err: r.collision_frequency.error,
         blocking: r.blocking,
         steps: r.steps,
-        elapsed_s: r.elapsed_s,
         profile: r.scaled.clone(),
         profile_raw: r.profile.clone(),
         ns_profile,

@@ -236,10 +236,6 @@ pub struct HcsRun {
     pub log10_temperature_ratio: f64,
     /// Flags: an estimate without an error bar, too few blocks of ten autocorrelation times.
     pub verdict: Verdict,
-    /// Wall time of the simulation, seconds (not part of the reproducible numbers).
-    pub elapsed_s: f64,
-    /// Accepted collisions per second of wall time (not reproducible).
-    pub collisions_per_second: f64,
     #[serde(skip)]
     /// Cell-averaged a2 per measurement.
     pub a2_series: Vec<f64>,
@@ -538,7 +534,6 @@ pub fn run(cfg: &HcsConfig) -> Result<HcsRun> {
     let burn = (cfg.burn_in / cfg.sample_every).round() as usize;
     let meas = ((cfg.collisions / cfg.sample_every).round() as usize).max(1);
     let rngs = streams(cfg.seed, cells);
-    let start = std::time::Instant::now();
     let outs: Vec<CellOut> = sizes
         .par_iter()
         .zip(rngs.into_par_iter())
@@ -550,7 +545,6 @@ pub fn run(cfg: &HcsConfig) -> Result<HcsRun> {
             }
         })
         .collect();
-    let elapsed_s = start.elapsed().as_secs_f64();
     let tensor = crate::hcs::CollisionTensor::new(cfg.d, cfg.alpha, 3, 1.0)?;
 
     let pick = |f: &dyn Fn(&CellOut) -> &Vec<f64>| average(&outs.iter().map(f).collect::<Vec<_>>());
@@ -699,8 +693,6 @@ pub fn run(cfg: &HcsConfig) -> Result<HcsRun> {
         candidates,
         log10_temperature_ratio: ln_t / std::f64::consts::LN_10,
         verdict,
-        elapsed_s,
-        collisions_per_second: accepted as f64 / elapsed_s.max(1e-9),
         a2_series: a2s,
     })
 }

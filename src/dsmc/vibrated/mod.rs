@@ -313,8 +313,6 @@ pub struct VibratedRun {
     pub blocking: VibratedBlocking,
     /// Steps per replica (burn-in included).
     pub steps: usize,
-    /// Wall time, seconds (not reproducible).
-    pub elapsed_s: f64,
 }
 
 fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
@@ -327,7 +325,6 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
         rate: rate_per_dz / dz,
         wall: cfg.wall,
     };
-    let start_time = std::time::Instant::now();
     let mut gases: Vec<Gas<D>> = streams(cfg.seed, cfg.replicas)
         .into_iter()
         .map(|r| Gas::<D>::new(n, r))
@@ -358,7 +355,6 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
         })
         .collect();
     let steps = choice.steps + rest + meas;
-    let elapsed_s = start_time.elapsed().as_secs_f64();
 
     let (blocks, total, blocking) = estimators::blocks(&results, meas, rec, grid.dt);
     let analysis = Analysis::new(&total, grid, D, cfg.nz, n, kt0, cfg.profile_bins);
@@ -446,7 +442,6 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
         },
         blocking,
         steps,
-        elapsed_s,
     })
 }
 
