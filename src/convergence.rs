@@ -321,11 +321,14 @@ fn worth_extending(seqs: &[Sequence], verdicts: &[Verdict]) -> bool {
 /// use sonine::convergence::{auto, AutoOptions, Quantity, Status};
 /// use sonine::model::reference::ReferenceState;
 /// use sonine::transport::Quantities;
-/// let chi = ReferenceState::first_sonine(3, 0.8).unwrap();
+/// // elastic hard spheres: the Chapman-Enskog values of the Sonine series (physics notes,
+/// // section on the elastic limit: eta* = 1.0160339, kappa* = 1.0252182, mu* = 0)
+/// let chi = ReferenceState::first_sonine(3, 1.0).unwrap();
 /// let st = auto(&chi, &Quantities::ALL, &AutoOptions::default(), &GaussEngine::default()).unwrap();
 /// let eta = st.verdict(Quantity::Eta).unwrap();
 /// assert_eq!(eta.status, Status::Converged);
-/// assert!(eta.contains(1.091452921)); // the converged value of a larger study
+/// assert!(eta.contains(1.0160339));
+/// assert!(st.verdict(Quantity::Kappa).unwrap().contains(1.0252182));
 /// ```
 pub fn auto(
     reference: &ReferenceState,

@@ -117,12 +117,14 @@ fn request(refs: &ReferenceState, basis: usize, theta: f64, q: &Quantities) -> A
 /// use sonine::collision::gauss::GaussEngine;
 /// use sonine::model::reference::ReferenceState;
 /// use sonine::transport::{transport, Quantities, Quantity, Status};
-/// let chi = ReferenceState::first_sonine(3, 0.8).unwrap();
+/// // elastic hard spheres: kappa* = 1.0252182, the Chapman-Enskog value of the Sonine series
+/// // (physics notes, elastic limit); mu* vanishes with the cooling rate
+/// let chi = ReferenceState::first_sonine(3, 1.0).unwrap();
 /// let q = Quantities { kappa: true, mu: true, eta: false };
 /// let t = transport(&chi, 12, 1.0, &q, None, &GaussEngine::default()).unwrap();
 /// let kappa = t.verdict(Quantity::Kappa).unwrap();
 /// assert_eq!(kappa.status, Status::Converged);
-/// assert!(kappa.contains(1.196865849)); // the converged value of a larger study
+/// assert!(kappa.contains(1.0252182));
 /// ```
 pub fn transport(
     refs: &ReferenceState,
