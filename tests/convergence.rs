@@ -1,4 +1,10 @@
 //! Convergence studies and `--basis auto` (docs/theory.md section 8).
+//!
+//! Kind of test: independent anchors where they exist (the elastic Chapman-Enskog values of the
+//! physics notes, section 8, in `auto_recovers_elastic_values`; the theta = 1 breakdown at
+//! d = 2, alpha = 0.3 that the notes measured, in `d2_alpha03_theta1_not_converged`), behaviour
+//! (bad requests refused, statistical engines refused, a deterministic budget), and one labelled
+//! regression pin (`d3_alpha09_kappa_eta_converged`: values of an earlier study by this code).
 
 use sonine::collision::gauss::GaussEngine;
 use sonine::collision::montecarlo::MonteCarloEngine;
@@ -16,9 +22,10 @@ fn run(d: usize, alpha: f64, basis: (usize, usize), thetas: &[f64]) -> sonine::c
     study(&req, &GaussEngine::default(), &|| {}).unwrap()
 }
 
-/// d = 3, alpha = 0.9 converges at theta = 1, to the values an earlier independent study of the
-/// project found: kappa* = 1.097409354 +- 3.6e-9, eta* = 1.052448104 +- 7.3e-11 (so the two must
-/// agree within the sum of both error bars plus half a unit of the last digit quoted).
+/// Regression pin, not an independent anchor: d = 3, alpha = 0.9 converges at theta = 1, to the
+/// values an earlier study by this code found (N up to 24, theta 1 and 2): kappa* = 1.097409354
+/// +- 3.6e-9, eta* = 1.052448104 +- 7.3e-11 (so the two must agree within the sum of both error
+/// bars plus half a unit of the last digit quoted).
 #[test]
 fn d3_alpha09_kappa_eta_converged() {
     let st = run(3, 0.9, (2, 16), &[1.0]);

@@ -1,6 +1,9 @@
 //! Stress: extreme alpha, both dimensions, wide basis scales, N up to the maximum supported.
 //! Every case must give finite values with finite error bars or a breakdown verdict: no NaN,
 //! no panic, no error (docs/theory.md section 8).
+//!
+//! Kind of test: behaviour under stress (finiteness and honest verdicts), not numbers: no value
+//! here is compared with an anchor or with this code's earlier output.
 
 use sonine::collision::gauss::GaussEngine;
 use sonine::convergence::{study, Status, StudyRequest};
