@@ -145,7 +145,7 @@ fn theta_rows(
     }
     let seqs: Vec<Sequence> = points
         .into_iter()
-        .map(|p| Sequence::new(theta, p))
+        .map(|p| Sequence::new(theta, p).with_tail_model())
         .collect();
     for (i, &x) in qs.iter().enumerate() {
         for (row, b) in rows.iter_mut().zip(&seqs[i].breaks) {

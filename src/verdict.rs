@@ -25,13 +25,27 @@
 //!   follows, and, while the sequence is still converging at its end, to the geometric tail of
 //!   the limit it approaches).
 //!
-//! The value is the window's last x_m; err >= 4 eps |x_m|; the relative error is
+//! - tail model (Extrapolation; only for sequences marked [`Sequence::with_tail_model`], the
+//!   transport coefficients in N): when the last [`TAIL_CHANGES`] changes d_j of the clean prefix
+//!   have one sign and shrink strictly, and their ratios rho_j = |d_j/d_(j-1)| are at most
+//!   [`TAIL_RATIO_CAP`], each of the last [`TAIL_FIT`] ratios predicts the remaining sum
+//!   T = sum_(j > m) |d_j| under two models: geometric (Aitken, d_j ~ r^j): T = |d_m| rho/(1 - rho);
+//!   algebraic (Richardson in 1/N, d_j ~ j^(-q), q = ln rho_n / ln((n-1)/n) > 1):
+//!   T = |d_m| m^q (m + 1/2)^(1-q)/(q - 1). The data choose the model whose predictions agree
+//!   better (smaller spread S relative to the latest prediction T); if neither agrees to
+//!   [`TAIL_FIT_TOL`], there is no extrapolation. The value is x_m + sign(d_m) T, the error bar
+//!   S + T/4 (the drift of the ratios beyond the window, measured on the coverage data of
+//!   docs/verdicts.md). Its label is `extrapolated` when rel <= [`ASYMPTOTIC_TOL`].
+//!
+//! The value of a window is its last x_m; err >= 4 eps |x_m|; the relative error is
 //! rel = err/max(|x_m|, s) with the sequence's scale s >= [`SCALE_FLOOR`] (mu* vanishes at
 //! alpha = 1; an HCS a_k is judged against the size of the deviation from the Maxwellian).
 //!
-//! The label is a function of rel alone ([`grade`]): `converged` for rel <= [`CONVERGED_TOL`],
-//! `asymptotic` for rel <= [`ASYMPTOTIC_TOL`], otherwise `broken_down` (no value). [`judge`] takes,
-//! over every sequence and window, the estimate with the best label and then the smallest rel,
+//! The label of a window is a function of rel alone ([`grade`]): `converged` for
+//! rel <= [`CONVERGED_TOL`], `asymptotic` for rel <= [`ASYMPTOTIC_TOL`], otherwise `broken_down`
+//! (no value); a tail model's limit is `extrapolated` up to [`ASYMPTOTIC_TOL`]. [`judge`] takes,
+//! over every sequence and estimate, a `converged` window first, else the estimate with the
+//! smallest rel among `extrapolated` and `asymptotic` ones,
 //! where an inner window that later values leave (a possible stall at a turning point) competes
 //! as `asymptotic` at best. When even the best estimate is above [`ASYMPTOTIC_TOL`] the verdict is
 //! `unconverged` (no value) if some sequence is clean and still converging at its end (more basis
@@ -65,6 +79,13 @@ pub const CONVERGED_TOL: f64 = 1e-3;
 pub const ASYMPTOTIC_TOL: f64 = 5e-2;
 /// Largest ratio r of successive changes used in the geometric tail estimate.
 pub const TAIL_RATIO_CAP: f64 = 0.95;
+/// Number of trailing changes a tail model is fitted to (module docs, "Extrapolation").
+pub const TAIL_CHANGES: usize = 6;
+/// Number of latest change ratios whose tail predictions must agree.
+pub const TAIL_FIT: usize = 3;
+/// A tail model fits when its [`TAIL_FIT`] predictions of the remaining sum agree to this
+/// fraction of the latest one; when neither model fits there is no extrapolation.
+pub const TAIL_FIT_TOL: f64 = 0.5;
 
 /// How far a value can be trusted. Serialised in snake_case (`converged`, ...). The labels with
 /// a value are a function of the relative error bar alone ([`grade`]); the others name a failure.
@@ -73,6 +94,9 @@ pub const TAIL_RATIO_CAP: f64 = 0.95;
 pub enum Status {
     /// Relative error bar at most [`CONVERGED_TOL`].
     Converged,
+    /// The value is the limit of a tail model fitted to the last changes of a monotone
+    /// sequence (geometric or algebraic), with a relative error bar at most [`ASYMPTOTIC_TOL`].
+    Extrapolated,
     /// Relative error bar above [`CONVERGED_TOL`] and at most [`ASYMPTOTIC_TOL`] (what an
     /// asymptotic expansion gives at its best window).
     Asymptotic,
@@ -98,6 +122,7 @@ impl Status {
     pub fn as_str(&self) -> &'static str {
         match self {
             Status::Converged => "converged",
+            Status::Extrapolated => "extrapolated",
             Status::Asymptotic => "asymptotic",
             Status::Statistical => "statistical",
             Status::Absent => "absent",
@@ -111,12 +136,13 @@ impl Status {
     pub fn rank(&self) -> u8 {
         match self {
             Status::Converged => 0,
-            Status::Asymptotic => 1,
-            Status::Statistical => 2,
-            Status::Absent => 3,
-            Status::Unconverged => 4,
-            Status::NoPlateau => 5,
-            Status::BrokenDown => 6,
+            Status::Extrapolated => 1,
+            Status::Asymptotic => 2,
+            Status::Statistical => 3,
+            Status::Absent => 4,
+            Status::Unconverged => 5,
+            Status::NoPlateau => 6,
+            Status::BrokenDown => 7,
         }
     }
 
@@ -124,7 +150,7 @@ impl Status {
     pub fn has_value(&self) -> bool {
         matches!(
             self,
-            Status::Converged | Status::Asymptotic | Status::Statistical
+            Status::Converged | Status::Extrapolated | Status::Asymptotic | Status::Statistical
         )
     }
 
@@ -162,6 +188,10 @@ pub enum Model {
     InnerWindow,
     /// Mean and standard error of independent batches (statistical engines).
     Batches,
+    /// Limit of a geometric tail (Aitken): changes d_n = C r^n.
+    Geometric,
+    /// Limit of an algebraic tail (Richardson in 1/N): changes d_n = C n^(-q).
+    Algebraic,
 }
 
 impl Model {
@@ -171,6 +201,8 @@ impl Model {
             Model::EndTail => "end window + geometric tail",
             Model::InnerWindow => "inner window widened to later values",
             Model::Batches => "batch mean +- standard error",
+            Model::Geometric => "geometric tail limit (Aitken)",
+            Model::Algebraic => "algebraic tail limit (Richardson in 1/N)",
         }
     }
 
@@ -180,7 +212,14 @@ impl Model {
             Model::EndTail => "tail",
             Model::InnerWindow => "window",
             Model::Batches => "batches",
+            Model::Geometric => "geom",
+            Model::Algebraic => "alg",
         }
+    }
+
+    /// Whether the value is the limit of a tail model rather than a computed Galerkin value.
+    pub fn extrapolates(&self) -> bool {
+        matches!(self, Model::Geometric | Model::Algebraic)
     }
 }
 
@@ -337,6 +376,9 @@ pub struct Sequence {
     pub scale: f64,
     /// Name of the basis size in reasons ("N" unless set with [`Sequence::with_index`]).
     pub index: &'static str,
+    /// Whether a tail model may extrapolate the sequence (off unless set with
+    /// [`Sequence::with_tail_model`]).
+    pub extrapolate: bool,
 }
 
 impl Sequence {
@@ -378,7 +420,16 @@ impl Sequence {
             breaks,
             scale: SCALE_FLOOR,
             index: "N",
+            extrapolate: false,
         }
+    }
+
+    /// Let a tail model extrapolate the sequence (module docs, "Extrapolation"): used for the
+    /// transport coefficients in N, whose monotone tails at strong dissipation are measured
+    /// (docs/verdicts.md); the HCS K-sequences and the modes sequences are not extrapolated.
+    pub fn with_tail_model(mut self) -> Self {
+        self.extrapolate = true;
+        self
     }
 
     /// Make error bars relative to max(|x|, `scale`) (never below [`SCALE_FLOOR`]).
@@ -450,6 +501,9 @@ impl Sequence {
             .map(|i| estimate_inner(&valid, i, self.scale, end.tail))
             .collect();
         out.push(end);
+        if self.extrapolate {
+            out.extend(estimate_tail(&valid, self.scale));
+        }
         out
     }
 }
@@ -495,13 +549,25 @@ impl Estimate {
     /// leave counts as no better than `asymptotic` (its small spread may be a stall at a turning
     /// point), then the relative error bar.
     fn key(&self) -> (u8, f64) {
-        let rank = grade(self.rel).rank();
-        let rank = if self.plateau {
-            rank
-        } else {
-            rank.max(Status::Asymptotic.rank())
+        // extrapolated and asymptotic estimates compete on their relative error bars alone
+        let rank = match self.label() {
+            Status::Converged => 0,
+            Status::Extrapolated | Status::Asymptotic => 1,
+            s => s.rank(),
         };
+        let rank = if self.plateau { rank } else { rank.max(1) };
         (rank, self.rel)
+    }
+
+    /// The label: [`grade`] of the relative error bar, except that a tail model's limit within
+    /// [`ASYMPTOTIC_TOL`] is `extrapolated`.
+    fn label(&self) -> Status {
+        match grade(self.rel) {
+            Status::Converged | Status::Asymptotic if self.model.extrapolates() => {
+                Status::Extrapolated
+            }
+            s => s,
+        }
     }
 
     /// How the error bar was made, for reasons.
@@ -514,6 +580,13 @@ impl Estimate {
                 self.ratio
                     .map(|r| format!(" (ratio {r:.2})"))
                     .unwrap_or_default(),
+                fmt_rel(self.rel)
+            ),
+            Model::Geometric | Model::Algebraic => format!(
+                "{} fitted to the changes over {index} = {w0}..{w1} (theta = {theta}), ratio {:.3}: the limit lies {:.2e} beyond the last value, its predictions from the last {TAIL_FIT} ratios agree to a relative error bar {}",
+                self.model.describe(),
+                self.ratio.unwrap_or(f64::NAN),
+                self.tail.unwrap_or(f64::NAN),
                 fmt_rel(self.rel)
             ),
             _ => format!(
@@ -594,6 +667,80 @@ fn estimate_inner(vals: &[(usize, f64)], i: usize, scale: f64, tail: Option<f64>
     e
 }
 
+/// Error bar of a tail model's limit from its latest predicted remaining sum `t` and the spread
+/// `s` of its [`TAIL_FIT`] predictions: s plus a quarter of t (module docs, "Extrapolation").
+fn tail_error(t: f64, s: f64) -> f64 {
+    s + 0.25 * t
+}
+
+/// Remaining sum sum_(j > m) |d_j| of an algebraic tail |d_j| = |d_m| (m/j)^q (q > 1), by the
+/// midpoint rule sum_(j > m) j^(-q) ~ (m + 1/2)^(1-q)/(q - 1) (relative error O(q^2/m^2)).
+fn algebraic_tail(d: f64, m: f64, q: f64) -> f64 {
+    d * m.powf(q) * (m + 0.5).powf(1.0 - q) / (q - 1.0)
+}
+
+/// The tail-model estimate at the end of a clean prefix (module docs, "Extrapolation"), or None
+/// when the last [`TAIL_CHANGES`] changes are not monotone or neither model fits.
+fn estimate_tail(vals: &[(usize, f64)], scale: f64) -> Option<Estimate> {
+    let k = vals.len();
+    if k < TAIL_CHANGES + 1 {
+        return None;
+    }
+    let w = &vals[k - TAIL_CHANGES - 1..];
+    let d: Vec<f64> = w.windows(2).map(|p| p[1].1 - p[0].1).collect();
+    let sign = d[TAIL_CHANGES - 1].signum();
+    let ad: Vec<f64> = d.iter().map(|x| x * sign).collect();
+    if ad.iter().any(|&x| x <= 0.0 || !x.is_finite()) || ad.windows(2).any(|p| p[1] >= p[0]) {
+        return None;
+    }
+    // ratios rho_j = |d_j/d_(j-1)| at the last TAIL_FIT basis sizes n_j
+    let last = ad[TAIL_CHANGES - 1];
+    let m = w[TAIL_CHANGES].0 as f64;
+    let fits: Vec<(f64, f64, f64)> = (TAIL_CHANGES - TAIL_FIT..TAIL_CHANGES)
+        .map(|j| {
+            let rho = ad[j] / ad[j - 1];
+            let n = w[j + 1].0 as f64;
+            let q = rho.ln() / ((n - 1.0) / n).ln();
+            let geo = last * rho / (1.0 - rho);
+            let alg = if q > 1.0 {
+                algebraic_tail(last, m, q)
+            } else {
+                f64::INFINITY
+            };
+            (rho, geo, alg)
+        })
+        .collect();
+    if fits.iter().any(|f| f.0 > TAIL_RATIO_CAP) {
+        return None;
+    }
+    let judge = |t: &dyn Fn(&(f64, f64, f64)) -> f64| {
+        let latest = t(&fits[TAIL_FIT - 1]);
+        let s = spread(fits.iter().map(t));
+        (latest, s, s / latest)
+    };
+    let geo = judge(&|f| f.1);
+    let alg = judge(&|f| f.2);
+    let (model, (t, s, fit)) = if alg.2 < geo.2 {
+        (Model::Algebraic, alg)
+    } else {
+        (Model::Geometric, geo)
+    };
+    if !(fit <= TAIL_FIT_TOL) {
+        return None;
+    }
+    let x = w[TAIL_CHANGES].1;
+    let mut e = Estimate::new(
+        x + sign * t,
+        tail_error(t, s),
+        scale,
+        [w[0].0, w[TAIL_CHANGES].0],
+        model,
+    );
+    e.ratio = Some(fits[TAIL_FIT - 1].0);
+    e.tail = Some(t);
+    Some(e)
+}
+
 fn fmt_rel(x: f64) -> String {
     format!("{x:.1e}")
 }
@@ -663,8 +810,15 @@ pub fn judge<Q>(q: Q, seqs: &[Sequence]) -> Verdict<Q> {
     };
     let s = &seqs[k];
     let bd = s.first_breakdown();
-    let mut status = grade(e.rel);
-    let mut why = label_reason(e.rel);
+    let mut status = e.label();
+    let mut why = if status == Status::Extrapolated {
+        format!(
+            " <= {} (extrapolated: the value is the tail model's limit, not a computed Galerkin value)",
+            fmt_rel(ASYMPTOTIC_TOL)
+        )
+    } else {
+        label_reason(e.rel)
+    };
     if status == Status::BrokenDown {
         // too few basis sizes rather than a failure to settle
         if let Some(c) = seqs.iter().find(|s| s.still_converging()) {
@@ -822,6 +976,29 @@ mod tests {
         assert_eq!(v.status, Status::Converged);
         assert!(v.contains(1.0), "{v:?}");
         assert_eq!(v.galerkin, Some(last));
+    }
+
+    /// The tail models: a geometric sequence x_n = 1 + 0.8^n is extrapolated geometrically to
+    /// its limit (to rounding, far inside the bar); an algebraic one x_n = 2 - 1/n^2 is fitted
+    /// algebraically and its bar contains 2 though the last value is 4e-4 short; an oscillating
+    /// sequence is not extrapolated.
+    #[test]
+    fn tail_models_fit_their_sequences() {
+        let geo: Vec<f64> = (2..=24).map(|n| 1.0 + 0.8f64.powi(n)).collect();
+        let e = estimate_tail(&valid(&geo), SCALE_FLOOR).unwrap();
+        assert_eq!(e.model, Model::Geometric);
+        assert!((e.value - 1.0).abs() < 1e-12, "{e:?}");
+        let v = judge("x", &[seq(&geo).with_tail_model()]);
+        assert!(v.contains(1.0), "{v:?}");
+        let alg: Vec<f64> = (2..=50).map(|n| 2.0 - 1.0 / (n * n) as f64).collect();
+        let e = estimate_tail(&valid(&alg), SCALE_FLOOR).unwrap();
+        assert_eq!(e.model, Model::Algebraic, "{e:?}");
+        assert!((e.value - 2.0).abs() <= e.error, "{e:?}");
+        assert!((e.value - 2.0).abs() < 0.1 * (2.0 - alg[alg.len() - 1]), "{e:?}");
+        let osc: Vec<f64> = (2..=24).map(|n| 1.0 + (-0.8f64).powi(n)).collect();
+        assert!(estimate_tail(&valid(&osc), SCALE_FLOOR).is_none());
+        // without the opt-in a sequence is never extrapolated
+        assert!(seq(&geo).estimates().iter().all(|e| !e.model.extrapolates()));
     }
 
     /// A turning point just before N (the changes shrink, then flip sign): the error bar spans

@@ -1,4 +1,5 @@
-//! Stress: extreme alpha, both dimensions, wide basis scales, N up to the maximum supported.
+//! Stress: extreme alpha, both dimensions, wide basis scales, N up to 24 (tests/large_basis.rs
+//! covers the limit N = 48).
 //! Every case must give finite values with finite error bars or a breakdown verdict: no NaN,
 //! no panic, no error (docs/theory.md section 8).
 //!
@@ -7,7 +8,6 @@
 
 use sonine::collision::gauss::GaussEngine;
 use sonine::convergence::{study, Status, StudyRequest};
-use sonine::model::basis::MAX_BASIS;
 use sonine::model::reference::ReferenceState;
 use sonine::transport::Quantities;
 
@@ -20,7 +20,8 @@ fn extreme_parameters_give_values_or_breakdown() {
             let req = StudyRequest {
                 reference: ReferenceState::first_sonine(d, alpha).unwrap(),
                 quantities: Quantities::ALL,
-                basis: (2, MAX_BASIS),
+                // N <= 24: a d = 3 study at the limit N = 48 takes minutes per theta
+                basis: (2, 24),
                 thetas: vec![1.0, 2.0, 4.0],
             };
             let st = study(&req, &GaussEngine::default(), &|| {})
@@ -37,7 +38,7 @@ fn extreme_parameters_give_values_or_breakdown() {
             }
             for v in &st.verdicts {
                 match v.status {
-                    Status::Converged | Status::Asymptotic => {
+                    Status::Converged | Status::Extrapolated | Status::Asymptotic => {
                         let (x, e) = (v.value.unwrap(), v.error.unwrap());
                         assert!(
                             x.is_finite() && e.is_finite() && e >= 0.0,

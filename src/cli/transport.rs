@@ -390,6 +390,7 @@ fn transport_csv(rows: &[TransportRow]) -> Result<String> {
 fn code(s: Status) -> &'static str {
     match s {
         Status::Converged => "C",
+        Status::Extrapolated => "E",
         Status::Asymptotic => "A",
         Status::Statistical => "S",
         Status::Absent => "-",
@@ -465,10 +466,11 @@ fn transport_table(a: &TransportArgs, rows: &[TransportRow]) -> String {
     );
     let _ = writeln!(
         s,
-        "# full operator: value +- error bar and verdict C converged, A asymptotic, S statistical,\n\
-         # U unconverged; {NO_VALUE} = no value (P no plateau, B broken down); {NOT_REQUESTED} = not requested;\n\
-         # C: relative error bar <= {}, A: <= {}; second line: theta and N window of each value\n\
-         # (tail = end window + geometric tail, window = inner window widened to later values)",
+        "# full operator: value +- error bar and verdict C converged, E extrapolated, A asymptotic,\n\
+         # S statistical, U unconverged; {NO_VALUE} = no value (P no plateau, B broken down); {NOT_REQUESTED} = not requested;\n\
+         # C: relative error bar <= {}, E, A: <= {}; second line: theta and N window of each value\n\
+         # (tail = end window + geometric tail, window = inner window widened to later values,\n\
+         # geom/alg = limit of a geometric/algebraic tail fitted to the last changes)",
         format::num(sonine::verdict::CONVERGED_TOL, 1),
         format::num(sonine::verdict::ASYMPTOTIC_TOL, 1)
     );

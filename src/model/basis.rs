@@ -26,7 +26,7 @@ use std::f64::consts::PI;
 pub const MAX_L: usize = 12;
 
 /// Largest basis size N (radial functions per block) the engines accept.
-pub const MAX_BASIS: usize = 24;
+pub const MAX_BASIS: usize = 48;
 
 /// Smallest and largest supported basis scale theta. Below theta = 1/2 the reference
 /// chi ~ e^(-c^2) is not square integrable with the weight 1/M_theta and the Galerkin sequence

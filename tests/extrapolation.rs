@@ -1,0 +1,117 @@
+//! Kind: behaviour (coverage of error bars) on committed raw Galerkin sequences. The tail
+//! models of the verdict engine (docs/verdicts.md, "Extrapolation") are judged by what a larger
+//! basis says: for d = 2 and 3 and ten alphas in [0.1, 0.9], the verdict from N <= 24 must
+//! contain, within its error bar, the verdict from the whole sequence (N <= 48 for d = 2,
+//! N <= 32 for d = 3, or the largest N before breakdown).
+//!
+//! The sequences in `tests/data/tail_coverage.csv` are raw values, plateau margins and
+//! condition numbers of exact assemblies (reference sonine1), made by
+//! `tests/data/make_tail_coverage.py` with the release CLI; they are not verdicts, and the
+//! engine's rules are applied to them here. The test fails if any bar misses.
+
+use sonine::verdict::{judge, Point, Sequence, Status};
+use std::collections::BTreeMap;
+
+/// One row of the CSV: (d, alpha, theta, n, [kappa, mu, eta], [margins], [cond_l1, cond_l2]).
+struct Row {
+    d: usize,
+    alpha: f64,
+    theta: f64,
+    n: usize,
+    vals: [Option<f64>; 3],
+    margins: [Option<f64>; 3],
+    cond: [Option<f64>; 2],
+}
+
+fn opt(s: &str) -> Option<f64> {
+    (!s.is_empty()).then(|| s.parse().expect("number"))
+}
+
+fn rows() -> Vec<Row> {
+    let text = include_str!("data/tail_coverage.csv");
+    text.lines()
+        .skip(1)
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            Row {
+                d: f[0].parse().unwrap(),
+                alpha: f[1].parse().unwrap(),
+                theta: f[2].parse().unwrap(),
+                n: f[3].parse().unwrap(),
+                vals: [opt(f[4]), opt(f[5]), opt(f[6])],
+                margins: [opt(f[7]), opt(f[8]), opt(f[9])],
+                cond: [opt(f[10]), opt(f[11])],
+            }
+        })
+        .collect()
+}
+
+/// The sequences of quantity `q` (0 kappa, 1 mu, 2 eta) of one (d, alpha), one per theta,
+/// truncated at `nmax`.
+fn sequences(rs: &[&Row], q: usize, nmax: usize) -> Vec<Sequence> {
+    let mut by_theta: BTreeMap<u64, Vec<Point>> = BTreeMap::new();
+    for r in rs.iter().filter(|r| r.n <= nmax) {
+        by_theta
+            .entry(r.theta.to_bits())
+            .or_default()
+            .push(Point {
+                n: r.n,
+                value: r.vals[q],
+                margin: r.margins[q],
+                condition: r.cond[usize::from(q == 2)],
+            });
+    }
+    by_theta
+        .into_iter()
+        .map(|(t, p)| Sequence::new(f64::from_bits(t), p).with_tail_model())
+        .collect()
+}
+
+#[test]
+fn extrapolated_bars_from_n24_cover_the_largest_basis() {
+    let all = rows();
+    let mut cases: BTreeMap<(usize, u64), Vec<&Row>> = BTreeMap::new();
+    for r in &all {
+        cases.entry((r.d, r.alpha.to_bits())).or_default().push(r);
+    }
+    let names = ["kappa*", "mu*", "eta*"];
+    let (mut judged, mut covered, mut extrapolated) = (0, 0, 0);
+    let mut misses = Vec::new();
+    for d in [2, 3] {
+        let alphas = cases.keys().filter(|k| k.0 == d).count();
+        assert!(alphas >= 10, "d = {d}: only {alphas} alphas");
+    }
+    for ((d, a), rs) in &cases {
+        let alpha = f64::from_bits(*a);
+        for (q, name) in names.iter().enumerate() {
+            let short = judge(*name, &sequences(rs, q, 24));
+            let long = judge(*name, &sequences(rs, q, usize::MAX));
+            eprintln!(
+                "d = {d} alpha = {alpha}: {name} N <= 24: {} {:?} +- {:?} ({:?}) | all N: {} {:?} +- {:?} ({:?}, window {:?})",
+                short.status, short.value, short.error, short.model,
+                long.status, long.value, long.error, long.model, long.window
+            );
+            let (Some(x), Some(e), Some(y)) = (short.value, short.error, long.value) else {
+                continue;
+            };
+            judged += 1;
+            if short.status == Status::Extrapolated {
+                extrapolated += 1;
+            }
+            if (x - y).abs() <= e {
+                covered += 1;
+            } else {
+                misses.push(format!(
+                    "d = {d} alpha = {alpha} {name}: {x} +- {e} ({}) misses {y} +- {:?} by {:.2} bars",
+                    short.status,
+                    long.error,
+                    (x - y).abs() / e
+                ));
+            }
+        }
+    }
+    eprintln!("coverage: {covered}/{judged} ({extrapolated} extrapolated from N <= 24)");
+    assert!(judged >= 40, "only {judged} comparisons");
+    assert!(misses.is_empty(), "{}", misses.join("\n"));
+}
