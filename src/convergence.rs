@@ -9,7 +9,10 @@
 //! [`auto`] is the default route of `sonine transport`: a study under a deterministic budget in
 //! basis sizes. For each theta in order it studies N up to `first_basis`, then up to `max_basis`
 //! only while some quantity is not yet converged and its sequence at this theta is clean and still
-//! shrinking; it stops as soon as every requested quantity is `converged`. The stopping rule
+//! shrinking; it stops as soon as every requested quantity is settled. After the scales
+//! `thetas` (1, 1.5, 2) it climbs to the larger scales `climb` (3, 4, 6, 8) one at a time, each
+//! only while some quantity is not yet settled (converged, or extrapolated to a relative error
+//! bar <= 1e-3; [`climbs`]). It stops as soon as every quantity is settled. The stopping rule
 //! depends only on the inputs, so the same request gives the same numbers on any machine.
 //!
 //! Studies need an exact engine: every N shares one assembly, which for a statistical engine
@@ -287,6 +290,9 @@ pub struct AutoOptions {
     pub max_basis: usize,
     /// Basis scales tried, in order.
     pub thetas: Vec<f64>,
+    /// Larger basis scales climbed, in order, after `thetas`, each only while some quantity is
+    /// not yet [`settled`] ([`climbs`]); empty: none.
+    pub climb: Vec<f64>,
 }
 
 impl Default for AutoOptions {
@@ -295,15 +301,37 @@ impl Default for AutoOptions {
             first_basis: 12,
             max_basis: 16,
             thetas: vec![1.0, 1.5, 2.0],
+            climb: vec![3.0, 4.0, 6.0, 8.0],
         }
     }
+}
+
+/// Whether a verdict needs no further basis scale: `converged`, or `extrapolated` with a
+/// relative error bar at most [`crate::verdict::CONVERGED_TOL`].
+pub fn settled(v: &Verdict) -> bool {
+    match (v.status, v.value, v.error) {
+        (Status::Converged, ..) => true,
+        (Status::Extrapolated, Some(x), Some(e)) => {
+            e <= crate::verdict::CONVERGED_TOL * x.abs().max(crate::verdict::SCALE_FLOOR)
+        }
+        _ => false,
+    }
+}
+
+/// The climbing rule of [`auto`]: after the scales `thetas`, the next larger scale of `climb`
+/// is studied while some requested quantity is not [`settled`]. At strong dissipation the
+/// spurious eigenvalues cross the plateau bound at a smaller N the smaller theta is, and a
+/// wider scale delays the crossing (docs/verdicts.md); the judgement then takes the best
+/// estimate over every scale studied.
+pub fn climbs(verdicts: &[Verdict]) -> bool {
+    verdicts.iter().any(|v| !settled(v))
 }
 
 /// Whether studying a larger N at this theta can still turn an unconverged quantity converged:
 /// its sequence there has no breakdown and its last change is smaller than the one before.
 fn worth_extending(seqs: &[Sequence], verdicts: &[Verdict]) -> bool {
     seqs.iter().zip(verdicts).any(|(s, v)| {
-        if v.status == Status::Converged || s.first_breakdown().is_some() {
+        if settled(v) || s.first_breakdown().is_some() {
             return false;
         }
         let x: Vec<f64> = s.points.iter().filter_map(|p| p.value).collect();
@@ -349,13 +377,24 @@ pub fn auto(
         ));
     }
     let thetas = unique(&opts.thetas)?;
+    let climb = if opts.climb.is_empty() {
+        Vec::new()
+    } else {
+        unique(&opts.climb)?
+    };
     let first = opts.first_basis.clamp(2, opts.max_basis);
     let mut stages = vec![first];
     if opts.max_basis > first {
         stages.push(opts.max_basis);
     }
     let mut c = Collected::new(quantities);
-    for theta in thetas {
+    let nfixed = thetas.len();
+    for (j, theta) in thetas.into_iter().chain(climb).enumerate() {
+        if j >= nfixed {
+            if c.thetas.contains(&theta) || !climbs(&c.verdicts()) {
+                break;
+            }
+        }
         for (i, &n) in stages.iter().enumerate() {
             if i > 0 {
                 let k = c.thetas.iter().position(|&t| t == theta).expect("studied");
@@ -366,7 +405,7 @@ pub fn auto(
             let full = assemble_at(reference, quantities, n, theta, engine)?;
             let (rows, seqs) = theta_rows(reference, quantities, &full, 2, &|| {})?;
             c.put(theta, n, rows, seqs);
-            if c.verdicts().iter().all(|v| v.status == Status::Converged) {
+            if c.verdicts().iter().all(settled) {
                 return Ok(c.finish(reference, engine));
             }
         }

@@ -386,13 +386,31 @@ pub fn study(d: usize, alpha: f64, k: usize, theta: f64) -> Result<HcsStudy> {
     })
 }
 
-/// The reference state a [`ReferenceSpec`] names at (d, alpha): the seed's first-Sonine chi, or
-/// the self-consistent HCS with K Sonine terms at theta = 1 ([`self_consistent_reference`]).
+/// The reference state chi = M (1 + sum_k a_k S_k) with given a_2.. (`a[0]` = a_2) and its exact
+/// cooling rate zeta0 = 2 <phi_1, J[chi, chi]> / <phi_1, div(c chi)> (the energy moment of the
+/// HCS equation, as in the Newton solution; Gauss-exact for this chi). Not a solution of the HCS
+/// equation: the higher moments are not adjusted.
+fn moments_reference(d: usize, alpha: f64, a: &[f64]) -> Result<ReferenceState> {
+    let k = (a.len() + 1).max(2);
+    let t = CollisionTensor::new(d, alpha, k, 1.0)?;
+    let mut full = vec![1.0, 0.0];
+    full.extend_from_slice(a);
+    let (_, zeta0) = residual(&t, &full);
+    ReferenceState::custom(d, alpha, a.to_vec(), zeta0)
+}
+
+/// The reference state a [`ReferenceSpec`] names at (d, alpha): the seed's first-Sonine chi, the
+/// self-consistent HCS with K Sonine terms at theta = 1 ([`self_consistent_reference`]), or the
+/// state of given Sonine coefficients with its exact cooling rate (`moments:`; validated by
+/// [`ReferenceSpec::validate`] before any assembly).
 ///
-/// Errors: invalid d or alpha; failures of the HCS solution.
+/// Errors: invalid d or alpha; a `moments:` reference with non-finite coefficients or a
+/// non-positive distribution; failures of the HCS solution.
 pub fn reference_state(spec: &ReferenceSpec, d: usize, alpha: f64) -> Result<ReferenceState> {
+    spec.validate(d)?;
     match *spec {
         ReferenceSpec::FirstSonine => ReferenceState::first_sonine(d, alpha),
         ReferenceSpec::Hcs { terms } => self_consistent_reference(d, alpha, terms, 1.0),
+        ReferenceSpec::Moments { a, len } => moments_reference(d, alpha, &a[..len]),
     }
 }

@@ -19,11 +19,13 @@
 //!   r = min(D1/D0, [`TAIL_RATIO_CAP`]), D1 = |x_(m*) - x_(m*-1)|, D0 = |x_(m*-1) - x_(m*-2)|
 //!   (the spread plus the geometric estimate of the changes still to come);
 //! - inner window: [`WINDOW`] consecutive values ending at m <= m* - [`WINDOW`] (a plateau is
-//!   confirmed by at least as many later values as it spans), err = max(spread,
+//!   confirmed by at least as many later values as it spans), err = max(spread + own tail,
 //!   max_(m < j <= m*) |x_j - x_m|, |x_(m*) - x_m| + D1 r/(1 - r) while D1 < D0) (widened to
 //!   every later clean value, so that a false plateau at a turning point is exposed by what
 //!   follows, and, while the sequence is still converging at its end, to the geometric tail of
-//!   the limit it approaches).
+//!   the limit it approaches); the own tail is the geometric tail d1 r/(1 - r) of the window's
+//!   two changes d0, d1 when they have one sign and |d1| < |d0| (a window still approaching is
+//!   no plateau), else 0.
 //!
 //! - tail model (Extrapolation; only for sequences marked [`Sequence::with_tail_model`], the
 //!   transport coefficients in N): when the last [`TAIL_CHANGES`] changes d_j of the clean prefix
@@ -34,8 +36,9 @@
 //!   T = |d_m| m^q (m + 1/2)^(1-q)/(q - 1). The data choose the model whose predictions agree
 //!   better (smaller spread S relative to the latest prediction T); if neither agrees to
 //!   [`TAIL_FIT_TOL`], there is no extrapolation. The value is x_m + sign(d_m) T, the error bar
-//!   S + T/4 (the drift of the ratios beyond the window, measured on the coverage data of
-//!   docs/verdicts.md). Its label is `extrapolated` when rel <= [`ASYMPTOTIC_TOL`].
+//!   S + |T_geometric - T_algebraic| (the spread of the chosen model plus the disagreement of
+//!   the two models, from the latest ratio; infinite, i.e. no value, when q <= 1). Its label is
+//!   `extrapolated` when rel <= [`ASYMPTOTIC_TOL`].
 //!
 //! The value of a window is its last x_m; err >= 4 eps |x_m|; the relative error is
 //! rel = err/max(|x_m|, s) with the sequence's scale s >= [`SCALE_FLOOR`] (mu* vanishes at
@@ -654,9 +657,18 @@ fn estimate_inner(vals: &[(usize, f64)], i: usize, scale: f64, tail: Option<f64>
     let end = vals.last().map_or(last, |x| x.1);
     let reach = tail.map_or(0.0, |t| (end - last).abs() + t);
     let width = spread(win.iter().map(|x| x.1));
+    // a window that is itself still approaching (its two changes of one sign, the second
+    // smaller) is no plateau: add its own geometric tail, as for the end window
+    let (d0, d1) = (win[1].1 - win[0].1, win[2].1 - win[1].1);
+    let own = if d0 * d1 > 0.0 && d1.abs() < d0.abs() {
+        let r = (d1 / d0).min(TAIL_RATIO_CAP);
+        d1.abs() * r / (1.0 - r)
+    } else {
+        0.0
+    };
     let mut e = Estimate::new(
         last,
-        width.max(later).max(reach),
+        (width + own).max(later).max(reach),
         scale,
         [win[0].0, win[WINDOW - 1].0],
         Model::InnerWindow,
@@ -667,11 +679,6 @@ fn estimate_inner(vals: &[(usize, f64)], i: usize, scale: f64, tail: Option<f64>
     e
 }
 
-/// Error bar of a tail model's limit from its latest predicted remaining sum `t` and the spread
-/// `s` of its [`TAIL_FIT`] predictions: s plus a quarter of t (module docs, "Extrapolation").
-fn tail_error(t: f64, s: f64) -> f64 {
-    s + 0.25 * t
-}
 
 /// Remaining sum sum_(j > m) |d_j| of an algebraic tail |d_j| = |d_m| (m/j)^q (q > 1), by the
 /// midpoint rule sum_(j > m) j^(-q) ~ (m + 1/2)^(1-q)/(q - 1) (relative error O(q^2/m^2)).
@@ -729,9 +736,10 @@ fn estimate_tail(vals: &[(usize, f64)], scale: f64) -> Option<Estimate> {
         return None;
     }
     let x = w[TAIL_CHANGES].1;
+    // the spread of the chosen model's predictions plus the disagreement of the two models
     let mut e = Estimate::new(
         x + sign * t,
-        tail_error(t, s),
+        s + (geo.0 - alg.0).abs(),
         scale,
         [w[0].0, w[TAIL_CHANGES].0],
         model,

@@ -14,7 +14,7 @@
 //!   alpha = 0.1, 0.2, ..., 1 (every fixed N = 4..16 at theta = 1 and 2, one assembly per
 //!   (d, alpha, theta) at N = 16, truncated: the basis is hierarchical; and the default study of
 //!   `sonine transport`) is compared with tests/data/transport_reference.csv, which is this
-//!   code's own largest study (N up to 24 at theta = 1, 1.5, 2, 3, 4), not an independent
+//!   code's own largest study (N up to 24 at theta = 1, 1.5, 2, 3, 4, 6, 8), not an independent
 //!   reference: it checks that small and large studies agree within their error bars. The
 //!   ignored test `reference_table_is_reproduced` reruns that study and compares.
 
@@ -188,7 +188,7 @@ fn no_trusted_value_outside_its_error_bar() {
         .iter()
         .flat_map(|&d| ALPHAS.iter().map(move |&a| (d, a)))
         .collect();
-    let trusted = [Status::Converged, Status::Asymptotic];
+    let trusted = [Status::Converged, Status::Extrapolated, Status::Asymptotic];
     let results: Vec<(Vec<String>, [usize; 3])> = cases
         .par_iter()
         .map(|&(d, alpha)| {
@@ -200,7 +200,14 @@ fn no_trusted_value_outside_its_error_bar() {
                 assert_eq!(v.value.is_some(), v.error.is_some(), "{what}");
                 if let (Some(x), Some(e)) = (v.value, v.error) {
                     let rel = e / x.abs().max(sonine::verdict::SCALE_FLOOR);
-                    if grade(rel) != v.status {
+                    // a tail model's limit is labelled extrapolated (docs/verdicts.md)
+                    let label = match (grade(rel), v.model) {
+                        (Status::Converged | Status::Asymptotic, Some(m)) if m.extrapolates() => {
+                            Status::Extrapolated
+                        }
+                        (g, _) => g,
+                    };
+                    if label != v.status {
                         bad.push(format!(
                             "{what}: label {} for relative error {rel:e}",
                             v.status
@@ -250,23 +257,59 @@ fn no_trusted_value_outside_its_error_bar() {
     }
 }
 
-/// Rerun the reference study and compare with the committed table (slow: about 4 minutes of
-/// two cores; run with `--ignored`).
+/// The basis scales of the reference study (every scale the default may climb to).
+const REFERENCE_THETAS: [f64; 7] = [1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0];
+
+/// Rerun the reference study and compare with the committed table (slow: about 10 minutes of
+/// two cores; run with `--ignored`). With `SONINE_WRITE_REFERENCE=1` it rewrites the table
+/// instead (a regression pin: do so only when the rules legitimately change, and say so).
 #[test]
 #[ignore]
 fn reference_table_is_reproduced() {
-    let t = table();
     let g = GaussEngine::default();
-    for d in [2usize, 3] {
-        for alpha in ALPHAS {
+    let cases: Vec<(usize, f64)> = [2usize, 3]
+        .iter()
+        .flat_map(|&d| ALPHAS.iter().map(move |&a| (d, a)))
+        .collect();
+    let studies: Vec<(usize, f64, Vec<Verdict>)> = cases
+        .par_iter()
+        .map(|&(d, alpha)| {
             let req = StudyRequest {
                 reference: ReferenceState::first_sonine(d, alpha).unwrap(),
                 quantities: Quantities::ALL,
                 basis: (2, 24),
-                thetas: vec![1.0, 1.5, 2.0, 3.0, 4.0],
+                thetas: REFERENCE_THETAS.to_vec(),
             };
-            let st = study(&req, &g, &|| {}).unwrap();
-            for v in &st.verdicts {
+            (d, alpha, study(&req, &g, &|| {}).unwrap().verdicts)
+        })
+        .collect();
+    if std::env::var_os("SONINE_WRITE_REFERENCE").is_some() {
+        let head: String = TABLE
+            .lines()
+            .take_while(|l| l.starts_with('#'))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let mut out = format!("{head}d,alpha,quantity,status,value,error\n");
+        for (d, alpha, vs) in &studies {
+            for v in vs {
+                let num = |x: Option<f64>| x.map_or(String::new(), |x| format!("{x:?}"));
+                out.push_str(&format!(
+                    "{d},{alpha:?},{},{},{},{}\n",
+                    v.quantity.name(),
+                    v.status.as_str(),
+                    num(v.value),
+                    num(v.error)
+                ));
+            }
+        }
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/transport_reference.csv");
+        std::fs::write(path, out).unwrap();
+        return;
+    }
+    let t = table();
+    for (d, alpha, vs) in studies {
+        {
+            for v in &vs {
                 let r = reference(&t, d, alpha, v.quantity);
                 assert_eq!(v.status.as_str(), r.status, "d={d} alpha={alpha} {v:?}");
                 match (v.value.zip(v.error), r.value) {

@@ -101,6 +101,7 @@ impl Default for AccuracyOptions {
                 first_basis: 20,
                 max_basis: 20,
                 thetas: vec![1.0, 1.5, 2.0],
+                climb: vec![],
             },
         }
     }

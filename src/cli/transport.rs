@@ -38,6 +38,11 @@ pub struct TransportArgs {
     /// With --basis auto: basis scales tried, in order [default: 1,1.5,2].
     #[arg(long, value_delimiter = ',', value_parser = theta)]
     auto_thetas: Option<Vec<f64>>,
+    /// With --basis auto: larger scales climbed after --auto-thetas, each only while some
+    /// quantity is not yet settled (converged, or extrapolated within 1e-3) [default: 3,4,6,8];
+    /// `none`: no climb.
+    #[arg(long, value_parser = climb_list)]
+    auto_climb: Option<ClimbList>,
     /// Quantities to compute: comma list of kappa, mu, eta.
     #[arg(long, default_value = "kappa,mu,eta", value_parser = quantities)]
     quantities: Quantities,
@@ -215,8 +220,14 @@ fn check_options(a: &TransportArgs, mc: bool) -> Result<()> {
             }
         }
         BasisChoice::Fixed(_) => {
-            if a.auto_first.is_some() || a.auto_max.is_some() || a.auto_thetas.is_some() {
-                return bad("--auto-first, --auto-max and --auto-thetas apply to --basis auto");
+            if a.auto_first.is_some()
+                || a.auto_max.is_some()
+                || a.auto_thetas.is_some()
+                || a.auto_climb.is_some()
+            {
+                return bad(
+                    "--auto-first, --auto-max, --auto-thetas and --auto-climb apply to --basis auto",
+                );
             }
             if mc && a.curves.is_some() {
                 return bad("--curves needs an exact engine (batch estimates give no curves)");
@@ -245,6 +256,7 @@ pub fn run_transport(a: &TransportArgs) -> Result<String> {
                 first_basis: a.auto_first.unwrap_or(d.first_basis),
                 max_basis: a.auto_max.unwrap_or(d.max_basis),
                 thetas: a.auto_thetas.clone().unwrap_or(d.thetas),
+                climb: a.auto_climb.clone().map_or(d.climb, |c| c.0),
             };
             let pb = progress(refs.len(), a.quiet, "transport");
             let rows = refs
@@ -386,6 +398,17 @@ fn transport_csv(rows: &[TransportRow]) -> Result<String> {
     to_csv(&header, &records)
 }
 
+/// The scales of `--auto-climb`: a comma list of theta values, or `none`.
+#[derive(Clone, Debug)]
+pub struct ClimbList(Vec<f64>);
+
+fn climb_list(s: &str) -> Result<ClimbList> {
+    if s == "none" {
+        return Ok(ClimbList(Vec::new()));
+    }
+    s.split(',').map(theta).collect::<Result<Vec<f64>>>().map(ClimbList)
+}
+
 /// One-letter verdict codes of the table (legend printed above it).
 fn code(s: Status) -> &'static str {
     match s {
@@ -446,12 +469,21 @@ fn transport_table(a: &TransportArgs, rows: &[TransportRow]) -> String {
         BasisChoice::Auto => {
             let d = AutoOptions::default();
             let th = a.auto_thetas.clone().unwrap_or(d.thetas);
-            format!(
-                "auto (theta {}; N <= {}, then <= {} while it helps)",
-                th.iter()
+            let cl = a.auto_climb.clone().map_or(d.climb, |c| c.0);
+            let list = |v: &[f64]| {
+                v.iter()
                     .map(|t| t.to_string())
                     .collect::<Vec<_>>()
-                    .join(", "),
+                    .join(", ")
+            };
+            format!(
+                "auto (theta {}{}; N <= {}, then <= {} while it helps)",
+                list(&th),
+                if cl.is_empty() {
+                    String::new()
+                } else {
+                    format!(", then {} while unsettled", list(&cl))
+                },
                 a.auto_first.unwrap_or(d.first_basis),
                 a.auto_max.unwrap_or(d.max_basis)
             )

@@ -222,11 +222,40 @@ impl ReferenceState {
     }
 }
 
-/// Which reference state chi to linearise around: the seed's first-Sonine chi, or the
-/// self-consistent homogeneous cooling state with K Sonine terms. Written `sonine1` or `hcs:K`.
+/// Largest number of measured Sonine coefficients a_2, a_3, ... of a `moments:` reference.
+pub const MAX_MOMENTS: usize = 6;
+
+/// Whether chihat(x) = 1 + sum_(k >= 2) a_k S_k(x) (a[0] = a_2) is positive for every x = c^2 >= 0
+/// (dimension d), so that chi = M chihat is a distribution: the leading coefficient
+/// (-1)^K a_K / K! of the highest non-zero a_K must be positive (chihat -> +inf), and chihat is
+/// sampled at x = 0, on [0, 100] in steps of 0.01 and at 4000 log-spaced points up to 1e8 (the
+/// polynomial has degree <= K <= 7; a root pair between two samples would need two roots closer
+/// than the grid spacing).
+pub fn chihat_is_positive(d: usize, a: &[f64]) -> bool {
+    let Some(k) = a.iter().rposition(|&x| x != 0.0) else {
+        return true;
+    };
+    let kk = k + 2;
+    if (if kk % 2 == 0 { a[k] } else { -a[k] }) <= 0.0 {
+        return false;
+    }
+    let mut s = vec![0.0; kk + 1];
+    let mut at = |x: f64| {
+        sonine_values(d, x, &mut s);
+        1.0 + a.iter().zip(&s[2..]).map(|(ak, sk)| ak * sk).sum::<f64>()
+    };
+    let lin = (0..=10_000).map(|i| i as f64 * 0.01);
+    let log = (0..4000).map(|i| 100.0 * 10f64.powf(6.0 * i as f64 / 3999.0));
+    lin.chain(log).all(|x| at(x) > 0.0)
+}
+
+/// Which reference state chi to linearise around: the seed's first-Sonine chi, the
+/// self-consistent homogeneous cooling state with K Sonine terms, or a state built from measured
+/// Sonine coefficients (for example a DSMC's a_2, a_3). Written `sonine1`, `hcs:K` or
+/// `moments:a2,a3,...`.
 /// This is the specification only; `crate::hcs::reference_state` turns it into the state (the
 /// HCS needs the collision engines, which stand on this layer).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ReferenceSpec {
     /// chi = M (1 + a2 S_2) with the seed's first-Sonine a2 (2.6).
@@ -236,6 +265,36 @@ pub enum ReferenceSpec {
         /// Number of Sonine terms K.
         terms: usize,
     },
+    /// chi = M (1 + sum_k a_k S_k) with given (measured) a_2, ..., a_(len+1); its cooling rate
+    /// zeta0 = -(2/d) int c^2 J[chi, chi] is computed exactly for that chi (`hcs::reference_state`).
+    Moments {
+        /// a_2, a_3, ... in the first `len` entries (the rest zero).
+        a: [f64; MAX_MOMENTS],
+        /// Number of coefficients given (1..=[`MAX_MOMENTS`]).
+        len: usize,
+    },
+}
+
+impl ReferenceSpec {
+    /// Validate the specification for dimension d before any assembly: a `moments:` reference
+    /// needs finite coefficients and a positive distribution ([`chihat_is_positive`]).
+    pub fn validate(&self, d: usize) -> Result<()> {
+        check_dim(d)?;
+        if let ReferenceSpec::Moments { a, len } = self {
+            let a = &a[..*len];
+            if a.iter().any(|x| !x.is_finite()) {
+                return Err(SonineError::InvalidParameter(format!(
+                    "reference `{self}`: the Sonine coefficients must be finite"
+                )));
+            }
+            if !chihat_is_positive(d, a) {
+                return Err(SonineError::InvalidParameter(format!(
+                    "reference `{self}`: chi = M (1 + sum a_k S_k) is negative somewhere at d = {d}, not a distribution"
+                )));
+            }
+        }
+        Ok(())
+    }
 }
 
 impl std::fmt::Display for ReferenceSpec {
@@ -243,6 +302,10 @@ impl std::fmt::Display for ReferenceSpec {
         match self {
             ReferenceSpec::FirstSonine => f.write_str("sonine1"),
             ReferenceSpec::Hcs { terms } => write!(f, "hcs:{terms}"),
+            ReferenceSpec::Moments { a, len } => {
+                let v: Vec<String> = a[..*len].iter().map(|x| x.to_string()).collect();
+                write!(f, "moments:{}", v.join(","))
+            }
         }
     }
 }
@@ -260,8 +323,35 @@ impl std::str::FromStr for ReferenceSpec {
             })?;
             return Ok(ReferenceSpec::Hcs { terms });
         }
+        if let Some(list) = s.strip_prefix("moments:") {
+            let vals: Vec<f64> = list
+                .split(',')
+                .map(|x| x.trim().parse::<f64>())
+                .collect::<std::result::Result<_, _>>()
+                .map_err(|_| {
+                    SonineError::InvalidParameter(format!(
+                        "reference `{s}`: moments:a2,a3,... needs numbers"
+                    ))
+                })?;
+            if vals.is_empty() || vals.len() > MAX_MOMENTS {
+                return Err(SonineError::InvalidParameter(format!(
+                    "reference `{s}`: give 1..={MAX_MOMENTS} Sonine coefficients a2,a3,..."
+                )));
+            }
+            if vals.iter().any(|x| !x.is_finite()) {
+                return Err(SonineError::InvalidParameter(format!(
+                    "reference `{s}`: the Sonine coefficients must be finite"
+                )));
+            }
+            let mut a = [0.0; MAX_MOMENTS];
+            a[..vals.len()].copy_from_slice(&vals);
+            return Ok(ReferenceSpec::Moments {
+                a,
+                len: vals.len(),
+            });
+        }
         Err(SonineError::InvalidParameter(format!(
-            "unknown reference `{s}` (use sonine1 or hcs:K)"
+            "unknown reference `{s}` (use sonine1, hcs:K or moments:a2,a3,...)"
         )))
     }
 }

@@ -8,22 +8,26 @@ reads (plateau margins, worst eigenvalue condition numbers). These are raw Galer
 exact assemblies, not verdicts. Usage (from the repository root, after
 `cargo build --release --bin sonine`):
 
-    RAYON_NUM_THREADS=1 nice -n 10 python3 tests/data/make_tail_coverage.py [BINARY] > tests/data/tail_coverage.csv
+    RAYON_NUM_THREADS=1 nice -n 10 python3 tests/data/make_tail_coverage.py [BINARY [CASES]] > tests/data/tail_coverage.csv
 """
 import json
 import subprocess
 import sys
 
 ALPHAS = [0.1, 0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9]
-CASES = [(2, 48, "3,4"), (3, 32, "4")]
+CASES = [(2, 48, "3,4"), (3, 32, "4"), (2, 48, "6"), (3, 32, "6")]
 
 
 def num(x):
     return "" if x is None else repr(float(x))
 
 
-print("d,alpha,theta,n,kappa,mu,eta,margin_kappa,margin_mu,margin_eta,cond_l1,cond_l2")
-for d, nmax, thetas in CASES:
+# optional second argument: comma list of CASES indices to run (the committed file is all of
+# them, in order; they were run as separate processes and concatenated)
+pick = [int(i) for i in sys.argv[2].split(",")] if len(sys.argv) > 2 else range(len(CASES))
+if 0 in pick or len(sys.argv) <= 2:
+    print("d,alpha,theta,n,kappa,mu,eta,margin_kappa,margin_mu,margin_eta,cond_l1,cond_l2")
+for d, nmax, thetas in [CASES[i] for i in pick]:
     for a in ALPHAS:
         out = subprocess.run(
             [sys.argv[1] if len(sys.argv) > 1 else "./target/release/sonine", "converge", "--dim", str(d), "--alpha", str(a),
