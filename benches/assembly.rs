@@ -1,4 +1,4 @@
-//! Criterion benches: exact Gauss assembly of the l = 0, 1, 2 blocks.
+//! Criterion benches: exact Gauss assembly of the l = 0, 1, 2 blocks (small and large bases).
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use sonine::collision::{assemble, gauss::GaussEngine, AssemblyRequest};
 use std::time::Duration;
@@ -42,5 +42,34 @@ fn bench_assembly_l0to8(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_assembly, bench_assembly_l0to8);
+/// Large bases: one block l = 0, 1, 2 at a time, N = 24, 32, 48, d = 2, 3, theta = 3 (the
+/// scale strong-dissipation studies use). Expensive at d = 3 (the work grows like N^6: about
+/// 2 s at N = 24 and 110 s at N = 48 per block on one core); filter with e.g.
+/// `cargo bench --bench assembly -- large/d2 --quick`.
+fn bench_assembly_large(c: &mut Criterion) {
+    faer::set_global_parallelism(faer::Par::Seq);
+    let mut g = c.benchmark_group("large");
+    g.sample_size(10)
+        .warm_up_time(Duration::from_millis(100))
+        .measurement_time(Duration::from_secs(1));
+    for d in [2usize, 3] {
+        for n in [24usize, 32, 48] {
+            for l in [0usize, 1, 2] {
+                let mut req = AssemblyRequest::first_sonine(d, 0.5, &[l], n).unwrap();
+                req.theta = 3.0;
+                g.bench_with_input(BenchmarkId::new(format!("d{d}_l{l}"), n), &req, |b, req| {
+                    b.iter(|| assemble(req, &GaussEngine::default()).unwrap())
+                });
+            }
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    bench_assembly,
+    bench_assembly_l0to8,
+    bench_assembly_large
+);
 criterion_main!(benches);

@@ -10,9 +10,10 @@
 //! basis sizes. For each theta in order it studies N up to `first_basis`, then up to `max_basis`
 //! only while some quantity is not yet converged and its sequence at this theta is clean and still
 //! shrinking; it stops as soon as every requested quantity is settled. After the scales
-//! `thetas` (1, 1.5, 2) it climbs to the larger scales `climb` (3, 4, 6, 8) one at a time, each
-//! only while some quantity is not yet settled (converged, or extrapolated to a relative error
-//! bar <= 1e-3; [`climbs`]). It stops as soon as every quantity is settled. The stopping rule
+//! `thetas` (1, 1.5, 2) it climbs to the larger scales `climb` (3, 4, 6, 8) one at a time (each
+//! with one assembly at [`climb_basis`]: N = 24 for d = 2, 16 for d = 3), each only while some
+//! quantity is not yet settled
+//! (converged, or extrapolated to a relative error bar <= 1e-3; [`climbs`]). The stopping rule
 //! depends only on the inputs, so the same request gives the same numbers on any machine.
 //!
 //! Studies need an exact engine: every N shares one assembly, which for a statistical engine
@@ -293,6 +294,19 @@ pub struct AutoOptions {
     /// Larger basis scales climbed, in order, after `thetas`, each only while some quantity is
     /// not yet [`settled`] ([`climbs`]); empty: none.
     pub climb: Vec<f64>,
+    /// Basis size of the one assembly at each climbed scale (None: [`climb_basis`] of d).
+    pub climb_basis: Option<usize>,
+}
+
+/// The default basis size at a climbed scale: 24 for d = 2, 16 for d = 3 (the d = 3 assembly
+/// costs about 8 times more at N = 24 than at 16, the d = 2 one about 3 times: a budget in
+/// basis sizes, not seconds).
+pub fn climb_basis(d: usize) -> usize {
+    if d == 2 {
+        24
+    } else {
+        16
+    }
 }
 
 impl Default for AutoOptions {
@@ -302,6 +316,7 @@ impl Default for AutoOptions {
             max_basis: 16,
             thetas: vec![1.0, 1.5, 2.0],
             climb: vec![3.0, 4.0, 6.0, 8.0],
+            climb_basis: None,
         }
     }
 }
@@ -395,7 +410,13 @@ pub fn auto(
                 break;
             }
         }
-        for (i, &n) in stages.iter().enumerate() {
+        // a climbed scale is needed for its long sequence: one assembly at max_basis
+        let at_climb = [opts
+            .climb_basis
+            .unwrap_or_else(|| climb_basis(reference.d))
+            .clamp(2, MAX_BASIS)];
+        let own: &[usize] = if j >= nfixed { &at_climb } else { &stages };
+        for (i, &n) in own.iter().enumerate() {
             if i > 0 {
                 let k = c.thetas.iter().position(|&t| t == theta).expect("studied");
                 if !worth_extending(&c.seqs[k], &c.verdicts()) {

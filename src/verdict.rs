@@ -23,9 +23,9 @@
 //!   max_(m < j <= m*) |x_j - x_m|, |x_(m*) - x_m| + D1 r/(1 - r) while D1 < D0) (widened to
 //!   every later clean value, so that a false plateau at a turning point is exposed by what
 //!   follows, and, while the sequence is still converging at its end, to the geometric tail of
-//!   the limit it approaches); the own tail is the geometric tail d1 r/(1 - r) of the window's
-//!   two changes d0, d1 when they have one sign and |d1| < |d0| (a window still approaching is
-//!   no plateau), else 0.
+//!   the limit it approaches); the own tail is the geometric tail d1 r/(1 - r),
+//!   r = min(|d1/d0|, [`TAIL_RATIO_CAP`]), of the window's two changes d0, d1 when they have one
+//!   sign (a window still moving is no plateau), else 0.
 //!
 //! - tail model (Extrapolation; only for sequences marked [`Sequence::with_tail_model`], the
 //!   transport coefficients in N): when the last [`TAIL_CHANGES`] changes d_j of the clean prefix
@@ -657,10 +657,10 @@ fn estimate_inner(vals: &[(usize, f64)], i: usize, scale: f64, tail: Option<f64>
     let end = vals.last().map_or(last, |x| x.1);
     let reach = tail.map_or(0.0, |t| (end - last).abs() + t);
     let width = spread(win.iter().map(|x| x.1));
-    // a window that is itself still approaching (its two changes of one sign, the second
-    // smaller) is no plateau: add its own geometric tail, as for the end window
+    // a window that is itself still moving (its two changes of one sign) is no plateau: add
+    // its own geometric tail, as for the end window (ratio capped at TAIL_RATIO_CAP)
     let (d0, d1) = (win[1].1 - win[0].1, win[2].1 - win[1].1);
-    let own = if d0 * d1 > 0.0 && d1.abs() < d0.abs() {
+    let own = if d0 * d1 > 0.0 {
         let r = (d1 / d0).min(TAIL_RATIO_CAP);
         d1.abs() * r / (1.0 - r)
     } else {
@@ -678,7 +678,6 @@ fn estimate_inner(vals: &[(usize, f64)], i: usize, scale: f64, tail: Option<f64>
     e.plateau = later <= width;
     e
 }
-
 
 /// Remaining sum sum_(j > m) |d_j| of an algebraic tail |d_j| = |d_m| (m/j)^q (q > 1), by the
 /// midpoint rule sum_(j > m) j^(-q) ~ (m + 1/2)^(1-q)/(q - 1) (relative error O(q^2/m^2)).
@@ -1002,11 +1001,17 @@ mod tests {
         let e = estimate_tail(&valid(&alg), SCALE_FLOOR).unwrap();
         assert_eq!(e.model, Model::Algebraic, "{e:?}");
         assert!((e.value - 2.0).abs() <= e.error, "{e:?}");
-        assert!((e.value - 2.0).abs() < 0.1 * (2.0 - alg[alg.len() - 1]), "{e:?}");
+        assert!(
+            (e.value - 2.0).abs() < 0.1 * (2.0 - alg[alg.len() - 1]),
+            "{e:?}"
+        );
         let osc: Vec<f64> = (2..=24).map(|n| 1.0 + (-0.8f64).powi(n)).collect();
         assert!(estimate_tail(&valid(&osc), SCALE_FLOOR).is_none());
         // without the opt-in a sequence is never extrapolated
-        assert!(seq(&geo).estimates().iter().all(|e| !e.model.extrapolates()));
+        assert!(seq(&geo)
+            .estimates()
+            .iter()
+            .all(|e| !e.model.extrapolates()));
     }
 
     /// A turning point just before N (the changes shrink, then flip sign): the error bar spans

@@ -63,7 +63,11 @@ fn n48_elements_agree_with_the_n24_rules_to_rounding() {
         eprintln!("alpha = {alpha} l = {l} theta = {theta}: N = 24 vs 48 rules: {d:e}");
         assert!(d < 1e-12, "alpha = {alpha} l = {l}: {d:e}");
         let more = asm(alpha, l, MAX_BASIS, theta, 4);
-        let e = rel_diff(&big.blocks[0].collision, &more.blocks[0].collision, MAX_BASIS);
+        let e = rel_diff(
+            &big.blocks[0].collision,
+            &more.blocks[0].collision,
+            MAX_BASIS,
+        );
         eprintln!("alpha = {alpha} l = {l} theta = {theta}: N = 48, 4 extra nodes: {e:e}");
         assert!(e < 1e-12, "alpha = {alpha} l = {l}: {e:e}");
     }

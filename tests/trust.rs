@@ -302,7 +302,10 @@ fn reference_table_is_reproduced() {
                 ));
             }
         }
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/transport_reference.csv");
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/data/transport_reference.csv"
+        );
         std::fs::write(path, out).unwrap();
         return;
     }

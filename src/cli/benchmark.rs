@@ -102,6 +102,7 @@ impl Default for AccuracyOptions {
                 max_basis: 20,
                 thetas: vec![1.0, 1.5, 2.0],
                 climb: vec![],
+                climb_basis: None,
             },
         }
     }

@@ -257,6 +257,7 @@ pub fn run_transport(a: &TransportArgs) -> Result<String> {
                 max_basis: a.auto_max.unwrap_or(d.max_basis),
                 thetas: a.auto_thetas.clone().unwrap_or(d.thetas),
                 climb: a.auto_climb.clone().map_or(d.climb, |c| c.0),
+                climb_basis: None,
             };
             let pb = progress(refs.len(), a.quiet, "transport");
             let rows = refs
@@ -406,7 +407,10 @@ fn climb_list(s: &str) -> Result<ClimbList> {
     if s == "none" {
         return Ok(ClimbList(Vec::new()));
     }
-    s.split(',').map(theta).collect::<Result<Vec<f64>>>().map(ClimbList)
+    s.split(',')
+        .map(theta)
+        .collect::<Result<Vec<f64>>>()
+        .map(ClimbList)
 }
 
 /// One-letter verdict codes of the table (legend printed above it).
@@ -482,7 +486,11 @@ fn transport_table(a: &TransportArgs, rows: &[TransportRow]) -> String {
                 if cl.is_empty() {
                     String::new()
                 } else {
-                    format!(", then {} while unsettled", list(&cl))
+                    format!(
+                        ", then {} at N = {} while unsettled",
+                        list(&cl),
+                        sonine::convergence::climb_basis(a.dim)
+                    )
                 },
                 a.auto_first.unwrap_or(d.first_basis),
                 a.auto_max.unwrap_or(d.max_basis)

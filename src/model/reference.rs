@@ -345,13 +345,43 @@ impl std::str::FromStr for ReferenceSpec {
             }
             let mut a = [0.0; MAX_MOMENTS];
             a[..vals.len()].copy_from_slice(&vals);
-            return Ok(ReferenceSpec::Moments {
-                a,
-                len: vals.len(),
-            });
+            return Ok(ReferenceSpec::Moments { a, len: vals.len() });
         }
         Err(SonineError::InvalidParameter(format!(
             "unknown reference `{s}` (use sonine1, hcs:K or moments:a2,a3,...)"
         )))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `moments:` parses, prints back, and is validated before any assembly: non-finite entries
+    /// and a chi that is negative somewhere are refused. Exact facts used: S_2(x) at d = 3 is
+    /// x^2/2 - 5x/2 + 15/8 with minimum -5/4 at x = 5/2, so 1 + a2 S_2 > 0 for every x >= 0
+    /// exactly when 0 <= a2 < 4/5 (a2 < 0 alone is negative at large c); a highest coefficient
+    /// a_3 > 0 sends chihat to -infinity (S_3 has the leading coefficient -1/6).
+    #[test]
+    fn moments_reference_is_validated() {
+        let s: ReferenceSpec = "moments:0.0478,-0.014".parse().unwrap();
+        assert_eq!(s.to_string(), "moments:0.0478,-0.014");
+        assert!(s.validate(3).is_ok());
+        for bad in ["moments:", "moments:x", "moments:nan", "moments:inf,0.1"] {
+            assert!(bad.parse::<ReferenceSpec>().is_err(), "{bad}");
+        }
+        let too_many = format!("moments:{}", vec!["0.01"; MAX_MOMENTS + 1].join(","));
+        assert!(too_many.parse::<ReferenceSpec>().is_err());
+        for (a2, ok) in [(0.79, true), (0.81, false), (0.0, true), (-0.01, false)] {
+            let s: ReferenceSpec = format!("moments:{a2}").parse().unwrap();
+            assert_eq!(s.validate(3).is_ok(), ok, "a2 = {a2}");
+        }
+        let s: ReferenceSpec = "moments:0.01,0.001".parse().unwrap();
+        assert!(s.validate(3).is_err());
+        let msg = s.validate(3).unwrap_err().to_string();
+        assert!(
+            !msg.contains('\n') && msg.contains("not a distribution"),
+            "{msg}"
+        );
     }
 }

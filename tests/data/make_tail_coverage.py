@@ -2,20 +2,20 @@
 """Galerkin sequences for the tail-coverage test (tests/extrapolation.rs).
 
 Runs the release CLI `sonine converge --json` (reference sonine1) for d = 2 (N = 2..48) and
-d = 3 (N = 2..32) at ten alphas in [0.1, 0.9] and the basis scales theta of CASES, and writes one CSV
+d = 3 (N = 2..32; one theta: its N = 32 assembly takes about 20 s per block) at ten alphas in [0.1, 0.9] and the basis scales theta of CASES, and writes one CSV
 row per (d, alpha, theta, N) with the raw values and the spectral diagnostics the verdict engine
 reads (plateau margins, worst eigenvalue condition numbers). These are raw Galerkin values of
 exact assemblies, not verdicts. Usage (from the repository root, after
 `cargo build --release --bin sonine`):
 
-    RAYON_NUM_THREADS=1 nice -n 10 python3 tests/data/make_tail_coverage.py [BINARY [CASES]] > tests/data/tail_coverage.csv
+    RAYON_NUM_THREADS=1 nice -n 10 python3 tests/data/make_tail_coverage.py [BINARY [CASES [ALPHAS]]] > tests/data/tail_coverage.csv
 """
 import json
 import subprocess
 import sys
 
 ALPHAS = [0.1, 0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9]
-CASES = [(2, 48, "3,4"), (3, 32, "4"), (2, 48, "6"), (3, 32, "6")]
+CASES = [(2, 48, "3,4"), (2, 48, "6"), (3, 32, "6")]
 
 
 def num(x):
@@ -27,8 +27,10 @@ def num(x):
 pick = [int(i) for i in sys.argv[2].split(",")] if len(sys.argv) > 2 else range(len(CASES))
 if 0 in pick or len(sys.argv) <= 2:
     print("d,alpha,theta,n,kappa,mu,eta,margin_kappa,margin_mu,margin_eta,cond_l1,cond_l2")
+# optional third argument: comma list of alphas (default ALPHAS)
+alphas = [float(x) for x in sys.argv[3].split(",")] if len(sys.argv) > 3 else ALPHAS
 for d, nmax, thetas in [CASES[i] for i in pick]:
-    for a in ALPHAS:
+    for a in alphas:
         out = subprocess.run(
             [sys.argv[1] if len(sys.argv) > 1 else "./target/release/sonine", "converge", "--dim", str(d), "--alpha", str(a),
              "--basis", f"2:{nmax}", "--theta", thetas, "--json", "--quiet"],
