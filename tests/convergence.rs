@@ -69,6 +69,8 @@ fn auto_recovers_elastic_values() {
         first_basis: 20,
         max_basis: 20,
         thetas: vec![1.0],
+        climb: vec![],
+        climb_basis: None,
     };
     for &(d, k, kd, e, ed) in &[
         (3, 1.0252182, 5e-8, 1.0160339, 5e-8),

@@ -70,7 +70,11 @@ fn sequences(rs: &[&Row], q: usize, nmax: usize) -> Vec<Sequence> {
 /// Extrapolated verdicts from N <= 24 whose bar misses the verdict of the whole sequence,
 /// each explained in docs/verdicts.md ("Coverage"): (d, alpha, quantity). The test fails if
 /// another extrapolated bar misses, or if one of these stops missing (the list stays exact).
-const KNOWN_MISSES: &[(usize, f64, &str)] = &[];
+const KNOWN_MISSES: &[(usize, f64, &str)] = &[
+    (2, 0.5, "kappa*"), // by 1.02 bars; the reference is the theta = 3 end window
+    (2, 0.5, "mu*"),    // by 1.05 bars; likewise
+    (2, 0.8, "mu*"),    // by 2.5 bars; the theta = 4 sequence turns at N = 29
+];
 
 #[test]
 fn extrapolated_bars_from_n24_cover_the_largest_basis() {
