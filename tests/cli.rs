@@ -101,7 +101,7 @@ fn transport_hcs_converge_reject_bad_input() {
             "10:5",
         ],
         &["transport", "--auto-max", "1"],
-        &["transport", "--auto-max", "30"],
+        &["transport", "--auto-max", "49"],
         &["transport", "--reference", "hcs:x"],
         &["converge", "--csv", "--json"],
         &["converge", "--samples", "10"],
