@@ -13,12 +13,14 @@
 //! `thetas` (1, 1.5, 2) it climbs to the larger scales `climb` (3, 4, 6, 8) one at a time (each
 //! with one assembly at [`climb_basis`]: N = 24 for d = 2, 16 for d = 3), each only while some
 //! quantity is not yet settled
-//! (converged, or extrapolated to a relative error bar <= 1e-3; [`climbs`]). The stopping rule
+//! (converged, or extrapolated to a relative error bar <= 1e-3; [`climbs`]) and the previous
+//! climb helped (gave a missing value or cut a relative bar by [`CLIMB_GAIN`]). The stopping rule
 //! depends only on the inputs, so the same request gives the same numbers on any machine.
 //!
 //! Studies need an exact engine: every N shares one assembly, which for a statistical engine
 //! would share its samples, and the spread over N would miss the sampling error.
 
+use crate::collision::tabulation::ComponentPool;
 use crate::collision::{assemble, require_exact, Assembly, AssemblyRequest, CollisionEngine};
 use crate::error::{Result, SonineError};
 use crate::model::basis::{check_theta, MAX_BASIS};
@@ -342,6 +344,36 @@ pub fn climbs(verdicts: &[Verdict]) -> bool {
     verdicts.iter().any(|v| !settled(v))
 }
 
+/// A verdict's relative error bar (None without a value).
+fn relative_bar(v: &Verdict) -> Option<f64> {
+    match (v.value, v.error) {
+        (Some(x), Some(e)) => Some(e / x.abs().max(crate::verdict::SCALE_FLOOR)),
+        _ => None,
+    }
+}
+
+/// The stopping rule of the climb ([`auto`]): the last climbed scale helped if it gave a value
+/// to some unsettled quantity that had none, or cut the relative error bar of one by at least
+/// [`CLIMB_GAIN`]. A climb that helps nobody ends the climbing: at strong dissipation the wider
+/// scales delay the breakdown but converge more slowly, so once one step gains nothing the
+/// next ones do not either (measured over the coverage alphas, docs/verdicts.md).
+fn climb_helped(before: &[Verdict], after: &[Verdict]) -> bool {
+    before.iter().zip(after).any(|(b, a)| {
+        if settled(b) {
+            return false;
+        }
+        match (relative_bar(b), relative_bar(a)) {
+            (None, Some(_)) => true,
+            (Some(rb), Some(ra)) => ra < CLIMB_GAIN * rb,
+            _ => false,
+        }
+    })
+}
+
+/// Factor by which a climbed scale must cut some unsettled relative error bar to justify the
+/// next climb (see [`climb_helped`]).
+pub const CLIMB_GAIN: f64 = 0.7;
+
 /// Whether studying a larger N at this theta can still turn an unconverged quantity converged:
 /// its sequence there has no breakdown and its last change is smaller than the one before.
 fn worth_extending(seqs: &[Sequence], verdicts: &[Verdict]) -> bool {
@@ -379,6 +411,27 @@ pub fn auto(
     opts: &AutoOptions,
     engine: &dyn CollisionEngine,
 ) -> Result<Study> {
+    let ks: Vec<usize> = reference.components().iter().map(|c| c.0).collect();
+    auto_pooled(
+        reference,
+        quantities,
+        opts,
+        engine,
+        &mut ComponentPool::new(&ks),
+    )
+}
+
+/// [`auto`] with its assemblies kept in `pool` as Sonine components (the pool's indices must
+/// include the reference's), so that comparisons at the same alpha after the study (other
+/// reference states at one of its truncations, [`crate::reference_share`]) need no new
+/// quadrature. The numbers are those of [`auto`].
+pub fn auto_pooled(
+    reference: &ReferenceState,
+    quantities: &Quantities,
+    opts: &AutoOptions,
+    engine: &dyn CollisionEngine,
+    pool: &mut ComponentPool,
+) -> Result<Study> {
     require_exact(engine, "the automatic basis choice (a convergence study)")?;
     if opts.max_basis < 2 || opts.max_basis > MAX_BASIS {
         return Err(SonineError::InvalidParameter(format!(
@@ -404,11 +457,20 @@ pub fn auto(
     }
     let mut c = Collected::new(quantities);
     let nfixed = thetas.len();
+    // the best relative bar of every quantity before the last climb (None: no climb yet)
+    let mut before_climb: Option<Vec<Verdict>> = None;
     for (j, theta) in thetas.into_iter().chain(climb).enumerate() {
         if j >= nfixed {
-            if c.thetas.contains(&theta) || !climbs(&c.verdicts()) {
+            let now = c.verdicts();
+            if c.thetas.contains(&theta) || !climbs(&now) {
                 break;
             }
+            if let Some(prev) = &before_climb {
+                if !climb_helped(prev, &now) {
+                    break;
+                }
+            }
+            before_climb = Some(now);
         }
         // a climbed scale is needed for its long sequence: one assembly at max_basis
         let at_climb = [opts
@@ -423,7 +485,7 @@ pub fn auto(
                     break;
                 }
             }
-            let full = assemble_at(reference, quantities, n, theta, engine)?;
+            let full = pool.assembly(reference, &quantities.blocks(), n, theta, engine)?;
             let (rows, seqs) = theta_rows(reference, quantities, &full, 2, &|| {})?;
             c.put(theta, n, rows, seqs);
             if c.verdicts().iter().all(settled) {

@@ -46,6 +46,7 @@ pub mod modes;
 pub mod ode;
 pub mod profile;
 pub mod quadrature;
+pub mod reference_share;
 pub mod references;
 pub mod spectrum;
 pub mod transport;

@@ -5,10 +5,12 @@ use super::common::*;
 use super::format::{self, NOT_REQUESTED, NO_VALUE};
 use clap::Args;
 use serde::Serialize;
+use sonine::collision::tabulation::ComponentPool;
 use sonine::collision::CollisionEngine;
 use sonine::convergence::{AutoOptions, Study};
 use sonine::error::{Result, SonineError};
 use sonine::model::reference::ReferenceState;
+use sonine::reference_share::{indices, reference_set, reference_share, ReferenceShare};
 use sonine::transport::{Evaluation, Quantities, Quantity, ReferenceSpec, Status, Verdict};
 use sonine::verdict::Summary;
 use std::collections::BTreeMap;
@@ -54,6 +56,11 @@ pub struct TransportArgs {
     /// s = 0..s_max with n points, `s_max:n`.
     #[arg(long)]
     curves: Option<String>,
+    /// Skip the reference's share of the error (the spread of each coefficient over the
+    /// reference states sonine1 and hcs:K for the K the HCS study trusts, at the verdict's
+    /// theta and N; docs/verdicts.md). It is computed by default for exact engines.
+    #[arg(long)]
+    no_reference_share: bool,
     /// Machine-readable JSON on stdout instead of the tables.
     #[arg(long)]
     json: bool,
@@ -106,6 +113,14 @@ struct TransportRow {
     kappa_status: Option<Status>,
     mu_status: Option<Status>,
     eta_status: Option<Status>,
+    /// The reference's share of each error (spread over the reference states; null when not
+    /// computed or fewer than two states have a value), separate from the truncation bars
+    /// `*_err`.
+    kappa_star_ref_err: Option<f64>,
+    mu_star_ref_err: Option<f64>,
+    eta_star_ref_err: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reference_share: Option<BTreeMap<Quantity, ReferenceShare>>,
     /// Fixed N: the raw Galerkin value at N of each quantity, also where the verdict withholds
     /// the coefficient (null without a plateau at N and for batch estimates).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -162,6 +177,10 @@ impl TransportRow {
             kappa_status: st(Quantity::Kappa),
             mu_status: st(Quantity::Mu),
             eta_status: st(Quantity::Eta),
+            kappa_star_ref_err: None,
+            mu_star_ref_err: None,
+            eta_star_ref_err: None,
+            reference_share: None,
             galerkin: matches!(basis, BasisOut::Fixed(_))
                 .then(|| verdicts.iter().map(|v| (v.quantity, v.galerkin)).collect()),
             verdict: verdicts.iter().map(|v| (v.quantity, v.clone())).collect(),
@@ -173,6 +192,21 @@ impl TransportRow {
             approximations: sonine::references::all_references(refs.d, refs.alpha)?,
             curves,
         })
+    }
+
+    /// Attach the reference's share (module [`sonine::reference_share`]).
+    fn with_share(mut self, shares: Vec<ReferenceShare>) -> Self {
+        let get = |q: Quantity| {
+            shares
+                .iter()
+                .find(|s| s.quantity == q)
+                .and_then(|s| s.spread)
+        };
+        self.kappa_star_ref_err = get(Quantity::Kappa);
+        self.mu_star_ref_err = get(Quantity::Mu);
+        self.eta_star_ref_err = get(Quantity::Eta);
+        self.reference_share = Some(shares.into_iter().map(|s| (s.quantity, s)).collect());
+        self
     }
 
     fn from_study(a: &TransportArgs, refs: &ReferenceState, st: Study) -> Result<Self> {
@@ -263,9 +297,36 @@ pub fn run_transport(a: &TransportArgs) -> Result<String> {
             let rows = refs
                 .par_iter()
                 .map(|r| {
-                    let st = sonine::convergence::auto(r, q, &opts, engine.as_ref())?;
+                    let (st, share) = if a.no_reference_share {
+                        (
+                            sonine::convergence::auto(r, q, &opts, engine.as_ref())?,
+                            None,
+                        )
+                    } else {
+                        let (set, trusted) = reference_set(r, &a.reference)?;
+                        let mut pool = ComponentPool::new(&indices(&set));
+                        let st = sonine::convergence::auto_pooled(
+                            r,
+                            q,
+                            &opts,
+                            engine.as_ref(),
+                            &mut pool,
+                        )?;
+                        let sh = reference_share(
+                            &set,
+                            &trusted,
+                            &st.verdicts,
+                            &mut pool,
+                            engine.as_ref(),
+                        )?;
+                        (st, Some(sh))
+                    };
                     pb.inc(1);
-                    TransportRow::from_study(a, r, st)
+                    let row = TransportRow::from_study(a, r, st)?;
+                    Ok(match share {
+                        Some(sh) => row.with_share(sh),
+                        None => row,
+                    })
                 })
                 .collect::<Result<_>>()?;
             pb.finish_and_clear();
@@ -295,15 +356,34 @@ pub fn run_transport(a: &TransportArgs) -> Result<String> {
                 sonine::transport::sweep(&refs, n, theta, q, curves.as_deref(), engine.as_ref())?;
             refs.iter()
                 .zip(ts)
+                .collect::<Vec<_>>()
+                .into_par_iter()
                 .map(|(r, t)| {
-                    TransportRow::new(
+                    let share = if a.no_reference_share {
+                        None
+                    } else {
+                        let (set, trusted) = reference_set(r, &a.reference)?;
+                        let mut pool = ComponentPool::new(&indices(&set));
+                        Some(reference_share(
+                            &set,
+                            &trusted,
+                            &t.verdicts,
+                            &mut pool,
+                            engine.as_ref(),
+                        )?)
+                    };
+                    let row = TransportRow::new(
                         a,
                         r,
                         BasisOut::Fixed(n),
                         engine.name(),
                         &t.verdicts,
                         Some(t.raw),
-                    )
+                    )?;
+                    Ok(match share {
+                        Some(sh) => row.with_share(sh),
+                        None => row,
+                    })
                 })
                 .collect::<Result<_>>()?
         }
@@ -337,6 +417,9 @@ fn transport_csv(rows: &[TransportRow]) -> Result<String> {
         "eta_star_err",
         "eta_status",
         "eta_theta",
+        "kappa_star_ref_err",
+        "mu_star_ref_err",
+        "eta_star_ref_err",
         "status",
         "first_sonine_kappa",
         "first_sonine_mu",
@@ -381,6 +464,9 @@ fn transport_csv(rows: &[TransportRow]) -> Result<String> {
                 o(r.eta_star_err),
                 st(r.eta_status),
                 theta(r, Quantity::Eta),
+                o(r.kappa_star_ref_err),
+                o(r.mu_star_ref_err),
+                o(r.eta_star_ref_err),
                 r.status.as_str().to_string(),
                 n(ap.first_sonine.kappa_star),
                 n(ap.first_sonine.mu_star),
@@ -510,7 +596,9 @@ fn transport_table(a: &TransportArgs, rows: &[TransportRow]) -> String {
          # S statistical, U unconverged; {NO_VALUE} = no value (P no plateau, B broken down); {NOT_REQUESTED} = not requested;\n\
          # C: relative error bar <= {}, E, A: <= {}; second line: theta and N window of each value\n\
          # (tail = end window + geometric tail, window = inner window widened to later values,\n\
-         # geom/alg = limit of a geometric/algebraic tail fitted to the last changes)",
+         # geom/alg = limit of a geometric/algebraic tail fitted to the last changes);\n\
+         # third line: the reference's share, spread over sonine1 and hcs:K (K trusted by the HCS\n\
+         # study) at that theta and N, a separate error part (not in the bar)",
         format::num(sonine::verdict::CONVERGED_TOL, 1),
         format::num(sonine::verdict::ASYMPTOTIC_TOL, 1)
     );
@@ -537,6 +625,18 @@ fn transport_table(a: &TransportArgs, rows: &[TransportRow]) -> String {
         );
         let src = [Quantity::Kappa, Quantity::Mu, Quantity::Eta].map(|q| source(r.verdict.get(&q)));
         let _ = writeln!(s, "{:17}{}  {}  {}", "", src[0], src[1], src[2].trim_end());
+        if let Some(sh) = &r.reference_share {
+            let part = [Quantity::Kappa, Quantity::Mu, Quantity::Eta].map(|q| {
+                let t = match sh.get(&q).map(|x| x.spread) {
+                    Some(Some(x)) => format!("ref +- {}", format::num(x, 2)),
+                    Some(None) => "ref: one state".to_string(),
+                    None => String::new(),
+                };
+                format!("{t:<w$}", w = CELL + 2)
+            });
+            let line = format!("{:17}{}  {}  {}", "", part[0], part[1], part[2]);
+            let _ = writeln!(s, "{}", line.trim_end());
+        }
     }
     // closed forms, only for the requested quantities
     let f = |x: f64| format!("{:>8}", format::num(x, 5));

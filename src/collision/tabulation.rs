@@ -194,3 +194,213 @@ impl Sweep {
         })
     }
 }
+
+/// Blocks at one alpha split into their Sonine components: C_k = <phi, J[M S_k, psi]> +
+/// <phi, J[psi, M S_k]> for every k of `ks`, so that the collision part of any reference state
+/// chi = M sum_k a_k S_k whose indices lie in `ks` (same d, alpha and chi scale) is the exact
+/// combination A = sum_k a_k C_k, without another quadrature; and, the basis being hierarchical,
+/// of any leading n x n sub-block. Used to compare reference states at one truncation
+/// ([`crate::reference_share`]).
+#[derive(Clone, Debug)]
+pub struct Components {
+    d: usize,
+    alpha: f64,
+    theta: f64,
+    basis: usize,
+    chi_theta: f64,
+    engine: &'static str,
+    ks: Vec<usize>,
+    /// (l, per-component matrices in the order of `ks`, orders).
+    blocks: Vec<(usize, Vec<Mat<f64>>, Option<QuadratureOrders>)>,
+}
+
+impl Components {
+    /// The components `ks` of blocks `blocks` at (d, alpha), basis size N and scale theta, for
+    /// reference states of chi scale `chi_theta` (1 for every state the library builds).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        d: usize,
+        alpha: f64,
+        blocks: &[usize],
+        basis: usize,
+        theta: f64,
+        chi_theta: f64,
+        ks: &[usize],
+        engine: &dyn CollisionEngine,
+    ) -> Result<Self> {
+        check_alpha(alpha)?;
+        let beta = 0.5 * (1.0 + alpha);
+        let blocks = blocks
+            .par_iter()
+            .map(|&l| {
+                let spec = BlockSpec::new(d, l, beta, theta, basis, chi_theta)?;
+                let (m, o) = engine.summed_components(&spec, ks)?;
+                Ok((l, m, o))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Self {
+            d,
+            alpha,
+            theta,
+            basis,
+            chi_theta,
+            engine: engine.name(),
+            ks: ks.to_vec(),
+            blocks,
+        })
+    }
+
+    /// Whether block l at scale theta and basis size n (<= the tabulated N) is covered.
+    pub fn covers(&self, l: usize, theta: f64, n: usize) -> bool {
+        self.theta == theta && n <= self.basis && self.blocks.iter().any(|b| b.0 == l)
+    }
+
+    /// Whether the components cover every Sonine index of `reference` (and its d, alpha, scale).
+    pub fn fits(&self, reference: &ReferenceState) -> bool {
+        reference.d == self.d
+            && reference.alpha == self.alpha
+            && reference.theta == self.chi_theta
+            && reference
+                .components()
+                .iter()
+                .all(|(k, _)| self.ks.contains(k))
+    }
+
+    /// Block l truncated to its leading n x n sub-block, around `reference`:
+    /// A = sum_k a_k C_k and Lambda = A + (zeta0/2) D with the reference's own zeta0.
+    pub fn block(&self, reference: &ReferenceState, l: usize, n: usize) -> Result<Block> {
+        let entry = self.blocks.iter().find(|b| b.0 == l);
+        let (Some((_, mats, orders)), true, true) = (entry, self.fits(reference), n <= self.basis)
+        else {
+            return Err(SonineError::InvalidParameter(
+                "reference state or block does not match the assembled Sonine components".into(),
+            ));
+        };
+        let mut a = Mat::<f64>::zeros(n, n);
+        for (k, coef) in reference.components() {
+            let i = self
+                .ks
+                .iter()
+                .position(|&x| x == k)
+                .expect("checked by fits");
+            a += faer::Scale(coef) * mats[i].as_ref().submatrix(0, 0, n, n);
+        }
+        let drift = drift_matrix(self.d, l, n)?;
+        let lambda = combine(&a, &drift, reference.zeta0, l)?;
+        Ok(Block {
+            l,
+            collision: a,
+            drift,
+            lambda,
+            lambda_err: None,
+            orders: *orders,
+        })
+    }
+
+    /// The assembly of the blocks `ls` truncated to n around `reference` (see [`Self::block`]).
+    pub fn assemble(&self, reference: &ReferenceState, ls: &[usize], n: usize) -> Result<Assembly> {
+        let blocks = ls
+            .iter()
+            .map(|&l| self.block(reference, l, n))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Assembly {
+            d: self.d,
+            alpha: self.alpha,
+            theta: self.theta,
+            basis: n,
+            zeta0: reference.zeta0,
+            engine: self.engine,
+            blocks,
+        })
+    }
+}
+
+/// Component assemblies at one alpha, kept by (blocks, theta, N) so that a study and the
+/// comparisons after it share their quadratures: [`ComponentPool::assembly`] assembles the
+/// components `ks` only when no kept entry covers the request.
+#[derive(Clone, Debug, Default)]
+pub struct ComponentPool {
+    ks: Vec<usize>,
+    entries: Vec<Components>,
+}
+
+impl ComponentPool {
+    /// An empty pool whose assemblies carry the Sonine components `ks` (sorted, without
+    /// repeats).
+    pub fn new(ks: &[usize]) -> Self {
+        let mut k = ks.to_vec();
+        k.sort_unstable();
+        k.dedup();
+        Self {
+            ks: k,
+            entries: Vec::new(),
+        }
+    }
+
+    /// The Sonine components of the pool.
+    pub fn ks(&self) -> &[usize] {
+        &self.ks
+    }
+
+    /// A kept entry covering block l at (theta, n) for `reference`, if any.
+    pub fn find(
+        &self,
+        reference: &ReferenceState,
+        l: usize,
+        theta: f64,
+        n: usize,
+    ) -> Option<&Components> {
+        self.entries
+            .iter()
+            .find(|c| c.covers(l, theta, n) && c.fits(reference))
+    }
+
+    /// The assembly of blocks `ls` at (theta, N) around `reference`, from a kept entry or from a
+    /// new component quadrature (kept). The reference's indices must lie in the pool's.
+    pub fn assembly(
+        &mut self,
+        reference: &ReferenceState,
+        ls: &[usize],
+        basis: usize,
+        theta: f64,
+        engine: &dyn CollisionEngine,
+    ) -> Result<Assembly> {
+        let have = ls
+            .iter()
+            .all(|&l| self.find(reference, l, theta, basis).is_some());
+        if !have {
+            let c = Components::new(
+                reference.d,
+                reference.alpha,
+                ls,
+                basis,
+                theta,
+                reference.theta,
+                &self.ks,
+                engine,
+            )?;
+            self.entries.push(c);
+        }
+        let blocks = ls
+            .iter()
+            .map(|&l| {
+                self.find(reference, l, theta, basis)
+                    .ok_or_else(|| {
+                        SonineError::InvalidParameter(
+                            "reference state has Sonine indices outside the pool's".into(),
+                        )
+                    })?
+                    .block(reference, l, basis)
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Assembly {
+            d: reference.d,
+            alpha: reference.alpha,
+            theta,
+            basis,
+            zeta0: reference.zeta0,
+            engine: engine.name(),
+            blocks,
+        })
+    }
+}
