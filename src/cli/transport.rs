@@ -5,7 +5,7 @@ use super::common::*;
 use super::format::{self, NOT_REQUESTED, NO_VALUE};
 use clap::Args;
 use serde::Serialize;
-use sonine::collision::tabulation::ComponentPool;
+use sonine::collision::tabulation::{ComponentPool, TableStore};
 use sonine::collision::CollisionEngine;
 use sonine::convergence::{AutoOptions, Study};
 use sonine::error::{Result, SonineError};
@@ -61,6 +61,11 @@ pub struct TransportArgs {
     /// theta and N; docs/verdicts.md). It is computed by default for exact engines.
     #[arg(long)]
     no_reference_share: bool,
+    /// Alpha sweeps with --basis auto and more alphas than TABLE_SWEEP_MIN: keep the tables in
+    /// beta only in memory, not in the cache directory ($SONINE_CACHE_DIR, else
+    /// $XDG_CACHE_HOME/sonine, else ~/.cache/sonine). Same numbers either way.
+    #[arg(long)]
+    no_cache: bool,
     /// Machine-readable JSON on stdout instead of the tables.
     #[arg(long)]
     json: bool,
@@ -271,6 +276,23 @@ fn check_options(a: &TransportArgs, mc: bool) -> Result<()> {
     Ok(())
 }
 
+/// With `--basis auto`, sweeps of more alphas than this share tables in beta (the Chebyshev
+/// nodes of an N = 16, l = 2 table: below it, assembling each alpha directly is cheaper cold).
+pub const TABLE_SWEEP_MIN: usize = 33;
+
+/// The cache directory of the tables in beta: $SONINE_CACHE_DIR, else $XDG_CACHE_HOME/sonine,
+/// else $HOME/.cache/sonine (None without any of them: memory only).
+fn cache_dir() -> Option<std::path::PathBuf> {
+    let var = |k: &str| std::env::var_os(k).filter(|v| !v.is_empty());
+    if let Some(d) = var("SONINE_CACHE_DIR") {
+        return Some(d.into());
+    }
+    if let Some(d) = var("XDG_CACHE_HOME") {
+        return Some(std::path::PathBuf::from(d).join("sonine"));
+    }
+    var("HOME").map(|h| std::path::PathBuf::from(h).join(".cache").join("sonine"))
+}
+
 pub fn run_transport(a: &TransportArgs) -> Result<String> {
     use rayon::prelude::*;
     let mc = a.engine.monte_carlo()?;
@@ -294,32 +316,35 @@ pub fn run_transport(a: &TransportArgs) -> Result<String> {
                 climb_basis: None,
             };
             let pb = progress(refs.len(), a.quiet, "transport");
+            // a long sweep shares tables in beta across its alphas (route fixed by the request)
+            let store = (refs.len() > TABLE_SWEEP_MIN).then(|| {
+                std::sync::Arc::new(TableStore::new(if a.no_cache { None } else { cache_dir() }))
+            });
             let rows = refs
                 .par_iter()
                 .map(|r| {
-                    let (st, share) = if a.no_reference_share {
-                        (
-                            sonine::convergence::auto(r, q, &opts, engine.as_ref())?,
-                            None,
-                        )
+                    let (set, trusted) = if a.no_reference_share {
+                        (vec![(a.reference.to_string(), r.clone())], Vec::new())
                     } else {
-                        let (set, trusted) = reference_set(r, &a.reference)?;
-                        let mut pool = ComponentPool::new(&indices(&set));
-                        let st = sonine::convergence::auto_pooled(
-                            r,
-                            q,
-                            &opts,
-                            engine.as_ref(),
-                            &mut pool,
-                        )?;
-                        let sh = reference_share(
+                        reference_set(r, &a.reference)?
+                    };
+                    let pool = ComponentPool::new(&indices(&set));
+                    let mut pool = match &store {
+                        Some(s) => pool.with_tables(s.clone()),
+                        None => pool,
+                    };
+                    let st =
+                        sonine::convergence::auto_pooled(r, q, &opts, engine.as_ref(), &mut pool)?;
+                    let share = if a.no_reference_share {
+                        None
+                    } else {
+                        Some(reference_share(
                             &set,
                             &trusted,
                             &st.verdicts,
                             &mut pool,
                             engine.as_ref(),
-                        )?;
-                        (st, Some(sh))
+                        )?)
                     };
                     pb.inc(1);
                     let row = TransportRow::from_study(a, r, st)?;

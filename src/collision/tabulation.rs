@@ -322,6 +322,9 @@ impl Components {
 pub struct ComponentPool {
     ks: Vec<usize>,
     entries: Vec<Components>,
+    /// Where new components come from: tables in beta shared across alphas (None: a direct
+    /// quadrature at this alpha).
+    tables: Option<std::sync::Arc<TableStore>>,
 }
 
 impl ComponentPool {
@@ -334,7 +337,15 @@ impl ComponentPool {
         Self {
             ks: k,
             entries: Vec::new(),
+            tables: None,
         }
+    }
+
+    /// The same pool drawing its new components from the shared tables of `store` (alpha
+    /// sweeps) instead of a quadrature at its alpha.
+    pub fn with_tables(mut self, store: std::sync::Arc<TableStore>) -> Self {
+        self.tables = Some(store);
+        self
     }
 
     /// The Sonine components of the pool.
@@ -369,16 +380,29 @@ impl ComponentPool {
             .iter()
             .all(|&l| self.find(reference, l, theta, basis).is_some());
         if !have {
-            let c = Components::new(
-                reference.d,
-                reference.alpha,
-                ls,
-                basis,
-                theta,
-                reference.theta,
-                &self.ks,
-                engine,
-            )?;
+            let c = match &self.tables {
+                Some(store) => Components::from_tables(
+                    store,
+                    reference.d,
+                    reference.alpha,
+                    ls,
+                    basis,
+                    theta,
+                    reference.theta,
+                    &self.ks,
+                    engine,
+                )?,
+                None => Components::new(
+                    reference.d,
+                    reference.alpha,
+                    ls,
+                    basis,
+                    theta,
+                    reference.theta,
+                    &self.ks,
+                    engine,
+                )?,
+            };
             self.entries.push(c);
         }
         let blocks = ls
@@ -400,6 +424,237 @@ impl ComponentPool {
             basis,
             zeta0: reference.zeta0,
             engine: engine.name(),
+            blocks,
+        })
+    }
+}
+
+/// Version of the on-disk table format and of the quadrature behind it: bump it whenever the
+/// engine's numbers can change, so that stale tables are rebuilt, never read.
+pub const TABLE_VERSION: u32 = 1;
+
+impl BetaTable {
+    /// The key naming this table: dimension, block, N, scales, Sonine components, engine and
+    /// [`TABLE_VERSION`] (also the crate version).
+    fn key_of(spec: &BlockSpec, ks: &[usize], engine: &str) -> String {
+        let k: Vec<String> = ks.iter().map(|x| x.to_string()).collect();
+        format!(
+            "sonine-{}-table{}-{engine}-d{}-l{}-n{}-theta{:016x}-chi{:016x}-ks{}",
+            env!("CARGO_PKG_VERSION"),
+            TABLE_VERSION,
+            spec.d(),
+            spec.l(),
+            spec.n(),
+            spec.theta().to_bits(),
+            spec.chi_theta().to_bits(),
+            k.join("_")
+        )
+    }
+
+    /// The exact bytes of the table (little-endian): key, sizes, orders, nodes, weights and
+    /// every matrix element, so that a table read back is bit-identical to the one built.
+    fn to_bytes(&self, key: &str) -> Vec<u8> {
+        let mut b = Vec::new();
+        let put = |b: &mut Vec<u8>, x: u64| b.extend_from_slice(&x.to_le_bytes());
+        put(&mut b, key.len() as u64);
+        b.extend_from_slice(key.as_bytes());
+        let n = self.spec.n();
+        put(&mut b, self.nodes.len() as u64);
+        put(&mut b, self.ks.len() as u64);
+        put(&mut b, n as u64);
+        match self.orders {
+            Some(o) => {
+                for x in [1, o.hermite, o.hermite_half, o.radial, o.angular] {
+                    put(&mut b, x as u64);
+                }
+            }
+            None => {
+                for _ in 0..5 {
+                    put(&mut b, 0);
+                }
+            }
+        }
+        for x in self.nodes.iter().chain(&self.weights) {
+            put(&mut b, x.to_bits());
+        }
+        for per_node in &self.data {
+            for m in per_node {
+                for j in 0..n {
+                    for i in 0..n {
+                        put(&mut b, m[(i, j)].to_bits());
+                    }
+                }
+            }
+        }
+        b
+    }
+
+    /// The table stored in `bytes` if it is complete and carries exactly `key` (None otherwise:
+    /// a foreign, truncated or stale file is rebuilt).
+    fn from_bytes(bytes: &[u8], key: &str, spec: &BlockSpec, ks: &[usize]) -> Option<Self> {
+        let mut pos = 0usize;
+        let mut get = || -> Option<u64> {
+            let x = bytes.get(pos..pos + 8)?;
+            pos += 8;
+            Some(u64::from_le_bytes(x.try_into().ok()?))
+        };
+        let klen = get()? as usize;
+        drop(get);
+        let kb = bytes.get(8..8 + klen)?;
+        if kb != key.as_bytes() {
+            return None;
+        }
+        let mut pos = 8 + klen;
+        let mut get = || -> Option<u64> {
+            let x = bytes.get(pos..pos + 8)?;
+            pos += 8;
+            Some(u64::from_le_bytes(x.try_into().ok()?))
+        };
+        let (m, nk, n) = (get()? as usize, get()? as usize, get()? as usize);
+        if m != node_count(spec.l(), spec.n()) || nk != ks.len() || n != spec.n() {
+            return None;
+        }
+        let o: Vec<usize> = (0..5)
+            .map(|_| get().map(|x| x as usize))
+            .collect::<Option<_>>()?;
+        let orders = (o[0] == 1).then_some(QuadratureOrders {
+            hermite: o[1],
+            hermite_half: o[2],
+            radial: o[3],
+            angular: o[4],
+        });
+        let mut f = || get().map(f64::from_bits);
+        let nodes: Vec<f64> = (0..m).map(|_| f()).collect::<Option<_>>()?;
+        let weights: Vec<f64> = (0..m).map(|_| f()).collect::<Option<_>>()?;
+        let mut data = Vec::with_capacity(m);
+        for _ in 0..m {
+            let mut per = Vec::with_capacity(nk);
+            for _ in 0..nk {
+                let mut mat = Mat::<f64>::zeros(n, n);
+                for j in 0..n {
+                    for i in 0..n {
+                        mat[(i, j)] = f()?;
+                    }
+                }
+                per.push(mat);
+            }
+            data.push(per);
+        }
+        if f().is_some() {
+            return None;
+        }
+        Some(Self {
+            spec: *spec,
+            ks: ks.to_vec(),
+            nodes,
+            weights,
+            data,
+            orders,
+        })
+    }
+}
+
+/// One shared table slot: built once, by whichever thread asks first.
+type Slot =
+    std::sync::Arc<std::sync::OnceLock<std::result::Result<std::sync::Arc<BetaTable>, String>>>;
+
+/// Tables in beta shared by every alpha of a sweep, kept in memory and, when a directory is
+/// given, on disk (one file per table, named by its key: d, l, N, theta, chi scale, Sonine
+/// components, engine, [`TABLE_VERSION`] and crate version). A table read from disk is
+/// bit-identical to the one built, so a sweep gives the same bytes with a cold cache, a warm
+/// cache or none. Each table is built once even when several threads ask for it; which thread
+/// builds it does not change its content (its nodes and assemblies are fixed by its key).
+#[derive(Debug, Default)]
+pub struct TableStore {
+    dir: Option<std::path::PathBuf>,
+    slots: std::sync::Mutex<std::collections::HashMap<String, Slot>>,
+}
+
+impl TableStore {
+    /// A store kept on disk under `dir` (created when first written), or in memory only (None).
+    pub fn new(dir: Option<std::path::PathBuf>) -> Self {
+        Self {
+            dir,
+            slots: Default::default(),
+        }
+    }
+
+    /// The table of block `spec` (its beta ignored) for the components `ks`: from memory, from
+    /// the disk cache, or built with `engine` (and written to the cache; a failed write only
+    /// loses the cache, never the result).
+    pub fn table(
+        &self,
+        spec: &BlockSpec,
+        ks: &[usize],
+        engine: &dyn CollisionEngine,
+    ) -> Result<std::sync::Arc<BetaTable>> {
+        let key = BetaTable::key_of(spec, ks, engine.name());
+        let slot = {
+            let mut m = self
+                .slots
+                .lock()
+                .map_err(|_| SonineError::InvalidParameter("table store poisoned".into()))?;
+            m.entry(key.clone()).or_default().clone()
+        };
+        let got = slot.get_or_init(|| {
+            let path = self.dir.as_ref().map(|d| d.join(format!("{key}.bin")));
+            if let Some(p) = &path {
+                if let Ok(bytes) = std::fs::read(p) {
+                    if let Some(t) = BetaTable::from_bytes(&bytes, &key, spec, ks) {
+                        return Ok(std::sync::Arc::new(t));
+                    }
+                }
+            }
+            let t = BetaTable::new(spec, ks, engine).map_err(|e| e.to_string())?;
+            if let (Some(p), Some(d)) = (&path, &self.dir) {
+                let tmp = d.join(format!("{key}.tmp{}", std::process::id()));
+                let ok = std::fs::create_dir_all(d).is_ok()
+                    && std::fs::write(&tmp, t.to_bytes(&key)).is_ok();
+                if ok {
+                    let _ = std::fs::rename(&tmp, p);
+                } else {
+                    let _ = std::fs::remove_file(&tmp);
+                }
+            }
+            Ok(std::sync::Arc::new(t))
+        });
+        got.clone().map_err(SonineError::InvalidParameter)
+    }
+}
+
+impl Components {
+    /// The components at `alpha` of blocks `ls` interpolated from the tables of `store` (exact
+    /// polynomials in beta, see [`BetaTable`]), all at basis size N and scale theta.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_tables(
+        store: &TableStore,
+        d: usize,
+        alpha: f64,
+        ls: &[usize],
+        basis: usize,
+        theta: f64,
+        chi_theta: f64,
+        ks: &[usize],
+        engine: &dyn CollisionEngine,
+    ) -> Result<Self> {
+        check_alpha(alpha)?;
+        let beta = 0.5 * (1.0 + alpha);
+        let blocks = ls
+            .iter()
+            .map(|&l| {
+                let spec = BlockSpec::new(d, l, 1.0, theta, basis, chi_theta)?;
+                let t = store.table(&spec, ks, engine)?;
+                Ok((l, t.eval(beta), t.orders))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Self {
+            d,
+            alpha,
+            theta,
+            basis,
+            chi_theta,
+            engine: engine.name(),
+            ks: ks.to_vec(),
             blocks,
         })
     }
