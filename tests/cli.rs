@@ -613,8 +613,8 @@ fn refusal(args: &[&str]) -> String {
 
 /// One default alpha for every subcommand that takes `--alpha`, and `converge` studies the
 /// same basis scales as `transport --basis auto`, the library's `AutoOptions` (before: alpha
-/// 0.8 in transport and spectrum, 0.7 in converge, 0.9 in hcs and modes; converge theta = 1
-/// only).
+/// 0.8 in transport and spectrum, 0.7 in converge, 0.9 in hcs, modes, profile and dsmc;
+/// converge theta = 1 only).
 #[test]
 fn defaults_are_shared() {
     let alpha = |v: &serde_json::Value| v["alpha"].as_f64().unwrap();
@@ -626,8 +626,18 @@ fn defaults_are_shared() {
         &["converge", "--basis", "2:3", "--quiet", "--json"],
         &["hcs", "--terms", "3", "--json"],
         &["modes", "--k", "0", "--basis", "3", "--lmax", "3", "--json"],
+        &["profile", "--points", "3", "--json"],
     ] {
         assert_eq!(alpha(&json(args)), want, "{args:?}");
+    }
+    // the simulations too (before: 0.9), read from their help to avoid running them
+    for sub in ["hcs", "vibrated"] {
+        let (code, help, _) = run(SONINE, &["dsmc", sub, "--help"]);
+        assert_eq!(code, 0);
+        let at = help.find("--alpha").expect("dsmc takes --alpha");
+        let rest = &help[at..];
+        let default = rest.find("[default: ").map(|i| &rest[i + 10..]).unwrap();
+        assert!(default.starts_with("0.8]"), "dsmc {sub}: {}", &rest[..80]);
     }
     let thetas = sonine::convergence::AutoOptions::default().thetas;
     let conv = json(&["converge", "--basis", "2:3", "--quiet", "--json"]);
