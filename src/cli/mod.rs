@@ -18,7 +18,7 @@ mod spectrum;
 mod transport;
 
 use bench_accuracy::{run_bench_accuracy, BenchAccuracyArgs};
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 use converge::{run_converge, ConvergeArgs};
 use dsmc::{run_dsmc, DsmcArgs};
 use hcs::{run_hcs, HcsArgs};
@@ -135,26 +135,67 @@ fn emit(r: Result<String>) -> i32 {
     }
 }
 
+/// Run one parsed subcommand: its output (table, CSV or JSON) as a string.
+fn dispatch(cli: &Cli) -> Result<String> {
+    faer::set_global_parallelism(faer::Par::Seq);
+    match &cli.command {
+        Command::Spectrum(a) => run_spectrum(a),
+        Command::Hcs(a) => run_hcs(a),
+        Command::Transport(a) => run_transport(a),
+        Command::Converge(a) => run_converge(a),
+        Command::BenchAccuracy(a) => run_bench_accuracy(a),
+        Command::Profile(a) => run_profile(a),
+        Command::Modes(a) => run_modes(a, &sonine::collision::gauss::GaussEngine::default()),
+        Command::Dsmc(a) => run_dsmc(a),
+    }
+}
+
 /// Entry point of the `sonine` binary; returns the process exit status.
 pub fn main_sonine(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
     let cli: Cli = match parse_or_exit(args) {
         Ok(c) => c,
         Err(code) => return code,
     };
-    faer::set_global_parallelism(faer::Par::Seq);
-    match cli.command {
-        Command::Spectrum(a) => emit(run_spectrum(&a)),
-        Command::Hcs(a) => emit(run_hcs(&a)),
-        Command::Transport(a) => emit(run_transport(&a)),
-        Command::Converge(a) => emit(run_converge(&a)),
-        Command::BenchAccuracy(a) => emit(run_bench_accuracy(&a)),
-        Command::Profile(a) => emit(run_profile(&a)),
-        Command::Modes(a) => emit(run_modes(
-            &a,
-            &sonine::collision::gauss::GaussEngine::default(),
-        )),
-        Command::Dsmc(a) => emit(run_dsmc(&a)),
-    }
+    emit(dispatch(&cli))
+}
+
+/// Why an in-process run ([`run_in_process`]) gave no output.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunError {
+    /// The arguments were refused (clap) or a parameter is out of range: bad input. The message
+    /// is the one line the binary prints after `error: `.
+    Input(String),
+    /// The computation itself failed (no convergence, no certified value, no steady profile,
+    /// a linear-algebra failure), with the library's message.
+    Computation(String),
+}
+
+/// Run `sonine ARGS...` inside the calling process and return what the binary would print on
+/// stdout (the Python bindings' route, so that they share the command line's defaults,
+/// refusals, verdicts and serialisation: the same inputs give the same bytes). `args` excludes
+/// the program name. `--help` and `--version` are input errors here (there is no terminal).
+pub fn run_in_process<I, S>(args: I) -> std::result::Result<String, RunError>
+where
+    I: IntoIterator<Item = S>,
+    S: Into<std::ffi::OsString>,
+{
+    let argv =
+        std::iter::once(std::ffi::OsString::from("sonine")).chain(args.into_iter().map(Into::into));
+    let cli = negative_numbers(Cli::command())
+        .try_get_matches_from(argv)
+        .and_then(|m| <Cli as clap::FromArgMatches>::from_arg_matches(&m))
+        .map_err(|e| RunError::Input(one_line(e.to_string().trim_start_matches("error: "))))?;
+    dispatch(&cli).map_err(|e| {
+        use sonine::error::SonineError as E;
+        let msg = one_line(&e.to_string());
+        match e {
+            E::LinearAlgebra(_)
+            | E::NoConvergence(_)
+            | E::NoCertifiedValue(_)
+            | E::NoSteadyProfile(_) => RunError::Computation(msg),
+            _ => RunError::Input(msg),
+        }
+    })
 }
 
 /// Standalone `spectrum` binary: same arguments as `sonine spectrum`.

@@ -1,0 +1,42 @@
+"""sonine: the linearized inelastic Boltzmann equation of a dilute granular gas around its
+homogeneous cooling state, solved by a spectral Sonine (Laguerre) Galerkin method, in-process.
+
+Scenes (keyword options as in the ``sonine`` command line, same defaults and verdicts):
+``transport``, ``spectrum``, ``hcs``, ``profile``, ``modes``, ``dsmc_hcs``, ``dsmc_vibrated``.
+Sweeps through dask.distributed: ``sweep``, ``dsmc_replicas`` (module ``sonine.sweep``).
+Bad input raises ``ValueError``, a failed computation ``RuntimeError``, with the library's
+message. Units: docs/theory.md of the repository (reduced coefficients kappa*, mu*, eta*; rates
+in units of nu0; scaled vibrated-gas variables).
+"""
+
+from ._core import Estimate, build_args, run_text
+from ._sonine import __version__
+from .scenes import (
+    Block,
+    Branch,
+    Coefficient,
+    DsmcHcs,
+    DsmcVibrated,
+    Hcs,
+    Modes,
+    Profile,
+    Spectrum,
+    Transport,
+    TransportPoint,
+    dsmc_hcs,
+    dsmc_vibrated,
+    hcs,
+    modes,
+    profile,
+    spectrum,
+    transport,
+)
+from .sweep import Combined, Replicas, Sweep, combine, dsmc_replicas, sweep
+
+__all__ = [
+    "__version__", "Estimate", "build_args", "run_text",
+    "Block", "Branch", "Coefficient", "DsmcHcs", "DsmcVibrated", "Hcs", "Modes", "Profile",
+    "Spectrum", "Transport", "TransportPoint",
+    "dsmc_hcs", "dsmc_vibrated", "hcs", "modes", "profile", "spectrum", "transport",
+    "Combined", "Replicas", "Sweep", "combine", "dsmc_replicas", "sweep",
+]

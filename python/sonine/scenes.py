@@ -1,0 +1,357 @@
+"""The scenes: transport, spectrum, hcs, profile, modes, dsmc_hcs, dsmc_vibrated.
+
+Each function takes the command line's options as keyword arguments (``auto_max=16`` is
+``--auto-max 16``; ``True`` for a flag), runs the library in-process with the CLI's defaults
+(alpha = 0.8, the default study theta = 1, 1.5, 2, ...) and returns a typed result. Units are
+the library's: reduced transport coefficients kappa* = kappa/kappa0, mu* = n mu/(T kappa0),
+eta* = eta/eta0 (docs/theory.md); rates in units of the collision frequency nu0; profiles in
+the scaled variables z~ = z m g/T0, T~ = T/T0, n~ = n sigma^(d-1) T0/(m g), q~ = q/(kappa0 m g).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Optional, Sequence, Union
+
+import numpy as np
+
+from ._core import Estimate, estimate, nan, run_json
+
+QUANTITIES = ("kappa", "mu", "eta")
+
+
+@dataclass(frozen=True)
+class Coefficient:
+    """One transport coefficient with its verdict (docs/verdicts.md).
+
+    ``value`` and ``error`` are None when the verdict withholds the value; ``galerkin`` is the raw
+    Galerkin value at the largest N used (always present for a fixed N)."""
+
+    quantity: str
+    value: Optional[float]
+    error: Optional[float]
+    status: str
+    reason: Optional[str] = None
+    theta: Optional[float] = None
+    window: Optional[List[int]] = None
+    model: Optional[str] = None
+    breakdown_at: Optional[int] = None
+    galerkin: Optional[float] = None
+
+    @classmethod
+    def from_json(cls, d: Dict[str, Any]) -> "Coefficient":
+        names = cls.__dataclass_fields__
+        return cls(**{k: v for k, v in d.items() if k in names})
+
+    @property
+    def estimate(self) -> Estimate:
+        return Estimate(self.value, self.error)
+
+
+@dataclass(frozen=True)
+class TransportPoint:
+    """kappa*, mu*, eta* of the full operator at one alpha, with the closed forms beside them
+    (``approximations``: first_sonine, modified_sonine, single_eigenvalue, mean_free_path)."""
+
+    dim: int
+    alpha: float
+    zeta0: float
+    reference: str
+    coefficients: Dict[str, Coefficient]
+    approximations: Dict[str, Any]
+    raw: Dict[str, Any] = field(repr=False, compare=False)
+
+    @property
+    def kappa(self) -> Optional[Coefficient]:
+        return self.coefficients.get("kappa")
+
+    @property
+    def mu(self) -> Optional[Coefficient]:
+        return self.coefficients.get("mu")
+
+    @property
+    def eta(self) -> Optional[Coefficient]:
+        return self.coefficients.get("eta")
+
+
+@dataclass(frozen=True)
+class Transport:
+    """The points of a transport request, one per alpha; a table in columns via ``columns()`` and
+    ``to_pandas()``."""
+
+    points: List[TransportPoint]
+
+    def __len__(self) -> int:
+        return len(self.points)
+
+    def __getitem__(self, i: int) -> TransportPoint:
+        return self.points[i]
+
+    def __iter__(self):
+        return iter(self.points)
+
+    @property
+    def alpha(self) -> np.ndarray:
+        return np.array([p.alpha for p in self.points])
+
+    def value(self, q: str) -> np.ndarray:
+        """Values of ``q`` (kappa, mu or eta) per alpha, NaN where withheld or not requested."""
+        return np.array([nan(p.coefficients[q].value) if q in p.coefficients else np.nan for p in self.points])
+
+    def error(self, q: str) -> np.ndarray:
+        return np.array([nan(p.coefficients[q].error) if q in p.coefficients else np.nan for p in self.points])
+
+    def status(self, q: str) -> List[Optional[str]]:
+        return [p.coefficients[q].status if q in p.coefficients else None for p in self.points]
+
+    def columns(self) -> Dict[str, Any]:
+        """Column table: dim, alpha, zeta0, then value/error/status per quantity and the first
+        and modified Sonine values."""
+        cols: Dict[str, Any] = {
+            "dim": np.array([p.dim for p in self.points]),
+            "alpha": self.alpha,
+            "zeta0": np.array([p.zeta0 for p in self.points]),
+        }
+        for q in QUANTITIES:
+            if any(q in p.coefficients for p in self.points):
+                cols[f"{q}_star"] = self.value(q)
+                cols[f"{q}_star_err"] = self.error(q)
+                cols[f"{q}_status"] = self.status(q)
+                for key in ("first_sonine", "modified_sonine"):
+                    cols[f"{q}_{key}"] = np.array(
+                        [nan(p.approximations.get(key, {}).get(f"{q}_star")) for p in self.points]
+                    )
+        return cols
+
+    def to_pandas(self):
+        """The column table as a pandas DataFrame (needs pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.columns())
+
+
+def _transport_point(d: Dict[str, Any]) -> TransportPoint:
+    verdicts = d.get("verdict") or {}
+    return TransportPoint(
+        dim=d["dim"],
+        alpha=d["alpha"],
+        zeta0=d["zeta0"],
+        reference=d["reference"],
+        coefficients={q: Coefficient.from_json(v) for q, v in verdicts.items() if v is not None},
+        approximations=d.get("approximations") or {},
+        raw=d,
+    )
+
+
+def transport(dim: int = 3, alpha: Union[float, Sequence[float], str] = 0.8, **options: Any) -> Transport:
+    """Transport coefficients kappa*, mu*, eta* of the full operator with error bars and verdicts
+    (``sonine transport``). ``alpha``: a number, a sequence, or a CLI range ``"0.1:1:0.1"``.
+    Options as in ``sonine transport --help`` (basis, theta, quantities, reference, engine, ...)."""
+    doc = run_json(["transport"], {"dim": dim, "alpha": alpha, **options})
+    return Transport([_transport_point(d) for d in doc])
+
+
+@dataclass(frozen=True)
+class Block:
+    """One Galerkin block: eigenvalues (complex, units of nu0), their condition numbers, and the
+    hydrodynamic modes found in it."""
+
+    l: Any
+    eigenvalues: np.ndarray
+    condition: Optional[np.ndarray]
+    hydrodynamic: List[Dict[str, Any]]
+    raw: Dict[str, Any] = field(repr=False, compare=False)
+
+
+@dataclass(frozen=True)
+class Spectrum:
+    dim: int
+    alpha: float
+    basis: int
+    theta: float
+    zeta0: float
+    blocks: List[Block]
+    raw: Dict[str, Any] = field(repr=False, compare=False)
+
+
+def _complex(pairs: Sequence[Optional[Sequence[float]]]) -> np.ndarray:
+    return np.array([complex(p[0], p[1]) if p is not None else complex(np.nan, np.nan) for p in pairs])
+
+
+def spectrum(dim: int = 3, alpha: float = 0.8, **options: Any) -> Spectrum:
+    """Eigenvalues of the Galerkin blocks of the linearized operator (``sonine spectrum``)."""
+    doc = run_json(["spectrum"], {"dim": dim, "alpha": alpha, **options})
+    blocks = [
+        Block(
+            l=b.get("l"),
+            eigenvalues=_complex(b["eigenvalues"]),
+            condition=None if b.get("condition") is None else np.array(b["condition"], dtype=float),
+            hydrodynamic=b.get("hydrodynamic") or [],
+            raw=b,
+        )
+        for b in doc["blocks"]
+    ]
+    return Spectrum(doc["dim"], doc["alpha"], doc["basis"], doc["theta"], doc["zeta0"], blocks, doc)
+
+
+@dataclass(frozen=True)
+class Hcs:
+    """Self-consistent homogeneous cooling state: Sonine coefficients a_2.. (``a``), zeta0 (units
+    of nu0), the K-sequence and its verdict."""
+
+    dim: int
+    alpha: float
+    a: np.ndarray
+    zeta0: float
+    by_terms: List[Dict[str, Any]]
+    verdict: Dict[str, Any]
+    raw: Dict[str, Any] = field(repr=False, compare=False)
+
+    @property
+    def a2(self) -> float:
+        return float(self.a[0])
+
+
+def hcs(dim: int = 3, alpha: float = 0.8, **options: Any) -> Hcs:
+    """The self-consistent HCS in K Sonine terms (``sonine hcs``)."""
+    doc = run_json(["hcs"], {"dim": dim, "alpha": alpha, **options}, quiet=False)
+    return Hcs(doc["dim"], doc["alpha"], np.array(doc["a"]), doc["zeta0"], doc["by_terms"], doc["verdict"], doc)
+
+
+@dataclass(frozen=True)
+class Profile:
+    """Steady Navier-Stokes profile of the open vibrated gas in scaled variables: arrays ``z``,
+    ``temperature``, ``density``, ``heat_flux``; summary quantities with error bars."""
+
+    dim: int
+    alpha: float
+    z: np.ndarray
+    temperature: np.ndarray
+    density: np.ndarray
+    heat_flux: np.ndarray
+    kappa_star: Estimate
+    mu_star: Estimate
+    z_min: Estimate
+    temperature_min: Estimate
+    q_bottom: Estimate
+    verdict: Dict[str, Any]
+    raw: Dict[str, Any] = field(repr=False, compare=False)
+
+
+def profile(dim: int = 2, alpha: float = 0.8, **options: Any) -> Profile:
+    """The vibrated-gas Navier-Stokes profile (``sonine profile``; ``from_`` for ``--from``)."""
+    if "from_" in options:
+        options["from"] = options.pop("from_")
+    doc = run_json(["profile"], {"dim": dim, "alpha": alpha, **options}, quiet=False)
+    pts = doc["profile"]
+    col = lambda k: np.array([p[k] for p in pts], dtype=float)  # noqa: E731
+    return Profile(
+        doc["dim"],
+        doc["alpha"],
+        col("z"),
+        col("temperature"),
+        col("density"),
+        col("heat_flux"),
+        estimate(doc, "kappa_star"),
+        estimate(doc, "mu_star"),
+        estimate(doc, "z_min"),
+        estimate(doc, "temperature_min"),
+        estimate(doc, "q_bottom"),
+        doc["verdict"],
+        doc,
+    )
+
+
+@dataclass(frozen=True)
+class Branch:
+    """One hydrodynamic branch lambda(k) (units of nu0; k in units of 1/l): eigenvalues complex,
+    NaN where the branch is not followed; ``ns`` the Navier-Stokes prediction."""
+
+    name: str
+    sector: str
+    k: np.ndarray
+    eigenvalues: np.ndarray
+    ns: np.ndarray
+    raw: Dict[str, Any] = field(repr=False, compare=False)
+
+
+@dataclass(frozen=True)
+class Modes:
+    dim: int
+    alpha: float
+    branches: List[Branch]
+    critical: Dict[str, Any]
+    k2_coefficients: List[Dict[str, Any]]
+    raw: Dict[str, Any] = field(repr=False, compare=False)
+
+
+def modes(dim: int = 3, alpha: float = 0.8, **options: Any) -> Modes:
+    """Hydrodynamic modes at finite wavenumber (``sonine modes``)."""
+    doc = run_json(["modes"], {"dim": dim, "alpha": alpha, **options})
+    branches = [
+        Branch(b["name"], b["sector"], np.array(b["k"], dtype=float), _complex(b["eigenvalues"]), _complex(b["ns"]), b)
+        for b in doc["branches"]
+    ]
+    return Modes(doc["dim"], doc["alpha"], branches, doc["critical"], doc.get("k2_coefficients") or [], doc)
+
+
+@dataclass(frozen=True)
+class DsmcHcs:
+    """DSMC of the homogeneous cooling state: a2, a3, zeta0 (units of nu0) with error bars, the
+    speed distribution chi(c) (``histogram``), the verdict; ``seed`` and ``particles`` of the run."""
+
+    dim: int
+    alpha: float
+    particles: int
+    seed: int
+    a2: Estimate
+    a3: Estimate
+    zeta0: Estimate
+    histogram: Dict[str, np.ndarray]
+    verdict: Dict[str, Any]
+    raw: Dict[str, Any] = field(repr=False, compare=False)
+
+
+def dsmc_hcs(dim: int = 3, alpha: float = 0.8, **options: Any) -> DsmcHcs:
+    """DSMC of the cooling state (``sonine dsmc hcs``)."""
+    doc = run_json(["dsmc", "hcs"], {"dim": dim, "alpha": alpha, **options})
+    h = doc.get("histogram") or []
+    hist = {k: np.array([nan(b.get(k)) for b in h]) for k in ("c_lo", "c_hi", "chi", "chi_err")}
+    return DsmcHcs(
+        doc["dim"],
+        doc["alpha"],
+        doc["particles"],
+        doc["seed"],
+        estimate(doc, "a2"),
+        estimate(doc, "a3"),
+        estimate(doc, "zeta0"),
+        hist,
+        doc.get("verdict") or {},
+        doc,
+    )
+
+
+@dataclass(frozen=True)
+class DsmcVibrated:
+    """DSMC of the open vibrated gas: the scaled profile (arrays), mu* measured at the temperature
+    minimum with its error bar, the verdict."""
+
+    dim: int
+    alpha: float
+    seed: int
+    profile: Dict[str, np.ndarray]
+    mu_star: Estimate
+    verdict: Dict[str, Any]
+    raw: Dict[str, Any] = field(repr=False, compare=False)
+
+
+def dsmc_vibrated(dim: int = 2, alpha: float = 0.8, **options: Any) -> DsmcVibrated:
+    """DSMC of the open vibrated gas (``sonine dsmc vibrated``)."""
+    doc = run_json(["dsmc", "vibrated"], {"dim": dim, "alpha": alpha, **options})
+    pts = doc.get("profile") or []
+    keys = sorted({k for p in pts for k, v in p.items() if isinstance(v, (int, float)) or v is None})
+    prof = {k: np.array([nan(p.get(k)) for p in pts]) for k in keys}
+    return DsmcVibrated(
+        doc["dim"], doc["alpha"], doc.get("seed", options.get("seed", 1)), prof, estimate(doc, "mu_star"),
+        doc.get("verdict") or {}, doc,
+    )
