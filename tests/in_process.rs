@@ -1,0 +1,56 @@
+//! Kind: agreement of two routes. `sonine::cli::run_in_process` (the Python bindings' route)
+//! prints the same bytes as the binary, and sorts its failures into bad input and failed
+//! computations as the Python package maps them to ValueError and RuntimeError.
+
+use sonine::cli::{run_in_process, RunError};
+use std::process::Command;
+
+const SONINE: &str = env!("CARGO_BIN_EXE_sonine");
+
+#[test]
+fn in_process_output_is_the_binarys_stdout() {
+    for args in [
+        &[
+            "transport",
+            "--dim",
+            "2",
+            "--alpha",
+            "0.6,0.9",
+            "--json",
+            "--quiet",
+        ][..],
+        &["transport", "--alpha", "0.7"],
+        &["spectrum", "--basis", "4", "--csv"],
+        &["hcs", "--terms", "4", "--json"],
+        &["profile", "--points", "5", "--json"],
+    ] {
+        let out = Command::new(SONINE).args(args).output().unwrap();
+        assert!(out.status.success(), "{args:?}");
+        let got = run_in_process(args.iter().copied()).unwrap();
+        assert_eq!(
+            format!("{got}\n"),
+            String::from_utf8(out.stdout).unwrap(),
+            "{args:?}"
+        );
+    }
+}
+
+#[test]
+fn failures_are_sorted_into_input_and_computation() {
+    for args in [
+        &["transport", "--alpha", "1.5"][..],
+        &["transport", "--thta", "2"],
+        &["transport", "--samples", "100"],
+        &["--help"],
+    ] {
+        match run_in_process(args.iter().copied()) {
+            Err(RunError::Input(m)) => assert!(!m.contains('\n') && !m.is_empty(), "{m}"),
+            other => panic!("{args:?}: {other:?}"),
+        }
+    }
+    // mu* at d = 2, alpha = 0.35 has no certified value: the computation, not the input, failed
+    match run_in_process(["profile", "--alpha", "0.35"]) {
+        Err(RunError::Computation(m)) => assert!(m.contains("no certified value"), "{m}"),
+        other => panic!("{other:?}"),
+    }
+}
