@@ -13,7 +13,7 @@ use serde::Serialize;
 use sonine::dsmc::hcs::{HcsConfig, HistBin};
 use sonine::dsmc::stats::Verdict;
 use sonine::dsmc::vibrated::{
-    interior_start, MuStarReferences, ProfilePoint, VibratedConfig, Wall,
+    interior_start, LocalPoint, MuStarReferences, ProfilePoint, VibratedConfig, Wall,
 };
 use sonine::error::{Result, SonineError};
 use sonine::estimate::Estimate;
@@ -436,6 +436,14 @@ struct DsmcVibratedOut {
     grid: sonine::dsmc::vibrated::Grid,
     t0: f64,
     t0_err: Option<f64>,
+    /// T extrapolated to the wall: the temperature unit of `profile`.
+    t_wall: f64,
+    t_wall_err: Option<f64>,
+    /// q_z extrapolated to the wall and its relative difference from the injected power.
+    q_wall: Estimate,
+    q_wall_balance: Estimate,
+    /// T_m/T0 with T0 of the lowest cell (grid dependent; a diagnostic).
+    t_m_over_t0: Estimate,
     z_m: f64,
     z_m_err: Option<f64>,
     t_m: f64,
@@ -446,9 +454,14 @@ struct DsmcVibratedOut {
     t_m_scaled_err: Option<f64>,
     mu_star: f64,
     mu_star_err: Option<f64>,
-    mu_star_windows: Vec<(usize, Estimate)>,
+    mu_star_windows: Vec<(String, usize, Estimate)>,
+    mu_star_estimates: sonine::dsmc::vibrated::MuStarEstimates,
     mu_star_regression: Estimate,
     kappa_star_regression: Estimate,
+    /// Local Knudsen numbers, anisotropy and a2 at z_m and along the profile (heights in
+    /// simulation units, as `profile_raw`).
+    local_m: LocalPoint,
+    local: Vec<LocalPoint>,
     references: MuStarReferences,
     energy: EnergyOut,
     dz_over_mfp: f64,
@@ -522,10 +535,15 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
         replicas: a.replicas,
         seed: a.seed,
         units: "profile_raw: m = g = sigma = 1 and T_w = 1 (thermal) or m V_w^2 = 1 (sawtooth); profile: z~ = z m g/T0, n~ = n sigma^(d-1) T0/(m g), T~ = T/T0, q~ = q/(kappa0(T0) m g)",
-        t0_definition: "T0 = measured gas temperature in the lowest cell (the gas at the wall)",
+        t0_definition: "T0 = gas temperature in the lowest cell (grid dependent, a diagnostic); the scaled profile uses T_wall = T extrapolated to the wall (quadratic over one mean free path)",
         grid: r.grid,
         t0: r.t0.value,
         t0_err: r.t0.error,
+        t_wall: r.t_wall.value,
+        t_wall_err: r.t_wall.error,
+        q_wall: r.q_wall,
+        q_wall_balance: r.q_wall_balance,
+        t_m_over_t0: r.t_m_over_t0,
         z_m: r.z_m.value,
         z_m_err: r.z_m.error,
         t_m: r.t_m.value,
@@ -537,6 +555,9 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
         mu_star: r.mu_star.value,
         mu_star_err: r.mu_star.error,
         mu_star_windows: r.mu_star_windows.clone(),
+        mu_star_estimates: r.mu_star_estimates.clone(),
+        local_m: r.local_m,
+        local: r.local.clone(),
         mu_star_regression: r.mu_star_regression,
         kappa_star_regression: r.kappa_star_regression,
         references: refs,
@@ -584,15 +605,72 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
         num(r.grid.z_top, 3),
         num(r.blocking.block_time, 3)
     );
-    let _ = writeln!(s, "T0 (gas at wall) {}   [T_w = 1]", pm(&r.t0));
-    let _ = writeln!(s, "z~_m             {}", pm(&r.z_m_scaled));
-    let _ = writeln!(s, "T~_m             {}", pm(&r.t_m_scaled));
-    let _ = writeln!(s, "mu* (q at z_m)   {}", pm(&r.mu_star));
     let _ = writeln!(
         s,
-        "mu* (NS line)    {}   kappa* (NS line) {}",
+        "T_wall (T at z=0) {}   T0 (lowest cell, diagnostic) {}   [T_w = 1]",
+        pm(&r.t_wall),
+        pm(&r.t0)
+    );
+    let _ = writeln!(
+        s,
+        "q(wall)          {}   injected power {}   q(wall)/injected - 1 = {}",
+        pm(&r.q_wall),
+        pm(&r.power_injected),
+        pm(&r.q_wall_balance)
+    );
+    let _ = writeln!(s, "z~_m             {}", pm(&r.z_m_scaled));
+    let _ = writeln!(
+        s,
+        "T~_m             {}   (T_m/T0 = {})",
+        pm(&r.t_m_scaled),
+        pm(&r.t_m_over_t0)
+    );
+    let m = &r.local_m;
+    let _ = writeln!(
+        s,
+        "at z_m           Kn = l m g/T {}, l/h_n {}, l/h_T {}, l/h_q {}",
+        pm(&m.kn),
+        pm(&m.kn_n),
+        pm(&m.kn_t),
+        pm(&m.kn_q)
+    );
+    let _ = writeln!(
+        s,
+        "at z_m           T_zz/T_xx - 1 {}, a2 {} (cooling state {})",
+        pm(&m.anisotropy),
+        pm(&m.a2),
+        sonine::model::reference::a2_first_sonine(a.dim, a.alpha)
+            .map(|v| num(v, 4))
+            .unwrap_or_else(|_| NO_VALUE.into())
+    );
+    let me = &r.mu_star_estimates;
+    let _ = writeln!(
+        s,
+        "mu* (q at z_m)   {}   systematic +- {} (spread of {} estimators x windows {:?} cells; {} cells per scale height)",
+        pm(&r.mu_star),
+        num(me.systematic, 2),
+        sonine::dsmc::vibrated::ESTIMATORS.len(),
+        me.halves,
+        num(me.cells_per_scale, 3)
+    );
+    for (name, v) in [
+        ("local", &me.local),
+        ("band (5.2)", &me.band),
+        ("gradients", &me.gradients),
+    ] {
+        let _ = writeln!(
+            s,
+            "  {:<14} {}",
+            name,
+            v.iter().map(pm).collect::<Vec<_>>().join(", ")
+        );
+    }
+    let _ = writeln!(
+        s,
+        "mu* (NS line)    {}   kappa* (NS line) {}   kappa* (gradients) {}",
         pm(&r.mu_star_regression),
-        pm(&r.kappa_star_regression)
+        pm(&r.kappa_star_regression),
+        pm(&me.kappa_gradients)
     );
     let _ = writeln!(
         s,
@@ -613,22 +691,26 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
     write_verdict(&mut s, &out.verdict);
     let _ = writeln!(
         s,
-        "\n{:>10}  {:>22}  {:>22}  {:>22}",
-        "z~", "n~", "T~", "q~"
+        "\n{:>10}  {:>22}  {:>22}  {:>22}  {:>9}  {:>9}  {:>9}  {:>9}",
+        "z~", "n~", "T~", "q~", "Kn", "l/h_T", "Tzz/Txx-1", "a2"
     );
     let stride = (r.scaled.len() / 40).max(1);
-    for p in r.scaled.iter().step_by(stride) {
+    for (p, l) in r.scaled.iter().zip(&r.local).step_by(stride) {
         let f = |x: f64, e: Option<f64>| match e {
             Some(e) => with_err(x, e),
             None => num(x, 5),
         };
         let _ = writeln!(
             s,
-            "{:>10}  {:>22}  {:>22}  {:>22}",
+            "{:>10}  {:>22}  {:>22}  {:>22}  {:>9}  {:>9}  {:>9}  {:>9}",
             num(p.z, 4),
             f(p.n, p.n_err),
             f(p.t, p.t_err),
-            f(p.q, p.q_err)
+            f(p.q, p.q_err),
+            num(l.kn.value, 3),
+            num(l.kn_t.value, 3),
+            num(l.anisotropy.value, 3),
+            num(l.a2.value, 3)
         );
     }
     Ok(s)

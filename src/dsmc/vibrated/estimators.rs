@@ -19,6 +19,9 @@
 //! time. [`Observables`] names every estimate, for plain values and for estimates with bars
 //! alike, so no estimate is read back by its position in a vector.
 
+use super::local::{
+    knudsen, wall_values, CellProfile, MinimumPlan, MuStarValues, MAIN_WINDOW, WINDOW_FRACTIONS,
+};
 use super::{Grid, VibratedBlocking};
 use crate::dsmc::stats::{jackknife, tau_int, Verdict, BLOCK_TAUS, MIN_BLOCKS};
 use crate::estimate::Estimate;
@@ -37,6 +40,8 @@ pub(super) struct CellSums {
     pub vz2: f64,
     /// Sum of |v|^2 v_z.
     pub v2vz: f64,
+    /// Sum of |v|^4.
+    pub v4: f64,
     /// Collisions in the cell.
     pub collisions: f64,
 }
@@ -56,12 +61,14 @@ pub(super) struct Sums {
     pub cells: Vec<CellSums>,
 }
 
-/// n sigma^(d-1), T and q_z of a range of cells.
+/// n sigma^(d-1), T, q_z, T_zz/T_xx - 1 and a2 of a range of cells.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct CellValues {
     pub n: f64,
     pub t: f64,
     pub q: f64,
+    pub anisotropy: f64,
+    pub a2: f64,
 }
 
 impl Sums {
@@ -85,6 +92,7 @@ impl Sums {
             a.v2 += b.v2;
             a.vz2 += b.vz2;
             a.v2vz += b.v2vz;
+            a.v4 += b.v4;
             a.collisions += b.collisions;
         }
     }
@@ -97,6 +105,7 @@ impl Sums {
             v2: a.v2 - b.v2,
             vz2: a.vz2 - b.vz2,
             v2vz: a.v2vz - b.v2vz,
+            v4: a.v4 - b.v4,
             collisions: a.collisions - b.collisions,
         };
         Sums {
@@ -119,12 +128,12 @@ impl Sums {
         nz / (self.steps * particles as f64)
     }
 
-    /// n, T, q_z of the cells c0..c1 merged (module docs); T and q are NaN with fewer than two
-    /// particle-steps.
+    /// n, T, q_z, anisotropy and a2 of the cells c0..c1 merged (module docs); all but n are NaN
+    /// with fewer than two particle-steps.
     pub fn values(&self, c0: usize, c1: usize, d: usize, norm: f64, dz: f64) -> CellValues {
-        let mut m = [0.0; 5];
+        let mut m = [0.0; 6];
         for c in &self.cells[c0..c1] {
-            for (mk, x) in m.iter_mut().zip([c.count, c.vz, c.v2, c.vz2, c.v2vz]) {
+            for (mk, x) in m.iter_mut().zip([c.count, c.vz, c.v2, c.vz2, c.v2vz, c.v4]) {
                 *mk += x;
             }
         }
@@ -135,15 +144,30 @@ impl Sums {
                 n,
                 t: f64::NAN,
                 q: f64::NAN,
+                anisotropy: f64::NAN,
+                a2: f64::NAN,
             };
         }
         let u = m[1] / cnt;
         let v2 = m[2] / cnt;
         let vz2 = m[3] / cnt;
         let v2vz = m[4] / cnt;
-        let t = (v2 - u * u) / d as f64;
+        let v4 = m[5] / cnt;
+        let df = d as f64;
+        let t = (v2 - u * u) / df;
         let q = 0.5 * n * (v2vz - u * v2 - 2.0 * u * vz2 + 2.0 * u * u * u);
-        CellValues { n, t, q }
+        // T_zz = <V_z^2>, T_xx = <|v_perp|^2>/(d-1) (no mean transverse velocity)
+        let tzz = vz2 - u * u;
+        let txx = (v2 - vz2) / (df - 1.0);
+        // |V|^4 = (|v|^2 - 2 u v_z + u^2)^2, expanded in the summed moments
+        let big_v4 = v4 - 4.0 * u * v2vz + 4.0 * u * u * vz2 + 2.0 * u * u * v2 - 3.0 * u.powi(4);
+        CellValues {
+            n,
+            t,
+            q,
+            anisotropy: tzz / txx - 1.0,
+            a2: big_v4 / (df * (df + 2.0) * t * t) - 1.0,
+        }
     }
 }
 
@@ -257,7 +281,7 @@ pub(super) fn linear_fit(x: &[f64], y: &[f64]) -> Option<(f64, f64)> {
 
 /// Least-squares polynomial y = sum_k c_k x^k, k < K (x centred by the caller), by Gaussian
 /// elimination with partial pivoting on the normal equations.
-fn poly_fit<const K: usize>(x: &[f64], y: &[f64]) -> Option<[f64; K]> {
+pub(super) fn poly_fit<const K: usize>(x: &[f64], y: &[f64]) -> Option<[f64; K]> {
     if x.len() < K {
         return None;
     }
@@ -292,7 +316,7 @@ fn poly_fit<const K: usize>(x: &[f64], y: &[f64]) -> Option<[f64; K]> {
     Some(std::array::from_fn(|k| m[k][K] / m[k][k]))
 }
 
-fn poly_eval<const K: usize>(c: &[f64; K], x: f64) -> f64 {
+pub(super) fn poly_eval<const K: usize>(c: &[f64; K], x: f64) -> f64 {
     c.iter().rev().fold(0.0, |acc, ck| acc * x + ck)
 }
 
@@ -357,26 +381,44 @@ pub(super) fn fit_minimum(
 pub(super) struct Observables<X> {
     /// n, T, q_z per output bin (simulation units).
     pub profile: Vec<[X; 3]>,
-    /// n~, T~, q~ per output bin (scaled with T0).
+    /// n~, T~, q~ per output bin (scaled with the wall temperature T_wall).
     pub scaled: Vec<[X; 3]>,
-    /// Gas temperature in the lowest cell.
+    /// Per output bin: Kn_p, l/h_n, l/h_T, l/h_q, T_zz/T_xx - 1, a2.
+    pub local: Vec<[X; 6]>,
+    /// Gas temperature in the lowest cell (a diagnostic: it moves with dz).
     pub t0: X,
+    /// T extrapolated to the wall (the temperature unit of the scaled profiles).
+    pub t_wall: X,
+    /// q_z extrapolated to the wall.
+    pub q_wall: X,
+    /// q_wall/(injected power per area) - 1 (zero in the steady state).
+    pub q_wall_balance: X,
     /// Height of the temperature minimum.
     pub z_m: X,
     /// Temperature minimum.
     pub t_m: X,
     /// Heat flux at z_m.
     pub q_m: X,
-    /// mu* at the minimum.
+    /// mu* at the minimum (local estimator, main window).
     pub mu_star: X,
-    /// z_m/T0.
+    /// z_m m g/T_wall.
     pub z_m_scaled: X,
-    /// T_m/T0.
+    /// T_m/T_wall.
     pub t_m_scaled: X,
-    /// Intercept of the Navier-Stokes line.
+    /// T_m/T0 (T0 of the lowest cell, the old scale).
+    pub t_m_over_t0: X,
+    /// Band estimator (5.2), main window.
     pub mu_star_regression: X,
     /// kappa* from its slope.
     pub kappa_star_regression: X,
+    /// Gradient estimator (slope against n' at fixed T'), main window.
+    pub mu_star_gradients: X,
+    /// kappa* from the same fit.
+    pub kappa_star_gradients: X,
+    /// (max - min)/2 of the estimators over the windows.
+    pub mu_star_systematic: X,
+    /// At z_m: Kn_p, l/h_n, l/h_T (curvature), l/h_q, T_zz/T_xx - 1, a2.
+    pub local_m: [X; 6],
     /// Injected power per unit transverse area.
     pub power_injected: X,
     /// Collisional loss per unit transverse area.
@@ -387,30 +429,37 @@ pub(super) struct Observables<X> {
     pub fraction_above_top: X,
     /// Collisions per particle and step.
     pub collisions_per_particle_step: X,
-    /// mu* with the alternative fit half-widths of [`super::WINDOW_HALVES`].
+    /// mu* of every estimator (local, band, gradients) and window, estimator-major.
     pub mu_star_windows: Vec<X>,
 }
 
 impl<X> Observables<X> {
     /// Apply f to every estimate, in one fixed order.
     pub fn map<Y>(&self, f: &mut impl FnMut(&X) -> Y) -> Observables<Y> {
-        let mut triples = |v: &[[X; 3]]| -> Vec<[Y; 3]> {
-            v.iter().map(|[a, b, c]| [f(a), f(b), f(c)]).collect()
-        };
-        let profile = triples(&self.profile);
-        let scaled = triples(&self.scaled);
+        let profile = self.profile.iter().map(|v| v.each_ref().map(&mut *f)).collect();
+        let scaled = self.scaled.iter().map(|v| v.each_ref().map(&mut *f)).collect();
+        let local = self.local.iter().map(|v| v.each_ref().map(&mut *f)).collect();
         Observables {
             profile,
             scaled,
+            local,
             t0: f(&self.t0),
+            t_wall: f(&self.t_wall),
+            q_wall: f(&self.q_wall),
+            q_wall_balance: f(&self.q_wall_balance),
             z_m: f(&self.z_m),
             t_m: f(&self.t_m),
             q_m: f(&self.q_m),
             mu_star: f(&self.mu_star),
             z_m_scaled: f(&self.z_m_scaled),
             t_m_scaled: f(&self.t_m_scaled),
+            t_m_over_t0: f(&self.t_m_over_t0),
             mu_star_regression: f(&self.mu_star_regression),
             kappa_star_regression: f(&self.kappa_star_regression),
+            mu_star_gradients: f(&self.mu_star_gradients),
+            kappa_star_gradients: f(&self.kappa_star_gradients),
+            mu_star_systematic: f(&self.mu_star_systematic),
+            local_m: self.local_m.each_ref().map(&mut *f),
             power_injected: f(&self.power_injected),
             power_dissipated: f(&self.power_dissipated),
             imbalance: f(&self.imbalance),
@@ -429,22 +478,51 @@ impl Observables<f64> {
     }
 }
 
+/// Largest cell in units of the local mean free path l = 1/(c_d n sigma^(d-1)) of the densest
+/// cell (DSMC practice asks dz <= l/3).
+pub const MAX_DZ_OVER_MFP: f64 = 1.0 / 3.0;
+
+/// Fewest cells per local scale height at the minimum for the fits there to resolve it.
+pub const MIN_CELLS_PER_SCALE: f64 = 4.0;
+
 impl Observables<Estimate> {
     /// Flags for the run: no interior minimum (`minimum`), an estimate without a value or an
-    /// error bar, profile bins with gas but without bars, too few blocks.
-    pub fn verdict(&self, minimum: Option<&MinimumIssue>, blocking: &VibratedBlocking) -> Verdict {
+    /// error bar, profile bins with gas but without bars, too few blocks, a grid that does not
+    /// resolve the mean free path (`dz_over_mfp` > [`MAX_DZ_OVER_MFP`]) or the layer at the
+    /// minimum (fewer than [`MIN_CELLS_PER_SCALE`] cells per local scale height), and a heat
+    /// flux at the wall that misses the injected power by more than 3 error bars.
+    pub fn verdict(
+        &self,
+        minimum: Option<&MinimumIssue>,
+        blocking: &VibratedBlocking,
+        dz_over_mfp: f64,
+        cells_per_scale: Option<f64>,
+    ) -> Verdict {
         let mut verdict = Verdict::new();
         if let Some(issue) = minimum {
             verdict.flag(issue.describe());
         }
+        if dz_over_mfp > MAX_DZ_OVER_MFP {
+            verdict.flag(format!(
+                "grid does not resolve the mean free path: dz = {dz_over_mfp:.2} l in the densest cell (at most 1/3)"
+            ));
+        }
+        if let Some(c) = cells_per_scale.filter(|&c| c < MIN_CELLS_PER_SCALE) {
+            verdict.flag(format!(
+                "grid does not resolve the layer at the temperature minimum: {c:.1} cells per local scale height (at least {MIN_CELLS_PER_SCALE})"
+            ));
+        }
         for (name, e) in [
             ("T0", &self.t0),
+            ("T at the wall", &self.t_wall),
+            ("q at the wall", &self.q_wall),
             ("z_m", &self.z_m),
             ("T_m", &self.t_m),
             ("q(z_m)", &self.q_m),
             ("mu*", &self.mu_star),
             ("mu* (Navier-Stokes line)", &self.mu_star_regression),
             ("kappa* (Navier-Stokes line)", &self.kappa_star_regression),
+            ("mu* (gradients)", &self.mu_star_gradients),
             ("injected power", &self.power_injected),
             ("dissipated power", &self.power_dissipated),
             ("power imbalance", &self.imbalance),
@@ -452,15 +530,23 @@ impl Observables<Estimate> {
         ] {
             verdict.require_bar(name, e);
         }
-        let bad_windows: Vec<usize> = super::WINDOW_HALVES
+        if let Some(e) = self.q_wall_balance.error {
+            let v = self.q_wall_balance.value;
+            if v.abs() > 3.0 * e {
+                verdict.flag(format!(
+                    "heat flux at the wall differs from the injected power by {v:+.4} (relative), more than 3 error bars ({e:.1e})"
+                ));
+            }
+        }
+        let bad_windows = self
+            .mu_star_windows
             .iter()
-            .zip(&self.mu_star_windows)
-            .filter(|(_, e)| !e.value.is_finite() || e.error.is_none())
-            .map(|(h, _)| *h)
-            .collect();
-        if !bad_windows.is_empty() {
+            .filter(|e| !e.value.is_finite() || e.error.is_none())
+            .count();
+        if bad_windows > 0 && minimum.is_none() {
             verdict.flag(format!(
-                "mu* without a value or an error bar for the fit half-widths {bad_windows:?} (cells)"
+                "{bad_windows} of {} mu* estimates (estimator x window) without a value or an error bar",
+                self.mu_star_windows.len()
             ));
         }
         let unbarred = self
@@ -495,12 +581,10 @@ pub(super) struct Analysis {
     kt0: f64,
     /// Output bins, ranges of cells.
     pub bins: Vec<(usize, usize)>,
-    /// The coldest cell, or why there is no interior minimum.
-    pub coldest: Result<usize, MinimumIssue>,
+    /// The windows at the minimum, or why there is no interior minimum.
+    pub plan: Result<MinimumPlan, MinimumIssue>,
     /// Cells of the main fit window (empty without a coldest cell).
     pub window: Vec<usize>,
-    /// Cells of the alternative windows.
-    windows: Vec<Vec<usize>>,
 }
 
 impl Analysis {
@@ -516,7 +600,6 @@ impl Analysis {
         kt0: f64,
         profile_bins: usize,
     ) -> Self {
-        let norm = total.density_norm(nz, particles);
         let counts: Vec<f64> = total.cells.iter().map(|c| c.count).collect();
         let all: f64 = counts.iter().sum::<f64>() + total.above_top;
         let mut cum = 0.0;
@@ -533,97 +616,84 @@ impl Analysis {
             .step_by(merge_out)
             .map(|c| (c, (c + merge_out).min(grid.cells)))
             .collect();
-        let t_fine: Vec<f64> = (0..grid.cells)
-            .map(|c| total.values(c, c + 1, d, norm, grid.dz).t)
-            .collect();
-        let coldest = coldest_cell(&counts, &t_fine, top, grid.dz);
-        let span = |h: usize| -> Vec<usize> {
-            let Ok(imin) = coldest else {
-                return Vec::new();
-            };
-            let a = imin.saturating_sub(h).max(1);
-            let b = (a + 2 * h).min(grid.cells.saturating_sub(2)).max(a);
-            (a..=b).collect()
-        };
-        Analysis {
+        let mut a = Analysis {
             grid,
             d,
             nz,
             particles,
             kt0,
             bins,
-            window: span(super::FIT_HALF),
-            windows: super::WINDOW_HALVES.iter().map(|&h| span(h)).collect(),
-            coldest,
+            plan: Err(MinimumIssue::NoGas),
+            window: Vec::new(),
+        };
+        let cp = a.cells(total);
+        a.plan = MinimumPlan::new(&cp, top);
+        if let Ok(p) = &a.plan {
+            a.window = p.cells(p.halves[MAIN_WINDOW], grid.cells);
         }
+        a
     }
 
-    fn zc(&self, c: usize) -> f64 {
-        (c as f64 + 0.5) * self.grid.dz
-    }
-
-    /// The minimum of the cubic fits over `cells` (centred on the coldest cell).
-    fn minimum(&self, s: &Sums, norm: f64, cells: &[usize]) -> Result<Minimum, MinimumIssue> {
-        let imin = self.coldest?;
-        let zs: Vec<f64> = cells.iter().map(|&c| self.zc(c)).collect();
-        let v: Vec<CellValues> = cells
-            .iter()
-            .map(|&c| s.values(c, c + 1, self.d, norm, self.grid.dz))
+    /// The cell values of one set of sums.
+    fn cells(&self, s: &Sums) -> CellProfile {
+        let norm = s.density_norm(self.nz, self.particles);
+        let v: Vec<CellValues> = (0..self.grid.cells)
+            .map(|c| s.values(c, c + 1, self.d, norm, self.grid.dz))
             .collect();
-        let ts: Vec<f64> = v.iter().map(|v| v.t).collect();
-        let qs: Vec<f64> = v.iter().map(|v| v.q).collect();
-        fit_minimum(self.zc(imin), &zs, &ts, &qs)
+        CellProfile {
+            dz: self.grid.dz,
+            n: v.iter().map(|x| x.n).collect(),
+            t: v.iter().map(|x| x.t).collect(),
+            q: v.iter().map(|x| x.q).collect(),
+            anisotropy: v.iter().map(|x| x.anisotropy).collect(),
+            a2: v.iter().map(|x| x.a2).collect(),
+        }
     }
 
     /// Why the full data give no minimum (None when they do).
     pub fn minimum_issue(&self, total: &Sums) -> Option<MinimumIssue> {
-        let norm = total.density_norm(self.nz, self.particles);
-        self.minimum(total, norm, &self.window).err()
+        match &self.plan {
+            Err(e) => Some(*e),
+            Ok(p) => p.minimum(&self.cells(total)).err(),
+        }
     }
 
     /// Every estimate from one set of sums (NaN where a fit fails).
     pub fn measure(&self, s: &Sums) -> Observables<f64> {
         let (d, dz, kt0) = (self.d, self.grid.dz, self.kt0);
         let norm = s.density_norm(self.nz, self.particles);
-        let t0 = s.values(0, 1, d, norm, dz).t;
+        let cp = self.cells(s);
+        let t0 = cp.t[0];
+        let (t_wall, q_wall) = wall_values(&cp, d).unwrap_or((f64::NAN, f64::NAN));
         let vals: Vec<CellValues> = self
             .bins
             .iter()
             .map(|&(a, b)| s.values(a, b, d, norm, dz))
             .collect();
-        let k0 = kt0 * (2.0 * t0).sqrt();
-        let nan = Minimum {
-            z: f64::NAN,
-            t: f64::NAN,
-            q: f64::NAN,
-        };
-        let m = self.minimum(s, norm, &self.window).unwrap_or(nan);
-        let mu_of = |m: &Minimum| m.q / (kt0 * (2.0 * m.t).sqrt());
-        let mu_star_windows = self
-            .windows
-            .iter()
-            .map(|w| mu_of(&self.minimum(s, norm, w).unwrap_or(nan)))
-            .collect();
-        // regression of q/kappa0(T) on T' = dT/dz (central differences): NS gives
-        // q/(kappa0(T) m g) = mu* - (kappa* - mu*) T'/(m g); the intercept is the value at T' = 0
-        let tt = |c: usize| s.values(c, c + 1, d, norm, dz).t;
-        let rx: Vec<f64> = self
-            .window
-            .iter()
-            .map(|&c| (tt(c + 1) - tt(c - 1)) / (2.0 * dz))
-            .collect();
-        let ry: Vec<f64> = self
-            .window
-            .iter()
-            .map(|&c| {
-                let v = s.values(c, c + 1, d, norm, dz);
-                v.q / (kt0 * (2.0 * v.t).sqrt())
+        let centre = |&(a, b): &(usize, usize)| 0.5 * (a + b) as f64 * dz;
+        let local: Vec<[f64; 6]> = (0..vals.len())
+            .map(|i| {
+                let (lo, hi) = (i.saturating_sub(1), (i + 1).min(vals.len() - 1));
+                let h = centre(&self.bins[hi]) - centre(&self.bins[lo]);
+                let (a, b) = (&vals[lo], &vals[hi]);
+                let v = &vals[i];
+                let dv = [(b.n - a.n) / h, (b.t - a.t) / h, (b.q - a.q) / h];
+                let k = knudsen(d, [v.n, v.t, v.q], dv);
+                [k[0], k[1], k[2], k[3], v.anisotropy, v.a2]
             })
             .collect();
-        let (mu_reg, kappa) = match linear_fit(&rx, &ry) {
-            Some((a, b)) => (a, a - b),
-            None => (f64::NAN, f64::NAN),
+        let k0 = kt0 * (2.0 * t_wall).sqrt();
+        let mv = match &self.plan {
+            Ok(p) => Some(p.measure(&cp, d, kt0)),
+            Err(_) => None,
         };
+        let nan3 = || vec![f64::NAN; WINDOW_FRACTIONS.len()];
+        let by = mv
+            .as_ref()
+            .map(|m| m.by_estimator.clone())
+            .unwrap_or_else(|| [nan3(), nan3(), nan3()]);
+        let get = |f: &dyn Fn(&MuStarValues) -> f64| mv.as_ref().map_or(f64::NAN, f);
+        let (z_m, t_m, q_m) = (get(&|m| m.z_m), get(&|m| m.t_m), get(&|m| m.q_m));
         let time = s.steps * self.grid.dt;
         let scale = self.nz / self.particles as f64;
         let pin = scale * s.injected / time;
@@ -633,24 +703,40 @@ impl Analysis {
             profile: vals.iter().map(|v| [v.n, v.t, v.q]).collect(),
             scaled: vals
                 .iter()
-                .map(|v| [v.n * t0, v.t / t0, v.q / k0])
+                .map(|v| [v.n * t_wall, v.t / t_wall, v.q / k0])
                 .collect(),
+            local,
             t0,
-            z_m: m.z,
-            t_m: m.t,
-            q_m: m.q,
-            mu_star: mu_of(&m),
-            z_m_scaled: m.z / t0,
-            t_m_scaled: m.t / t0,
-            mu_star_regression: mu_reg,
-            kappa_star_regression: kappa,
+            t_wall,
+            q_wall,
+            q_wall_balance: q_wall / pin - 1.0,
+            z_m,
+            t_m,
+            q_m,
+            mu_star: by[0][MAIN_WINDOW],
+            z_m_scaled: z_m / t_wall,
+            t_m_scaled: t_m / t_wall,
+            t_m_over_t0: t_m / t0,
+            mu_star_regression: by[1][MAIN_WINDOW],
+            kappa_star_regression: get(&|m| m.kappa_band),
+            mu_star_gradients: by[2][MAIN_WINDOW],
+            kappa_star_gradients: get(&|m| m.kappa_gradients),
+            mu_star_systematic: get(&|m| m.systematic()),
+            local_m: [
+                get(&|m| m.kn_p),
+                get(&|m| m.kn_n),
+                get(&|m| m.kn_t),
+                get(&|m| m.kn_q),
+                get(&|m| m.anisotropy),
+                get(&|m| m.a2),
+            ],
             power_injected: pin,
             power_dissipated: pdis,
             imbalance: (pin - pdis) / pin,
             fraction_above_top: s.above_top / per_particle_step,
             collisions_per_particle_step: 2.0 * s.cells.iter().map(|c| c.collisions).sum::<f64>()
                 / per_particle_step,
-            mu_star_windows,
+            mu_star_windows: by.into_iter().flatten().collect(),
         }
     }
 
@@ -819,7 +905,7 @@ mod tests {
         };
         let total = synthetic_sums(60, &|z| 1.0 - 0.1 * z, grid.dz);
         let a = Analysis::new(&total, grid, 2, 1.0, 1000, 1.0, 400);
-        assert!(matches!(a.coldest, Err(MinimumIssue::AtEdge { .. })));
+        assert!(matches!(a.plan, Err(MinimumIssue::AtEdge { .. })));
         assert!(a.minimum_issue(&total).is_some());
         let o = a.measure(&total);
         assert!(o.mu_star.is_nan() && o.z_m.is_nan());

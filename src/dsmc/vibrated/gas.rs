@@ -174,9 +174,11 @@ impl<const D: usize> Gas<D> {
         }
     }
 
-    /// Add the current state to the sums.
-    fn accumulate(&self, grid: &Grid, s: &mut Sums) {
-        s.steps += 1.0;
+    /// Add the current state to the sums with weight w (the run samples each step twice, before
+    /// and after the collision stage, with w = 1/2 each: the average of the two is the state
+    /// half-way through the collision stage, second order in dt).
+    fn accumulate(&self, grid: &Grid, s: &mut Sums, w: f64) {
+        s.steps += w;
         for c in 0..grid.cells {
             let o: &mut CellSums = &mut s.cells[c];
             for i in self.start[c]..self.start[c + 1] {
@@ -185,14 +187,15 @@ impl<const D: usize> Gas<D> {
                 for vk in &self.v {
                     v2 += vk[i] * vk[i];
                 }
-                o.count += 1.0;
-                o.vz += vz;
-                o.v2 += v2;
-                o.vz2 += vz * vz;
-                o.v2vz += v2 * vz;
+                o.count += w;
+                o.vz += w * vz;
+                o.v2 += w * v2;
+                o.vz2 += w * vz * vz;
+                o.v2vz += w * v2 * vz;
+                o.v4 += w * v2 * v2;
             }
         }
-        s.above_top += (self.start[grid.cells + 1] - self.start[grid.cells]) as f64;
+        s.above_top += w * (self.start[grid.cells + 1] - self.start[grid.cells]) as f64;
     }
 
     /// Run `steps` steps, accumulating into `sums` (the run cut into `sums.len()` equal chunks)
@@ -214,10 +217,13 @@ impl<const D: usize> Gas<D> {
             self.flight(grid.dt, p.wall);
             self.sort(grid);
             let k = (step * chunks / steps).min(chunks - 1);
+            if let Some(s) = sums.as_mut() {
+                self.accumulate(grid, &mut s[k], 0.5);
+            }
             self.collide(grid, p, sums.as_mut().map(|s| &mut s[k]));
             if let Some(s) = sums.as_mut() {
                 let sk = &mut s[k];
-                self.accumulate(grid, sk);
+                self.accumulate(grid, sk, 0.5);
                 sk.injected += self.injected - inj0;
                 sk.dissipated += self.dissipated - dis0;
             }

@@ -1,11 +1,11 @@
 //! Choice of the collision grid and time step of the vibrated gas.
 //!
 //! Given `dz` and `dt`, the grid has ceil(20/dz) cells (at most `max_cells`). Otherwise the
-//! first half of the burn-in runs on a conservative grid (dz0 = cell_mfp/(8 Nz), a guess of a
-//! quarter of the smallest mean free path, and dt0 = collision_prob/(4 b_d Nz)); its second half
-//! measures the densest cell, n_max sigma^(d-1), and the largest collision frequency per
+//! first half of the burn-in runs on a conservative grid (dz0 = cell_mfp/(8 c_d Nz), a guess of
+//! cell_mfp times the smallest mean free path, and dt0 = collision_prob/(4 b_d Nz)); its second
+//! half measures the densest cell, n_max sigma^(d-1), and the largest collision frequency per
 //! particle, nu_max (cells with at least 100 particle-steps). Then dz = cell_mfp l_min with
-//! l_min = 1/n_max, dt = collision_prob/nu_max (at most 10 dz0), and the grid top is 1.5 times
+//! l_min = 1/(c_d n_max) the hard-sphere mean free path ([`super::mfp_constant`]), dt = collision_prob/nu_max (at most 10 dz0), and the grid top is 1.5 times
 //! the height below which 99.9% of the particles were found (at most `max_cells` cells).
 
 use super::estimators::Sums;
@@ -51,7 +51,8 @@ pub(super) fn choose<const D: usize>(
     }
     let n = cfg.particles;
     // guesses: densest n sigma^(d-1) ~ 8 Nz, collision frequency ~ 4 b_d Nz
-    let dz0 = cfg.dz.unwrap_or(cfg.cell_mfp / (8.0 * cfg.nz));
+    let cd = super::mfp_constant(D).unwrap_or(2.0);
+    let dz0 = cfg.dz.unwrap_or(cfg.cell_mfp / (8.0 * cd * cfg.nz));
     let dt0 = cfg
         .dt
         .unwrap_or(cfg.collision_prob / (4.0 * kernel_hemisphere(D) * cfg.nz));
@@ -90,7 +91,7 @@ pub(super) fn choose<const D: usize>(
             found = true;
         }
     }
-    let dz = cfg.dz.unwrap_or(cfg.cell_mfp / nmax.max(1e-12));
+    let dz = cfg.dz.unwrap_or(cfg.cell_mfp / (cd * nmax.max(1e-12)));
     let dt = cfg
         .dt
         .unwrap_or(cfg.collision_prob / numax.max(1e-12))

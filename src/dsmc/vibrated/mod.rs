@@ -49,11 +49,16 @@ mod comparison;
 mod estimators;
 mod gas;
 mod grid;
+mod local;
 
 pub use comparison::{
     interior_start, mu_star_references, InteriorStart, MuStarReferences, NS_START_MEAN_FREE_PATHS,
 };
-pub use estimators::MinimumIssue;
+pub use estimators::{MinimumIssue, MAX_DZ_OVER_MFP, MIN_CELLS_PER_SCALE};
+pub use local::{
+    knudsen, mfp_constant, wall_values, CellProfile, MinimumPlan, MuStarValues, ESTIMATORS,
+    MAIN_WINDOW, MAX_HALF, MIN_HALF, WALL_MIN_CELLS, WINDOW_FRACTIONS,
+};
 
 use super::stats::Verdict;
 use super::{check_particles, check_positive, streams};
@@ -96,11 +101,13 @@ pub struct VibratedConfig {
     pub burn_in: f64,
     /// Random seed.
     pub seed: u64,
-    /// Cell height; None: cell_mfp times the smallest mean free path.
+    /// Cell height; None: cell_mfp times the smallest mean free path l = 1/(c_d n sigma^(d-1)).
     pub dz: Option<f64>,
     /// Time step; None: collision_prob / (largest collision frequency per particle).
     pub dt: Option<f64>,
-    /// Automatic cell height in units of the smallest mean free path.
+    /// Automatic cell height in units of the smallest hard-sphere mean free path
+    /// l = 1/(c_d n sigma^(d-1)) ([`mfp_constant`]); the default 1/4 keeps dz below l/3 with a
+    /// margin for the densest cell measured on the coarser grid of the first half of the burn-in.
     pub cell_mfp: f64,
     /// Automatic time step: largest collision probability per particle and step.
     pub collision_prob: f64,
@@ -203,12 +210,6 @@ pub struct Grid {
     pub dt: f64,
 }
 
-/// Cells on each side of the coldest cell used in the fits at the temperature minimum.
-pub const FIT_HALF: usize = 5;
-
-/// Half-widths (cells) of the alternative fit windows at the minimum.
-pub const WINDOW_HALVES: [usize; 5] = [3, 4, 5, 6, 7];
-
 /// One point of a profile with its jackknife error.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct ProfilePoint {
@@ -230,6 +231,48 @@ pub struct ProfilePoint {
     pub q: f64,
     /// Its error.
     pub q_err: Option<f64>,
+}
+
+/// Local Knudsen numbers and shape of the velocity distribution at one height (module docs of
+/// the local analysis: l = 1/(c_d n sigma^(d-1)), Kn_p = l m g/T = 1/(c_d p~)).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct LocalPoint {
+    /// Height (simulation units).
+    pub z: f64,
+    /// Kn_p = l/(T/(m g)) = 1/(c_d n T) (m = g = sigma = 1).
+    pub kn: Estimate,
+    /// l/h_n = l |n'|/n.
+    pub kn_n: Estimate,
+    /// l/h_T = l |T'|/T (at the minimum: l sqrt(|T''|/T)).
+    pub kn_t: Estimate,
+    /// l/h_q = l |q'|/|q|.
+    pub kn_q: Estimate,
+    /// T_zz/T_xx - 1.
+    pub anisotropy: Estimate,
+    /// a2 = <V^4>/(d(d+2) T^2) - 1 (the cooling-state a2 is the Navier-Stokes expectation).
+    pub a2: Estimate,
+}
+
+/// The mu* estimators at the minimum with their windows and the systematic spread.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MuStarEstimates {
+    /// Half-widths (cells) of the windows, one per fraction of [`WINDOW_FRACTIONS`] of the local
+    /// scale height.
+    pub halves: Vec<usize>,
+    /// Local scale height min(h_n, h_q) at the coldest cell (simulation units).
+    pub scale_height: f64,
+    /// Cells per local scale height.
+    pub cells_per_scale: f64,
+    /// Local estimator (cubic fits at z_m), per window.
+    pub local: Vec<Estimate>,
+    /// Band estimator (5.2), per window.
+    pub band: Vec<Estimate>,
+    /// Gradient estimator (slope against n' at fixed T'), per window.
+    pub gradients: Vec<Estimate>,
+    /// kappa* of the gradient fit at the main window.
+    pub kappa_gradients: Estimate,
+    /// (max - min)/2 over every estimator and window: the systematic error of the extraction.
+    pub systematic: f64,
 }
 
 /// How the run was cut into blocks.
@@ -255,26 +298,42 @@ pub struct VibratedRun {
     pub grid: Grid,
     /// Profile in simulation units (m = g = sigma = T_w = 1).
     pub profile: Vec<ProfilePoint>,
-    /// Profile in the scaled units z~, n~, T~, q~ (T0 = gas temperature at the wall).
+    /// Profile in the scaled units z~, n~, T~, q~ with T_wall, the temperature extrapolated to
+    /// the wall: z~ = z m g/T_wall, n~ = n sigma^(d-1) T_wall/(m g), T~ = T/T_wall,
+    /// q~ = q/(kappa0(T_wall) m g).
     pub scaled: Vec<ProfilePoint>,
-    /// T0: gas temperature in the lowest cell.
+    /// Local Knudsen numbers, anisotropy and a2 along the profile (bins of `profile`).
+    pub local: Vec<LocalPoint>,
+    /// The same at z_m.
+    pub local_m: LocalPoint,
+    /// T0: gas temperature in the lowest cell (a diagnostic; it depends on dz).
     pub t0: Estimate,
+    /// T_wall: T extrapolated to z = 0 (quadratic over one mean free path), the unit of the
+    /// scaled profiles.
+    pub t_wall: Estimate,
+    /// q_z extrapolated to the wall the same way.
+    pub q_wall: Estimate,
+    /// q_wall/(injected power per area) - 1: zero in the steady state.
+    pub q_wall_balance: Estimate,
     /// Height of the temperature minimum (simulation units).
     pub z_m: Estimate,
     /// Temperature minimum (simulation units).
     pub t_m: Estimate,
-    /// z~_m = z_m m g/T0.
+    /// z~_m = z_m m g/T_wall.
     pub z_m_scaled: Estimate,
-    /// T~_m = T_m/T0.
+    /// T~_m = T_m/T_wall.
     pub t_m_scaled: Estimate,
+    /// T_m/T0 (the old, grid-dependent scale).
+    pub t_m_over_t0: Estimate,
     /// Heat flux at z_m (simulation units).
     pub q_m: Estimate,
-    /// mu* = q(z_m) sigma^(d-1)/(kappa~0 v0(T_m) m g) at the minimum of the cubic fit of T
-    /// over the coldest cell +- [`FIT_HALF`] cells.
+    /// mu* = q(z_m) sigma^(d-1)/(kappa~0 v0(T_m) m g), local estimator over the main window.
     pub mu_star: Estimate,
-    /// The same with the other half-widths of [`WINDOW_HALVES`] (half-width, estimate): their
-    /// spread is a systematic error of locating z_m where q falls steeply.
-    pub mu_star_windows: Vec<(usize, Estimate)>,
+    /// Every estimator over every window ((estimator, half-width, estimate), estimators
+    /// local, band, gradients).
+    pub mu_star_windows: Vec<(String, usize, Estimate)>,
+    /// The estimators, windows and systematic spread.
+    pub mu_star_estimates: MuStarEstimates,
     /// mu* as the intercept at T' = 0 of the straight line
     /// q/(kappa0(T) m g) = mu* - (kappa* - mu*) T'/(m g) (Navier-Stokes) fitted over the window.
     pub mu_star_regression: Estimate,
@@ -298,7 +357,7 @@ pub struct VibratedRun {
     /// |E(end) - E(start) - (injected - dissipated)| / injected over the measurement: rounding
     /// of the exact energy bookkeeping.
     pub bookkeeping_residual: f64,
-    /// Largest dz / l (l = 1/(n sigma^(d-1)), densest cell).
+    /// Largest dz / l (l = 1/(c_d n sigma^(d-1)) the hard-sphere mean free path, densest cell).
     pub dz_over_mfp: f64,
     /// Largest collision probability per particle and step, nu_max dt.
     pub collision_prob_max: f64,
@@ -374,7 +433,7 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
         q: v[2].value,
         q_err: v[2].error,
     };
-    let t0 = est.t0;
+    let t_wall = est.t_wall;
     let profile: Vec<ProfilePoint> = est
         .profile
         .iter()
@@ -385,10 +444,27 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
         .scaled
         .iter()
         .enumerate()
-        .map(|(b, v)| point(b, v, 1.0 / t0.value))
+        .map(|(b, v)| point(b, v, 1.0 / t_wall.value))
         .collect();
+    let local_point = |z: f64, v: &[Estimate; 6]| LocalPoint {
+        z,
+        kn: v[0],
+        kn_n: v[1],
+        kn_t: v[2],
+        kn_q: v[3],
+        anisotropy: v[4],
+        a2: v[5],
+    };
+    let local: Vec<LocalPoint> = est
+        .local
+        .iter()
+        .zip(&profile)
+        .map(|(v, p)| local_point(p.z, v))
+        .collect();
+    let local_m = local_point(est.z_m.value, &est.local_m);
     // diagnostics from the full data
     let norm = total.density_norm(cfg.nz, n);
+    let cd = mfp_constant(D)?;
     let nmax = (0..grid.cells)
         .map(|c| total.values(c, c + 1, D, norm, grid.dz).n)
         .fold(0.0, f64::max);
@@ -403,35 +479,68 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
         (Some(&lo), Some(&hi)) => Some([lo, hi].map(|c| (c as f64 + 0.5) * grid.dz)),
         _ => None,
     };
-    let mu_star_windows: Vec<(usize, Estimate)> = WINDOW_HALVES
+    let plan = analysis.plan.as_ref().ok();
+    let halves: Vec<usize> = plan.map(|p| p.halves.clone()).unwrap_or_default();
+    let nw = WINDOW_FRACTIONS.len();
+    let per = |k: usize| est.mu_star_windows[k * nw..(k + 1) * nw].to_vec();
+    let mu_star_windows: Vec<(String, usize, Estimate)> = ESTIMATORS
         .iter()
-        .cloned()
-        .zip(est.mu_star_windows.iter().cloned())
+        .enumerate()
+        .flat_map(|(k, name)| {
+            let halves = &halves;
+            per(k)
+                .into_iter()
+                .enumerate()
+                .map(move |(w, e)| (name.to_string(), halves.get(w).copied().unwrap_or(0), e))
+        })
         .collect();
-    let verdict = est.verdict(minimum_issue.as_ref(), &blocking);
+    let mu_star_estimates = MuStarEstimates {
+        halves: halves.clone(),
+        scale_height: plan.map_or(f64::NAN, |p| p.scale_height),
+        cells_per_scale: plan.map_or(f64::NAN, |p| p.cells_per_scale),
+        local: per(0),
+        band: per(1),
+        gradients: per(2),
+        kappa_gradients: est.kappa_star_gradients,
+        systematic: est.mu_star_systematic.value,
+    };
+    let dz_over_mfp = grid.dz * cd * nmax;
+    let verdict = est.verdict(
+        minimum_issue.as_ref(),
+        &blocking,
+        dz_over_mfp,
+        plan.map(|p| p.cells_per_scale),
+    );
     Ok(VibratedRun {
         config: cfg.clone(),
         grid,
         profile,
         scaled,
-        t0,
+        local,
+        local_m,
+        t0: est.t0,
+        t_wall,
+        q_wall: est.q_wall,
+        q_wall_balance: est.q_wall_balance,
         z_m: est.z_m,
         t_m: est.t_m,
         q_m: est.q_m,
         mu_star: est.mu_star,
         z_m_scaled: est.z_m_scaled,
         t_m_scaled: est.t_m_scaled,
+        t_m_over_t0: est.t_m_over_t0,
         fit_window,
         minimum_issue,
         verdict,
         mu_star_regression: est.mu_star_regression,
         kappa_star_regression: est.kappa_star_regression,
         mu_star_windows,
+        mu_star_estimates,
         power_injected: est.power_injected,
         power_dissipated: est.power_dissipated,
         imbalance: est.imbalance,
         bookkeeping_residual: bookkeeping,
-        dz_over_mfp: grid.dz * nmax,
+        dz_over_mfp,
         collision_prob_max: numax * grid.dt,
         fraction_above_top: est.fraction_above_top.value,
         collisions_per_particle: est.collisions_per_particle_step.value * total.steps
