@@ -415,13 +415,15 @@ fn bad_input_is_a_typed_error() {
         }),
         SonineError::InvalidParameter(_)
     ));
-    assert!(matches!(
-        vbad(VibratedConfig {
-            alpha: 1.01,
-            ..Default::default()
-        }),
-        SonineError::InvalidAlpha(_)
-    ));
+    for alpha in [1.01, 0.0, -0.3, f64::NAN] {
+        assert!(matches!(
+            vbad(VibratedConfig {
+                alpha,
+                ..Default::default()
+            }),
+            SonineError::InvalidAlpha(_)
+        ));
+    }
 }
 
 /// The command line reports bad input as one `error:` line with exit status 2.
@@ -435,6 +437,10 @@ fn cli_bad_input_is_one_line() {
         vec!["dsmc", "hcs", "--particles", "10", "--collisions", "1"],
         vec!["dsmc", "vibrated", "--nz", "0"],
         vec!["dsmc", "vibrated", "--nz", "-1"],
+        vec!["dsmc", "vibrated", "--alpha", "0"],
+        vec!["dsmc", "vibrated", "--alpha", "1.2"],
+        vec!["dsmc", "vibrated", "--alpha", "-0.5"],
+        vec!["dsmc", "vibrated", "--dz", "0", "--dt", "0.001"],
         vec!["dsmc", "vibrated", "--particles", "1"],
         vec!["dsmc", "vibrated", "--dz", "0.01"],
         vec!["dsmc", "vibrated", "--wall", "bumpy"],
@@ -602,6 +608,13 @@ fn cli_vibrated_json_has_the_verdict_and_the_navier_stokes_profile() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     for k in [
         "t0",
+        "t_wall",
+        "q_wall",
+        "q_wall_balance",
+        "t_m_over_t0",
+        "local_m",
+        "local",
+        "mu_star_estimates",
         "z_m_scaled",
         "t_m_scaled",
         "mu_star",
@@ -619,7 +632,16 @@ fn cli_vibrated_json_has_the_verdict_and_the_navier_stokes_profile() {
     }
     assert!(v["references"]["full_operator"].is_number());
     assert!(v["energy"]["imbalance_err"].is_number());
-    assert!(v["mu_star_windows"][0][1]["value"].is_number());
+    // (estimator, half-width in cells, {value, error})
+    assert!(v["mu_star_windows"][0][0].is_string());
+    assert!(v["mu_star_windows"][0][1].is_number());
+    assert!(v["mu_star_windows"][0][2].get("value").is_some());
+    for k in ["kn", "kn_n", "kn_t", "kn_q", "anisotropy", "a2"] {
+        assert!(v["local_m"][k].get("value").is_some(), "local_m.{k}");
+        assert!(v["local"][0][k].get("value").is_some(), "local.{k}");
+    }
+    assert!(v["mu_star_estimates"]["halves"].is_array());
+    assert!(v["q_wall_balance"]["value"].is_number());
     let flags = v["verdict"]["flags"].as_array().unwrap();
     assert_eq!(v["verdict"]["ok"].as_bool().unwrap(), flags.is_empty());
     if v["mu_star"].is_null() || v["mu_star_err"].is_null() {

@@ -436,9 +436,21 @@ pub(super) struct Observables<X> {
 impl<X> Observables<X> {
     /// Apply f to every estimate, in one fixed order.
     pub fn map<Y>(&self, f: &mut impl FnMut(&X) -> Y) -> Observables<Y> {
-        let profile = self.profile.iter().map(|v| v.each_ref().map(&mut *f)).collect();
-        let scaled = self.scaled.iter().map(|v| v.each_ref().map(&mut *f)).collect();
-        let local = self.local.iter().map(|v| v.each_ref().map(&mut *f)).collect();
+        let profile = self
+            .profile
+            .iter()
+            .map(|v| v.each_ref().map(&mut *f))
+            .collect();
+        let scaled = self
+            .scaled
+            .iter()
+            .map(|v| v.each_ref().map(&mut *f))
+            .collect();
+        let local = self
+            .local
+            .iter()
+            .map(|v| v.each_ref().map(&mut *f))
+            .collect();
         Observables {
             profile,
             scaled,
@@ -482,6 +494,11 @@ impl Observables<f64> {
 /// cell (DSMC practice asks dz <= l/3).
 pub const MAX_DZ_OVER_MFP: f64 = 1.0 / 3.0;
 
+/// Largest relative miss of q(wall) against the injected power before the verdict flags it
+/// (beyond 3 error bars): the extrapolation through the wall's Knudsen layer misses by 0.2-1.3%
+/// (docs/dsmc.md).
+pub const MAX_WALL_FLUX_MISS: f64 = 0.01;
+
 /// Fewest cells per local scale height at the minimum for the fits there to resolve it.
 pub const MIN_CELLS_PER_SCALE: f64 = 4.0;
 
@@ -490,7 +507,8 @@ impl Observables<Estimate> {
     /// error bar, profile bins with gas but without bars, too few blocks, a grid that does not
     /// resolve the mean free path (`dz_over_mfp` > [`MAX_DZ_OVER_MFP`]) or the layer at the
     /// minimum (fewer than [`MIN_CELLS_PER_SCALE`] cells per local scale height), and a heat
-    /// flux at the wall that misses the injected power by more than 3 error bars.
+    /// flux at the wall that misses the injected power by more than 3 error bars and
+    /// [`MAX_WALL_FLUX_MISS`].
     pub fn verdict(
         &self,
         minimum: Option<&MinimumIssue>,
@@ -532,9 +550,9 @@ impl Observables<Estimate> {
         }
         if let Some(e) = self.q_wall_balance.error {
             let v = self.q_wall_balance.value;
-            if v.abs() > 3.0 * e {
+            if v.abs() > 3.0 * e && v.abs() > MAX_WALL_FLUX_MISS {
                 verdict.flag(format!(
-                    "heat flux at the wall differs from the injected power by {v:+.4} (relative), more than 3 error bars ({e:.1e})"
+                    "heat flux at the wall differs from the injected power by {v:+.4} (relative), more than 3 error bars ({e:.1e}) and 1%"
                 ));
             }
         }
