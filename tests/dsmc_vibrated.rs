@@ -244,9 +244,6 @@ fn heat_flux_at_the_wall_is_the_injected_power() {
         .unwrap();
         let b = &r.q_wall_balance;
         eprintln!("{wall:?}: q(wall)/injected - 1 = {} +- {}", b.value, err(b));
-        assert!(
-            b.value.abs() < 3.0 * err(b) && err(b) < 0.01,
-            "{wall:?}: {b:?}"
-        );
+        assert!(b.value.abs() < 0.005 && err(b) < 0.002, "{wall:?}: {b:?}");
     }
 }

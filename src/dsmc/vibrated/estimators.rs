@@ -10,9 +10,10 @@
 //! The temperature minimum: the coldest cell above the two lowest among the cells holding at
 //! least 1% of the densest cell's gas ([`coldest_cell`]; a coldest cell at the edge of that
 //! range means T has no interior minimum, which is reported, never fitted), then a least-squares
-//! cubic in z fitted to T over that cell and [`super::FIT_HALF`] cells on each side, whose
-//! minimum must lie inside the fitted cells ([`fit_minimum`]). mu* = q_z(z_m)/(kappa~0 v0(T_m))
-//! (m = g = sigma = 1, v0 = sqrt(2T)).
+//! cubic in z fitted to T over that cell and the half-width of cells on each side chosen by
+//! [`super::MinimumPlan`], whose minimum must lie inside the fitted cells ([`fit_minimum`]).
+//! mu* = q_z(z_m)/(kappa~0 v0(T_m)) (m = g = sigma = 1, v0 = sqrt(2T)); the other estimators and
+//! the Knudsen numbers are in `local.rs`.
 //!
 //! Error bars: every estimate is a function of the summed data; the jackknife over blocks
 //! ([`crate::dsmc::stats::jackknife`]) recomputes all of them with one block left out at a

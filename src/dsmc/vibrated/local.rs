@@ -128,7 +128,7 @@ pub struct MuStarValues {
     pub q_m: f64,
     /// n(z_m) (cubic in ln n).
     pub n_m: f64,
-    /// by_estimator[e][w]: estimator e of [`ESTIMATORS`] over window w of the plan.
+    /// `by_estimator[e][w]`: estimator e of [`ESTIMATORS`] over window w of the plan.
     pub by_estimator: [Vec<f64>; 3],
     /// kappa* of the band and gradient fits at the main window.
     pub kappa_band: f64,

@@ -21,23 +21,26 @@
 //!
 //! Grid (file `grid.rs`): with `dz`, `dt` not given, a first half of the burn-in on a conservative
 //! grid measures the densest cell and the largest collision frequency; then dz = `cell_mfp`
-//! l_min (l = 1/(n sigma^(d-1))) and dt = `collision_prob` / nu_max, and z_top is 1.5 times the
-//! height below which 99.9% of the particles were found (at most `max_cells` cells).
+//! l_min (l = 1/(c_d n sigma^(d-1)) the hard-sphere mean free path, [`mfp_constant`]) and
+//! dt = `collision_prob` / nu_max, and z_top is 1.5 times the height below which 99.9% of the
+//! particles were found (at most `max_cells` cells).
 //!
-//! Measured (file `estimators.rs`): cell averages n(z), T(z) = m <|V|^2>/d,
-//! q_z(z) = n <(m/2)|V|^2 V_z> (V = v - u), the injected power (energy gained at the wall per
-//! unit time and transverse area) and the collisional loss (1 - alpha^2) m (s.g)^2/4 per
-//! collision. T0 is the measured gas temperature in the lowest cell (the gas at the wall; not
-//! T_w, which differs by the wall's temperature jump). Scaled profiles use z~ = z m g/T0,
-//! n~ = n sigma^(d-1) T0/(m g), T~ = T/T0, q~ = q/(kappa0(T0) m g) with
-//! kappa0(T) = kappa~0 sqrt(2T/m)/sigma^(d-1). At the temperature minimum (of a least-squares
-//! cubic in z fitted to T over the coldest cell and [`FIT_HALF`] cells on each side, the
-//! minimum inside those cells; q_z there from a cubic fitted to ln q_z over the same cells,
-//! since q_z falls by tens of per cent per cell) the heat flux gives
-//! mu* = q_z(z_m) sigma^(d-1)/(kappa~0 v0(T_m) m g), v0 = sqrt(2T/m). A profile without an
-//! interior minimum gives no mu* (NaN, JSON null) and says why ([`MinimumIssue`], the verdict).
-//! Error bars: jackknife over blocks (chunks of the run merged to at least ten integrated
-//! autocorrelation times of the kinetic energy and the centre of mass), all replicas together.
+//! Measured (file `estimators.rs`, sampled before and after the collision stage of every step
+//! with weight 1/2 each): cell averages n(z), T(z) = m <|V|^2>/d,
+//! q_z(z) = n <(m/2)|V|^2 V_z> (V = v - u), T_zz/T_xx - 1, a2, the injected power (energy gained
+//! at the wall per unit time and transverse area) and the collisional loss
+//! (1 - alpha^2) m (s.g)^2/4 per collision. The temperature unit of the scaled profiles is
+//! T_wall, T extrapolated to the wall over one mean free path (file `local.rs`; T0, the lowest
+//! cell's temperature, moves with dz and is kept as a diagnostic): z~ = z m g/T_wall,
+//! n~ = n sigma^(d-1) T_wall/(m g), T~ = T/T_wall, q~ = q/(kappa0(T_wall) m g) with
+//! kappa0(T) = kappa~0 sqrt(2T/m)/sigma^(d-1). At the temperature minimum three estimators of
+//! mu* over windows adapted to the local scale height ([`MinimumPlan`]; the main one:
+//! mu* = q_z(z_m) sigma^(d-1)/(kappa~0 v0(T_m) m g), v0 = sqrt(2T/m), from cubic fits of T and
+//! ln q_z), their spread the systematic error, and the local Knudsen numbers ([`LocalPoint`]).
+//! A profile without an interior minimum gives no mu* (NaN, JSON null) and says why
+//! ([`MinimumIssue`], the verdict). Error bars: jackknife over blocks (chunks of the run merged
+//! to at least ten integrated autocorrelation times of the kinetic energy and the centre of
+//! mass), all replicas together.
 //!
 //! The Navier-Stokes profile to compare with is not computed here: the simulator does not
 //! depend on the profile module (the command line composes the two).
@@ -289,7 +292,7 @@ pub struct VibratedBlocking {
     pub short: bool,
 }
 
-/// Result of a vibrated-gas run. Profiles in simulation units (module docs) and scaled with T0.
+/// Result of a vibrated-gas run. Profiles in simulation units (module docs) and scaled with T_wall.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct VibratedRun {
     /// The parameters.
