@@ -27,6 +27,8 @@ pub enum DsmcCommand {
     Hcs(DsmcHcsArgs),
     /// Open vibrated gas under gravity: profiles, energy balance, mu* at the temperature minimum.
     Vibrated(DsmcVibratedArgs),
+    /// Green-Kubo time correlations in the cooling state: kappa*, mu*, eta* with error bars against the full operator.
+    GreenKubo(super::dsmc_green_kubo::DsmcGreenKuboArgs),
 }
 
 /// Arguments of `dsmc`.
@@ -639,6 +641,7 @@ pub fn run_dsmc(a: &DsmcArgs) -> Result<String> {
     match &a.command {
         DsmcCommand::Hcs(h) => run_hcs(h),
         DsmcCommand::Vibrated(v) => run_vibrated(v),
+        DsmcCommand::GreenKubo(g) => super::dsmc_green_kubo::run_green_kubo(g),
     }
 }
 

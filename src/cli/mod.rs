@@ -10,6 +10,7 @@ pub mod benchmark;
 mod common;
 mod converge;
 mod dsmc;
+mod dsmc_green_kubo;
 mod format;
 mod hcs;
 mod modes;

@@ -259,24 +259,44 @@ struct CellOut {
     ln_t: f64,
 }
 
-struct Cell<const D: usize> {
-    v: [Vec<f64>; D],
+/// One independent homogeneous cell (velocities, majorant bound, random stream); shared with
+/// [`super::green_kubo`].
+pub(super) struct Cell<const D: usize> {
+    pub(super) v: [Vec<f64>; D],
     n: usize,
     vmax2: f64,
     rng: Stream,
     perm: Vec<u32>,
 }
 
-struct Interval {
-    accepted: u64,
-    candidates: u64,
+/// What one interval of sequential collisions did.
+pub(super) struct Interval {
+    pub(super) accepted: u64,
+    pub(super) candidates: u64,
     nu_sum: f64,
     loss: f64,
     e0: f64,
 }
 
+impl Interval {
+    /// ln(T_end/T_start) over the interval (exact energy bookkeeping).
+    pub(super) fn ln_temperature_ratio(&self) -> f64 {
+        (-self.loss / self.e0).ln_1p()
+    }
+
+    /// (nu, zeta0) of the interval in units v0/l, for a cell of n particles in dimension d:
+    /// nu = b_d sqrt(d n/2) sum_accepted (g_max/sqrt(E))/candidates (module docs) and
+    /// zeta0 = nu (-ln(T_end/T_start))/C, C = 2 accepted/n collisions per particle.
+    pub(super) fn rates(&self, n: usize, d: usize) -> (f64, f64) {
+        let cpp = 2.0 * self.accepted as f64 / n as f64;
+        let nu = kernel_hemisphere(d) * (d as f64 * n as f64 / 2.0).sqrt() * self.nu_sum
+            / self.candidates as f64;
+        (nu, nu * (-self.ln_temperature_ratio()) / cpp)
+    }
+}
+
 impl<const D: usize> Cell<D> {
-    fn new(n: usize, mut rng: Stream, matching: bool) -> Self {
+    pub(super) fn new(n: usize, mut rng: Stream, matching: bool) -> Self {
         let mut v: [Vec<f64>; D] = std::array::from_fn(|_| Vec::with_capacity(n));
         let mut buf = Vec::with_capacity(n * D + 1);
         while buf.len() < n * D {
@@ -314,7 +334,7 @@ impl<const D: usize> Cell<D> {
     }
 
     /// Sequential pair selection until `target` collisions are accepted.
-    fn interval_sequential(&mut self, target: u64, alpha: f64, majorant: f64) -> Interval {
+    pub(super) fn interval_sequential(&mut self, target: u64, alpha: f64, majorant: f64) -> Interval {
         let n = self.n;
         let beta = crate::model::beta(alpha);
         let coef = 0.5 * (1.0 - alpha * alpha);
@@ -384,7 +404,7 @@ impl<const D: usize> Cell<D> {
 
     /// Measure a2, a3, <|c1 - c2|^3> (pairs k, k + n/2) and the histogram, then rescale to
     /// <c^2> = d/2 and reset the majorant bound.
-    fn snapshot(&mut self, hist: Option<(&mut [f64], &mut f64)>, width: f64) -> (f64, f64, f64) {
+    pub(super) fn snapshot(&mut self, hist: Option<(&mut [f64], &mut f64)>, width: f64) -> (f64, f64, f64) {
         let n = self.n;
         // Remove the rounding drift of the total momentum before rescaling: the dissipation
         // does not damp it, so every rescaling (factor > 1) would amplify it by 1/sqrt(T) and a
@@ -473,7 +493,7 @@ fn run_cell<const D: usize>(
         };
         out.accepted += iv.accepted;
         out.candidates += iv.candidates;
-        let dln = (-iv.loss / iv.e0).ln_1p();
+        let dln = iv.ln_temperature_ratio();
         out.ln_t += dln;
         let measuring = step >= burn;
         let (a2, a3, g3) = if measuring {
@@ -484,13 +504,11 @@ fn run_cell<const D: usize>(
             cell.snapshot(None, width)
         };
         if measuring {
-            let cpp = 2.0 * iv.accepted as f64 / n as f64;
-            let nu = kernel_hemisphere(D) * (df * n as f64 / 2.0).sqrt() * iv.nu_sum
-                / iv.candidates as f64;
+            let (nu, zeta0) = iv.rates(n, D);
             out.a2.push(a2);
             out.a3.push(a3);
             out.nu.push(nu);
-            out.zeta0.push(nu * (-dln) / cpp);
+            out.zeta0.push(zeta0);
             out.zpairs.push(zfac * g3);
             out.measured_accepted += iv.accepted;
         } else {

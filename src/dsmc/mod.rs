@@ -31,6 +31,7 @@
 // Velocity components are updated in lock-step across several arrays: index loops are clearer.
 #![allow(clippy::needless_range_loop)]
 
+pub mod green_kubo;
 pub mod hcs;
 pub mod pair;
 pub mod stats;

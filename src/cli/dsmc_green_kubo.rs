@@ -1,0 +1,171 @@
+//! `sonine dsmc green-kubo`: Green-Kubo time correlation functions measured in the DSMC of the
+//! cooling state, the coefficients kappa*, mu*, eta* from their integrals, next to the full
+//! operator around the measured a2, a3 and the first and modified Sonine closed forms
+//! (library: [`sonine::dsmc::green_kubo`]).
+
+use super::format::{num, with_err, NO_VALUE};
+use clap::Args;
+use sonine::dsmc::green_kubo::{compare, run, Comparison, GreenKuboConfig};
+use sonine::error::Result;
+use sonine::estimate::Estimate;
+use sonine::transport::Quantity;
+use std::fmt::Write;
+
+/// Arguments of `dsmc green-kubo`.
+#[derive(Args, Debug, Clone)]
+pub struct DsmcGreenKuboArgs {
+    /// Spatial dimension (2 or 3).
+    #[arg(long, default_value_t = 3)]
+    dim: usize,
+    /// Coefficient of normal restitution, in (0, 1].
+    #[arg(long, default_value_t = super::common::DEFAULT_ALPHA, allow_negative_numbers = true)]
+    alpha: f64,
+    /// Particles per replica.
+    #[arg(long, default_value_t = GreenKuboConfig::default().particles)]
+    particles: usize,
+    /// Independent replicas (error bars from their spread; at least 2).
+    #[arg(long, default_value_t = GreenKuboConfig::default().replicas)]
+    replicas: usize,
+    /// Measured collisions per particle in each replica (after the burn-in).
+    #[arg(long, default_value_t = GreenKuboConfig::default().collisions, allow_negative_numbers = true)]
+    time: f64,
+    /// Correlation window in collisions per particle (the tail beyond it comes from the
+    /// spectral decay rate).
+    #[arg(long, default_value_t = GreenKuboConfig::default().window, allow_negative_numbers = true)]
+    window: f64,
+    /// Burn-in collisions per particle from the initial Maxwellian.
+    #[arg(long, default_value_t = GreenKuboConfig::default().burn_in, allow_negative_numbers = true)]
+    burn_in: f64,
+    /// Random seed (same seed, same numbers, whatever the thread count).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// JSON output (curves, coefficients, spectral values and closed forms).
+    #[arg(long)]
+    json: bool,
+    /// No progress bar and no wall-time line on stderr.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn pm(e: &Estimate) -> String {
+    match e.error {
+        Some(err) => with_err(e.value, err),
+        None => num(e.value, 6),
+    }
+}
+
+/// Run `dsmc green-kubo`.
+pub fn run_green_kubo(a: &DsmcGreenKuboArgs) -> Result<String> {
+    let cfg = GreenKuboConfig {
+        d: a.dim,
+        alpha: a.alpha,
+        particles: a.particles,
+        replicas: a.replicas,
+        collisions: a.time,
+        window: a.window,
+        burn_in: a.burn_in,
+        seed: a.seed,
+        ..Default::default()
+    };
+    cfg.validate()?;
+    let pb = super::common::progress(cfg.replicas, a.quiet, "dsmc green-kubo replicas");
+    let start = std::time::Instant::now();
+    let r = run(&cfg, &|k| pb.set_position(k as u64))?;
+    let wall = start.elapsed().as_secs_f64();
+    pb.finish_and_clear();
+    if !a.quiet {
+        eprintln!(
+            "dsmc green-kubo: {} s wall time, {} collisions/s",
+            num(wall, 3),
+            num(r.accepted as f64 / wall.max(1e-9), 3)
+        );
+    }
+    let c = compare(r)?;
+    if a.json {
+        return super::common::to_json(&c);
+    }
+    Ok(table(&c))
+}
+
+fn table(c: &Comparison) -> String {
+    let r = &c.run;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "DSMC Green-Kubo, d = {}, alpha = {}: {} replicas x {} particles, {} collisions per particle each",
+        r.config.d, r.config.alpha, r.config.replicas, r.config.particles, r.config.collisions
+    );
+    let _ = writeln!(
+        s,
+        "measured a2 = {}, a3 = {}, zeta0 = {}, nu = {}; window s_w = {} ({} collisions)",
+        pm(&r.a2),
+        pm(&r.a3),
+        pm(&r.zeta0),
+        pm(&r.nu),
+        num(*r.s.last().unwrap_or(&0.0), 4),
+        r.config.window
+    );
+    let _ = writeln!(
+        s,
+        "{:<6} {:>22} {:>10} {:>10} {:>22} {:>12} {:>12}",
+        "", "DSMC", "tail", "tail bound", "full operator", "1st Sonine", "mod. Sonine"
+    );
+    let full = |q: Quantity| {
+        c.spectral
+            .verdicts
+            .iter()
+            .find(|v| v.quantity == q)
+            .map(|v| match (v.value, v.error) {
+                (Some(x), Some(e)) => format!("{} {}", with_err(x, e), v.status.as_str()),
+                _ => format!("{NO_VALUE} ({})", v.status.as_str()),
+            })
+            .unwrap_or_else(|| NO_VALUE.to_string())
+    };
+    for (name, m, q, fs, ms) in [
+        (
+            "eta*",
+            &c.eta,
+            Quantity::Eta,
+            c.first_sonine.eta_star,
+            c.modified_sonine.eta_star,
+        ),
+        (
+            "kappa*",
+            &c.kappa,
+            Quantity::Kappa,
+            c.first_sonine.kappa_star,
+            c.modified_sonine.kappa_star,
+        ),
+        (
+            "mu*",
+            &c.mu,
+            Quantity::Mu,
+            c.first_sonine.mu_star,
+            c.modified_sonine.mu_star,
+        ),
+    ] {
+        let _ = writeln!(
+            s,
+            "{:<6} {:>22} {:>10} {:>10} {:>22} {:>12} {:>12}",
+            name,
+            pm(&m.estimate),
+            num(m.tail.value, 3),
+            num(m.tail_bound, 2),
+            full(q),
+            num(fs, 6),
+            num(ms, 6)
+        );
+    }
+    let _ = writeln!(s, "s = 0: correlation <A B>/n, one-particle moment, exact identity of the source");
+    for (name, e) in ["F  (eta)", "K3 (kappa)", "K1 (mu)"].iter().zip(&r.equal_time) {
+        let _ = writeln!(
+            s,
+            "  {:<10} {:>20} {:>20} {:>20}",
+            name,
+            pm(&e.correlation),
+            pm(&e.one_particle),
+            pm(&e.identity)
+        );
+    }
+    s
+}

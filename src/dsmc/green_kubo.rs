@@ -1,0 +1,1031 @@
+//! Green-Kubo time correlation functions measured in the DSMC of the scaled homogeneous cooling
+//! state, and the transport coefficients kappa*, mu*, eta* from their integrals
+//! (docs/dsmc.md, section "Green-Kubo time correlations").
+//!
+//! **What is measured.** R independent replicas of n particles each run the HCS process of
+//! [`super::hcs`] (sequential pair selection, zero total momentum, energy rescaled to
+//! <c^2> = d/2 at every sample). Every `sample_every` collisions per particle the one-particle
+//! sums A = sum_i a(c_i), B = sum_i b(c_i) are formed and every sample is a time origin: the
+//! correlation C(s) = <A(s0 + s) B(s0)>/n is averaged over all origins s0 of a replica, and the
+//! replica means give the error bar of every point. Time: C collisions per particle is
+//! s = C/nu in units l/v0 ((2.8); nu the measured collision frequency).
+//!
+//! In the Boltzmann limit C(s) = int a [e^(s Lambda) h_b] dc (physics notes, section 14), with
+//! the initial function h_b of the N-particle ensemble. With the total momentum fixed at zero,
+//! exchangeable particles have h_b = chi (b - c <c b>/<c_z^2>) for odd b (the constraint's pair
+//! correlation, -<a c><c b>/<c_z^2> per particle); it has no component along the momentum mode
+//! (its left eigenvector is c: int c h_b = 0), so the simulation applies the theory's momentum
+//! projection P by itself. The energy rescaling fixes sum c^2, which acts only on functions not
+//! orthogonal to c^2; every flux used here is (odd or traceless).
+//!
+//! **The sources.** The Green-Kubo forms of docs/theory.md section 6 need e^(s Lambda) applied
+//! to c_i xi2_j = w c_i c_j chi, P(c_z xi3) and P(c_z xi1), with w(c) = -chi'(c)/(c chi(c))
+//! (2 for a Maxwellian). With h_b as above the weights that give exactly these functions are
+//!
+//!   eta:   a = D_k(c) (the d(d+2)/2 - 1 orthonormal traceless components, c_x c_y, ...),  b = w D_k,
+//!   kappa: a = Sigma_z = c_z (c^2 - (d+2)/2),  b_3 = c_z w (c^2 - 1),
+//!   mu:    a = Sigma_z,                        b_1 = c_z w (1/2 - c^2),
+//!
+//! (any multiple of c_z may be added to b: the constraint removes it; these choices make
+//! int c_z chi b = 0 exactly for the Maxwellian). The weight w is that of
+//! chi_S = M (1 + a2 S2 + a3 S3) with a2, a3 measured in the burn-in of the same run
+//! (`weight_a2`, `weight_a3`); this is the one approximation, and it is measured: at s = 0 the
+//! exact identities (integration by parts, true chi)
+//!
+//!   F(0) = int D_k w D_k chi = <c_x^2> = 1/2,
+//!   K3(0) = int Sigma_z P(c_z xi3) = (d+2)(1/2 + a2),   K1(0) = -(d+2)(1/2 + 3 a2/4)
+//!
+//! hold only for the true w; their residuals ([`EqualTime`]) are the weight's error.
+//!
+//! **Coefficients.** kappa~ = (1/2) int_0^inf e^(zeta0 s/2) K3 ds, mu~ = int_0^inf (K1 +
+//! e^(zeta0 s/2) K3) ds, eta~ = int_0^inf e^(-zeta0 s/2) F ds; reduced by kappa~0, eta~0
+//! ([`crate::references`]). The running integrals (composite Simpson) cover the window
+//! 0 <= s <= s_w; the tail beyond it is I(s_w)/r with the decay rate r of the spectral operator
+//! (the plateau margin of the slowest kinetic mode, [`TailRates`]), I(s_w) extrapolated from the
+//! last fifth of the window with that rate. [`coefficients`] adds the tail, its statistical error
+//! (per replica) and a systematic bound: the same single-exponential tail applied to the spectral
+//! curve itself, compared with the spectral plateau.
+//!
+//! Random streams: replica r uses stream r of [`super::streams`]; replicas run in parallel and are
+//! combined in order, so results do not depend on the thread count.
+
+// Velocity components are updated in lock-step across several arrays: index loops are clearer.
+#![allow(clippy::needless_range_loop)]
+
+use super::hcs::Cell;
+use super::stats::mean_err;
+use super::{check_particles, check_positive, streams};
+use crate::error::{Result, SonineError};
+use crate::estimate::Estimate;
+use crate::model::{check_alpha, check_dim};
+use crate::references::{eta_tilde_0, kappa_tilde_0};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// Parameters of a Green-Kubo run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GreenKuboConfig {
+    /// Dimension (2 or 3).
+    pub d: usize,
+    /// Coefficient of normal restitution in (0, 1].
+    pub alpha: f64,
+    /// Particles per replica (>= 2).
+    pub particles: usize,
+    /// Independent replicas (>= 2; the error bars come from their spread).
+    pub replicas: usize,
+    /// Measured collisions per particle in each replica (after the burn-in).
+    pub collisions: f64,
+    /// Burn-in collisions per particle from the initial Maxwellian (the weight's a2, a3 are
+    /// measured in its second half).
+    pub burn_in: f64,
+    /// Correlation window in collisions per particle (largest lag).
+    pub window: f64,
+    /// Collisions per particle between samples (time origins and curve points).
+    pub sample_every: f64,
+    /// Random seed.
+    pub seed: u64,
+}
+
+impl Default for GreenKuboConfig {
+    fn default() -> Self {
+        GreenKuboConfig {
+            d: 3,
+            alpha: 0.8,
+            particles: 2000,
+            replicas: 16,
+            collisions: 4000.0,
+            burn_in: 40.0,
+            window: 12.0,
+            sample_every: 0.2,
+            seed: 1,
+        }
+    }
+}
+
+impl GreenKuboConfig {
+    /// Check every parameter; typed errors for bad input.
+    pub fn validate(&self) -> Result<()> {
+        check_dim(self.d)?;
+        check_alpha(self.alpha)?;
+        check_particles(self.particles)?;
+        if self.replicas < 2 {
+            return Err(SonineError::InvalidParameter(format!(
+                "at least 2 replicas are needed for an error bar, got {}",
+                self.replicas
+            )));
+        }
+        check_positive("collisions", self.collisions)?;
+        check_positive("burn-in", self.burn_in)?;
+        check_positive("correlation window", self.window)?;
+        check_positive("sample interval", self.sample_every)?;
+        let lags = self.lags();
+        if lags < 4 {
+            return Err(SonineError::InvalidParameter(format!(
+                "the correlation window {} is shorter than 4 sample intervals of {}",
+                self.window, self.sample_every
+            )));
+        }
+        if lags > 100_000 {
+            return Err(SonineError::InvalidParameter(format!(
+                "window/sample interval = {lags} lags is too many"
+            )));
+        }
+        if self.collisions < 2.0 * self.window {
+            return Err(SonineError::InvalidParameter(format!(
+                "the measured run ({} collisions per particle) must be at least twice the correlation window ({})",
+                self.collisions, self.window
+            )));
+        }
+        let samples = (self.collisions + self.burn_in) / self.sample_every;
+        if samples > 1e8 {
+            return Err(SonineError::InvalidParameter(format!(
+                "(collisions + burn-in)/sample interval = {samples:e} samples is too many"
+            )));
+        }
+        Ok(())
+    }
+
+    /// Number of lags L (the window in sample intervals, made even for Simpson's rule).
+    pub fn lags(&self) -> usize {
+        let l = (self.window / self.sample_every).round() as usize;
+        l + l % 2
+    }
+}
+
+/// The weight w(c) = -chi_S'(c)/(c chi_S(c)) = 2 - 2 P'(x)/P(x), x = c^2, of
+/// chi_S = M P(c^2), P = 1 + a2 S2 + a3 S3 (S_k the Sonine polynomials L_k^(d/2-1)), as
+/// polynomial coefficients in x.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Weight {
+    /// P(x) = p[0] + p[1] x + p[2] x^2 + p[3] x^3.
+    pub p: [f64; 4],
+    /// P'(x) = q[0] + q[1] x + q[2] x^2.
+    pub q: [f64; 3],
+    /// S2(x) coefficients.
+    pub s2: [f64; 4],
+    /// S3(x) coefficients.
+    pub s3: [f64; 4],
+}
+
+impl Weight {
+    /// The weight of M (1 + a2 S2 + a3 S3) in dimension d.
+    pub fn new(d: usize, a2: f64, a3: f64) -> Self {
+        let a = d as f64 / 2.0 - 1.0;
+        // S2 = x^2/2 - (a+2) x + (a+1)(a+2)/2
+        let s2 = [(a + 1.0) * (a + 2.0) / 2.0, -(a + 2.0), 0.5, 0.0];
+        // S3 = -x^3/6 + (a+3) x^2/2 - (a+2)(a+3) x/2 + (a+1)(a+2)(a+3)/6
+        let s3 = [
+            (a + 1.0) * (a + 2.0) * (a + 3.0) / 6.0,
+            -(a + 2.0) * (a + 3.0) / 2.0,
+            (a + 3.0) / 2.0,
+            -1.0 / 6.0,
+        ];
+        let mut p = [1.0, 0.0, 0.0, 0.0];
+        for k in 0..4 {
+            p[k] += a2 * s2[k] + a3 * s3[k];
+        }
+        let q = [p[1], 2.0 * p[2], 3.0 * p[3]];
+        Weight { p, q, s2, s3 }
+    }
+
+    /// [w, dw/da2, dw/da3] at x = c^2: with P = 1 + a2 S2 + a3 S3,
+    /// dw/da_k = -2 (S_k' P - P' S_k)/P^2. The derivatives carry the weight from the a2, a3 it
+    /// was built with to the run's final a2, a3 (first order; [`run`]).
+    #[inline(always)]
+    pub fn with_derivatives(&self, x: f64) -> [f64; 3] {
+        let poly = |c: &[f64; 4]| c[0] + x * (c[1] + x * (c[2] + x * c[3]));
+        let dpoly = |c: &[f64; 4]| c[1] + x * (2.0 * c[2] + x * 3.0 * c[3]);
+        let p = self.chihat(x);
+        let dp = self.q[0] + x * (self.q[1] + x * self.q[2]);
+        let ip2 = 1.0 / (p * p);
+        [
+            2.0 - 2.0 * dp / p,
+            -2.0 * (dpoly(&self.s2) * p - dp * poly(&self.s2)) * ip2,
+            -2.0 * (dpoly(&self.s3) * p - dp * poly(&self.s3)) * ip2,
+        ]
+    }
+
+    /// P(x) = chi_S/M at x = c^2.
+    #[inline(always)]
+    pub fn chihat(&self, x: f64) -> f64 {
+        self.p[0] + x * (self.p[1] + x * (self.p[2] + x * self.p[3]))
+    }
+
+    /// w at x = c^2.
+    #[inline(always)]
+    pub fn at(&self, x: f64) -> f64 {
+        let pp = self.q[0] + x * (self.q[1] + x * self.q[2]);
+        2.0 - 2.0 * pp / self.chihat(x)
+    }
+}
+
+/// The s = 0 checks of one curve: the N-particle equal-time correlation C(0), the one-particle
+/// moment with the momentum-constraint term, <a b> - <a c_z><c_z b>/<c_z^2> (equal to C(0)
+/// under molecular chaos), their difference, and the exact identity of the true source.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct EqualTime {
+    /// C(0) = <A B>/n.
+    pub correlation: Estimate,
+    /// One-particle moment <a b> - <a c_z><c_z b>/<c_z^2>.
+    pub one_particle: Estimate,
+    /// correlation - one_particle, replica by replica.
+    pub difference: Estimate,
+    /// The exact value int a (source) dc of the true Green-Kubo source (1/2,
+    /// (d+2)(1/2 + a2), -(d+2)(1/2 + 3 a2/4)); its error is that of the measured a2.
+    pub identity: Estimate,
+}
+
+/// Per-replica data kept for the coefficients.
+#[derive(Clone, Debug, PartialEq)]
+struct ReplicaCurves {
+    /// F(s_k), K3(s_k), K1(s_k), k = 0..=L.
+    f: Vec<f64>,
+    k3: Vec<f64>,
+    k1: Vec<f64>,
+}
+
+/// A Green-Kubo run: correlation functions with replica error bars, their reduced integrands
+/// and running integrals over the window (no tail), and the state they were measured in.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GreenKuboRun {
+    /// The parameters.
+    pub config: GreenKuboConfig,
+    /// Kurtosis a2 of the measured phase.
+    pub a2: Estimate,
+    /// Sixth-moment coefficient a3 of the measured phase.
+    pub a3: Estimate,
+    /// Cooling rate zeta0 (units v0/l).
+    pub zeta0: Estimate,
+    /// Collision frequency per particle nu (units v0/l).
+    pub nu: Estimate,
+    /// a2 of the burn-in's second half, used in the weight w.
+    pub weight_a2: f64,
+    /// a3 of the burn-in's second half, used in the weight w.
+    pub weight_a3: f64,
+    /// Lags in collisions per particle.
+    pub lag_collisions: Vec<f64>,
+    /// Lags s = C/nu (units l/v0).
+    pub s: Vec<f64>,
+    /// F(s) = <A_D(s) B_D(0)>/n (shear, averaged over the traceless components).
+    pub shear: Vec<Estimate>,
+    /// K3(s) = <Sigma(s) B_3(0)>/n (heat flux, kappa source).
+    pub heat: Vec<Estimate>,
+    /// K1(s) = <Sigma(s) B_1(0)>/n (heat flux, mu source).
+    pub heat_mu: Vec<Estimate>,
+    /// Reduced running integral eta~(s)/eta~0 = int_0^s e^(-zeta0 s'/2) F ds'/eta~0.
+    pub eta_curve: Vec<Estimate>,
+    /// kappa~(s)/kappa~0 = (1/2) int_0^s e^(zeta0 s'/2) K3 ds'/kappa~0.
+    pub kappa_curve: Vec<Estimate>,
+    /// mu~(s)/kappa~0 = int_0^s (K1 + e^(zeta0 s'/2) K3) ds'/kappa~0.
+    pub mu_curve: Vec<Estimate>,
+    /// s = 0 checks of F, K3, K1.
+    pub equal_time: [EqualTime; 3],
+    /// Accepted collisions (all replicas, burn-in included).
+    pub accepted: u64,
+    /// Candidate pairs drawn.
+    pub candidates: u64,
+    /// Per replica: the curves at the run's a2, a3 and their derivatives in a2, a3.
+    #[serde(skip)]
+    replicas: Vec<[ReplicaCurves; 3]>,
+}
+
+/// Sums one replica accumulates.
+#[derive(Default)]
+struct Acc {
+    /// correlation sums per lag: F, K3, K1 and the origin counts
+    f: [Vec<f64>; 3],
+    k3: [Vec<f64>; 3],
+    k1: [Vec<f64>; 3],
+    count: Vec<f64>,
+    /// per-sample means of a2, a3, nu, zeta0
+    a2: f64,
+    a3: f64,
+    nu: f64,
+    zeta0: f64,
+    samples: f64,
+    /// one-particle equal-time moments, averaged over samples: F, K3, K1
+    one: [[f64; 3]; 3],
+    candidates: u64,
+    weight_bad: bool,
+}
+
+/// Number of orthonormal traceless symmetric components (l = 2): 5 (d = 3), 2 (d = 2).
+const fn shear_components(d: usize) -> usize {
+    if d == 3 {
+        5
+    } else {
+        2
+    }
+}
+
+/// Observables of one sample for the three weights [w, dw/da2, dw/da3] (index v): l = 2:
+/// A_k, B_k = sum w_v D_k; l = 1: Sigma, b3, b1 per component; and the one-particle equal-time
+/// moments (F, K3, K1) with the constraint term.
+struct Sample {
+    a2: [f64; 5],
+    b2: [[f64; 5]; 3],
+    a1: [f64; 3],
+    b3: [[f64; 3]; 3],
+    b1: [[f64; 3]; 3],
+    one: [[f64; 3]; 3],
+    bad: bool,
+}
+
+fn observe<const D: usize>(v: &[Vec<f64>; D], w: &Weight) -> Sample {
+    let n = v[0].len();
+    let df = D as f64;
+    let h = (df + 2.0) / 2.0;
+    let r3 = 1.0 / (2.0 * 3f64.sqrt());
+    let nc = shear_components(D);
+    let mut s = Sample {
+        a2: [0.0; 5],
+        b2: [[0.0; 5]; 3],
+        a1: [0.0; 3],
+        b3: [[0.0; 3]; 3],
+        b1: [[0.0; 3]; 3],
+        one: [[0.0; 3]; 3],
+        bad: false,
+    };
+    // one-particle sums for the constraint term: <Sigma c>, <b3 c>, <b1 c>, <c c> per component
+    let (mut sc, mut b3c, mut b1c, mut cc) = ([0.0; 3], [[0.0; 3]; 3], [[0.0; 3]; 3], [0.0; 3]);
+    for i in 0..n {
+        let mut c = [0.0; 3];
+        let mut x = 0.0;
+        for k in 0..D {
+            c[k] = v[k][i];
+            x += c[k] * c[k];
+        }
+        if w.chihat(x) <= 0.0 {
+            s.bad = true;
+        }
+        let ws = w.with_derivatives(x);
+        let dk: [f64; 5] = if D == 3 {
+            [
+                c[0] * c[1],
+                c[0] * c[2],
+                c[1] * c[2],
+                0.5 * (c[0] * c[0] - c[1] * c[1]),
+                r3 * (c[0] * c[0] + c[1] * c[1] - 2.0 * c[2] * c[2]),
+            ]
+        } else {
+            [c[0] * c[1], 0.5 * (c[0] * c[0] - c[1] * c[1]), 0.0, 0.0, 0.0]
+        };
+        let mut dd = 0.0;
+        for k in 0..nc {
+            s.a2[k] += dk[k];
+            dd += dk[k] * dk[k];
+        }
+        let fs = x - h;
+        let mut sig = [0.0; 3];
+        for k in 0..D {
+            sig[k] = c[k] * fs;
+            s.a1[k] += sig[k];
+            sc[k] += sig[k] * c[k];
+            cc[k] += c[k] * c[k];
+        }
+        for (vv, &wi) in ws.iter().enumerate() {
+            for k in 0..nc {
+                s.b2[vv][k] += wi * dk[k];
+            }
+            s.one[vv][0] += wi * dd;
+            let (f3, f1) = (wi * (x - 1.0), wi * (0.5 - x));
+            for k in 0..D {
+                let (s3, s1) = (c[k] * f3, c[k] * f1);
+                s.b3[vv][k] += s3;
+                s.b1[vv][k] += s1;
+                s.one[vv][1] += sig[k] * s3;
+                s.one[vv][2] += sig[k] * s1;
+                b3c[vv][k] += s3 * c[k];
+                b1c[vv][k] += s1 * c[k];
+            }
+        }
+    }
+    let nf = n as f64;
+    for vv in 0..3 {
+        s.one[vv][0] /= nf * nc as f64;
+        s.one[vv][1] /= nf * df;
+        s.one[vv][2] /= nf * df;
+        for k in 0..D {
+            s.one[vv][1] -= sc[k] * b3c[vv][k] / (cc[k] * nf * df);
+            s.one[vv][2] -= sc[k] * b1c[vv][k] / (cc[k] * nf * df);
+        }
+    }
+    s
+}
+
+fn run_replica<const D: usize>(
+    cell: &mut Cell<D>,
+    cfg: &GreenKuboConfig,
+    w: &Weight,
+    lags: usize,
+    per: u64,
+    meas: usize,
+) -> Acc {
+    let n = cell.v[0].len();
+    let nc = shear_components(D);
+    let ring = lags + 1;
+    let mut past_b2 = vec![[[0.0; 5]; 3]; ring];
+    let mut past_b3 = vec![[[0.0; 3]; 3]; ring];
+    let mut past_b1 = vec![[[0.0; 3]; 3]; ring];
+    let zero = || std::array::from_fn(|_| vec![0.0; ring]);
+    let mut acc = Acc {
+        f: zero(),
+        k3: zero(),
+        k1: zero(),
+        count: vec![0.0; ring],
+        ..Default::default()
+    };
+    for t in 0..meas {
+        let iv = cell.interval_sequential(per, cfg.alpha, 1.0);
+        let (a2, a3, _) = cell.snapshot(None, 1.0);
+        let (nu, zeta0) = iv.rates(n, D);
+        acc.candidates += iv.candidates;
+        acc.a2 += a2;
+        acc.a3 += a3;
+        acc.nu += nu;
+        acc.zeta0 += zeta0;
+        acc.samples += 1.0;
+        let s = observe(&cell.v, w);
+        acc.weight_bad |= s.bad;
+        for vv in 0..3 {
+            for k in 0..3 {
+                acc.one[vv][k] += s.one[vv][k];
+            }
+        }
+        let slot = t % ring;
+        past_b2[slot] = s.b2;
+        past_b3[slot] = s.b3;
+        past_b1[slot] = s.b1;
+        for k in 0..=lags.min(t) {
+            let o = (t - k) % ring;
+            for vv in 0..3 {
+                let (mut f, mut k3, mut k1) = (0.0, 0.0, 0.0);
+                for j in 0..nc {
+                    f += s.a2[j] * past_b2[o][vv][j];
+                }
+                for j in 0..D {
+                    k3 += s.a1[j] * past_b3[o][vv][j];
+                    k1 += s.a1[j] * past_b1[o][vv][j];
+                }
+                acc.f[vv][k] += f / nc as f64;
+                acc.k3[vv][k] += k3 / D as f64;
+                acc.k1[vv][k] += k1 / D as f64;
+            }
+            acc.count[k] += 1.0;
+        }
+    }
+    let nf = n as f64;
+    for vv in 0..3 {
+        for k in 0..ring {
+            let c = acc.count[k] * nf;
+            acc.f[vv][k] /= c;
+            acc.k3[vv][k] /= c;
+            acc.k1[vv][k] /= c;
+        }
+        for k in 0..3 {
+            acc.one[vv][k] /= acc.samples;
+        }
+    }
+    acc.a2 /= acc.samples;
+    acc.a3 /= acc.samples;
+    acc.nu /= acc.samples;
+    acc.zeta0 /= acc.samples;
+    acc
+}
+
+/// Cumulative integral of f on a uniform grid of spacing h: composite Simpson at even k, Simpson
+/// to k - 1 plus the three-point rule h (-f_{k-2} + 8 f_{k-1} + 5 f_k)/12 at odd k >= 3, the
+/// trapezoid at k = 1 (refined by the three-point rule h (5 f0 + 8 f1 - f2)/12 when f2 exists).
+pub fn running_integral(f: &[f64], h: f64) -> Vec<f64> {
+    let n = f.len();
+    let mut out = vec![0.0; n];
+    let mut even = 0.0;
+    for k in 1..n {
+        if k % 2 == 0 {
+            even += h * (f[k - 2] + 4.0 * f[k - 1] + f[k]) / 3.0;
+            out[k] = even;
+        } else if k >= 3 {
+            out[k] = even + h * (-f[k - 2] + 8.0 * f[k - 1] + 5.0 * f[k]) / 12.0;
+        } else if n > 2 {
+            out[k] = h * (5.0 * f[0] + 8.0 * f[1] - f[2]) / 12.0;
+        } else {
+            out[k] = 0.5 * h * (f[0] + f[1]);
+        }
+    }
+    out
+}
+
+/// Reduced integrands of one replica on the lag grid: (eta, kappa, mu).
+fn integrands(
+    r: &ReplicaCurves,
+    s: &[f64],
+    zeta0: f64,
+    k0: f64,
+    e0: f64,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let eta = r
+        .f
+        .iter()
+        .zip(s)
+        .map(|(f, &t)| (-0.5 * zeta0 * t).exp() * f / e0)
+        .collect();
+    let kappa = r
+        .k3
+        .iter()
+        .zip(s)
+        .map(|(k, &t)| 0.5 * (0.5 * zeta0 * t).exp() * k / k0)
+        .collect();
+    let mu = r
+        .k1
+        .iter()
+        .zip(&r.k3)
+        .zip(s)
+        .map(|((k1, k3), &t)| (k1 + (0.5 * zeta0 * t).exp() * k3) / k0)
+        .collect();
+    (eta, kappa, mu)
+}
+
+fn column(rows: &[Vec<f64>], k: usize) -> Vec<f64> {
+    rows.iter().map(|r| r[k]).collect()
+}
+
+fn per_point(rows: &[Vec<f64>]) -> Vec<Estimate> {
+    (0..rows[0].len())
+        .map(|k| mean_err(&column(rows, k)))
+        .collect()
+}
+
+/// Run the Green-Kubo simulation. `progress` is called with the number of replicas finished
+/// (from any thread); the numbers do not depend on the thread count.
+pub fn run(cfg: &GreenKuboConfig, progress: &(dyn Fn(usize) + Sync)) -> Result<GreenKuboRun> {
+    cfg.validate()?;
+    if cfg.d == 3 {
+        run_d::<3>(cfg, progress)
+    } else {
+        run_d::<2>(cfg, progress)
+    }
+}
+
+fn run_d<const D: usize>(
+    cfg: &GreenKuboConfig,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<GreenKuboRun> {
+    let n = cfg.particles;
+    let per = ((cfg.sample_every * n as f64 / 2.0).round() as u64).max(1);
+    let dc = 2.0 * per as f64 / n as f64; // collisions per particle per sample
+    let burn = ((cfg.burn_in / dc).round() as usize).max(2);
+    let meas = (cfg.collisions / dc).round() as usize;
+    let lags = cfg.lags();
+    // burn-in: every replica from its Maxwellian; a2, a3 of the second half set the weight
+    let mut cells: Vec<(Cell<D>, f64, f64, u64)> = streams(cfg.seed, cfg.replicas)
+        .into_par_iter()
+        .map(|rng| {
+            let mut cell = Cell::<D>::new(n, rng, false);
+            let (mut a2, mut a3, mut k) = (0.0, 0.0, 0.0);
+            for t in 0..burn {
+                cell.interval_sequential(per, cfg.alpha, 1.0);
+                let (x2, x3, _) = cell.snapshot(None, 1.0);
+                if 2 * t >= burn {
+                    a2 += x2;
+                    a3 += x3;
+                    k += 1.0;
+                }
+            }
+            (cell, a2 / k, a3 / k, per * burn as u64)
+        })
+        .collect();
+    let rf = cfg.replicas as f64;
+    let wa2 = cells.iter().map(|c| c.1).sum::<f64>() / rf;
+    let wa3 = cells.iter().map(|c| c.2).sum::<f64>() / rf;
+    let weight = Weight::new(D, wa2, wa3);
+    let burn_accepted: u64 = cells.iter().map(|c| c.3).sum();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let accs: Vec<Acc> = cells
+        .par_iter_mut()
+        .map(|(cell, _, _, _)| {
+            let a = run_replica(cell, cfg, &weight, lags, per, meas);
+            let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress(k);
+            a
+        })
+        .collect();
+    if accs.iter().any(|a| a.weight_bad) {
+        return Err(SonineError::NoCertifiedValue(format!(
+            "the Sonine weight 1 + a2 S2 + a3 S3 (a2 = {wa2:.5}, a3 = {wa3:.5}) is not positive at every sampled speed: the Green-Kubo sources cannot be formed"
+        )));
+    }
+    let est = |f: &dyn Fn(&Acc) -> f64| mean_err(&accs.iter().map(f).collect::<Vec<_>>());
+    let (a2, a3, nu, zeta0) = (
+        est(&|a| a.a2),
+        est(&|a| a.a3),
+        est(&|a| a.nu),
+        est(&|a| a.zeta0),
+    );
+    // carry the weight from the burn-in's (wa2, wa3) to the run's (a2, a3), first order
+    let (d2, d3) = (a2.value - wa2, a3.value - wa3);
+    let mix = |v: &[Vec<f64>; 3]| -> Vec<f64> {
+        (0..v[0].len())
+            .map(|k| v[0][k] + d2 * v[1][k] + d3 * v[2][k])
+            .collect()
+    };
+    let reps: Vec<[ReplicaCurves; 3]> = accs
+        .iter()
+        .map(|a| {
+            [
+                ReplicaCurves {
+                    f: mix(&a.f),
+                    k3: mix(&a.k3),
+                    k1: mix(&a.k1),
+                },
+                ReplicaCurves {
+                    f: a.f[1].clone(),
+                    k3: a.k3[1].clone(),
+                    k1: a.k1[1].clone(),
+                },
+                ReplicaCurves {
+                    f: a.f[2].clone(),
+                    k3: a.k3[2].clone(),
+                    k1: a.k1[2].clone(),
+                },
+            ]
+        })
+        .collect();
+    let one: Vec<[f64; 3]> = accs
+        .iter()
+        .map(|a| std::array::from_fn(|q| a.one[0][q] + d2 * a.one[1][q] + d3 * a.one[2][q]))
+        .collect();
+    let lag_collisions: Vec<f64> = (0..=lags).map(|k| k as f64 * dc).collect();
+    let s: Vec<f64> = lag_collisions.iter().map(|c| c / nu.value).collect();
+    let k0 = kappa_tilde_0(D)?;
+    let e0 = eta_tilde_0(D)?;
+    let h = dc / nu.value;
+    let (mut ie, mut ik, mut im) = (vec![], vec![], vec![]);
+    for r in &reps {
+        let (e, k, m) = integrands(&r[0], &s, zeta0.value, k0, e0);
+        ie.push(running_integral(&e, h));
+        ik.push(running_integral(&k, h));
+        im.push(running_integral(&m, h));
+    }
+    let df = D as f64;
+    let equal = |c: &dyn Fn(&ReplicaCurves) -> f64, j: usize, identity: Estimate| {
+        let corr: Vec<f64> = reps.iter().map(|r| c(&r[0])).collect();
+        let one: Vec<f64> = one.iter().map(|o| o[j]).collect();
+        let diff: Vec<f64> = corr.iter().zip(&one).map(|(a, b)| a - b).collect();
+        EqualTime {
+            correlation: mean_err(&corr),
+            one_particle: mean_err(&one),
+            difference: mean_err(&diff),
+            identity,
+        }
+    };
+    let a2e = a2.error.unwrap_or(0.0);
+    let equal_time = [
+        equal(&|r| r.f[0], 0, Estimate::new(0.5, 0.0)),
+        equal(
+            &|r| r.k3[0],
+            1,
+            Estimate::new((df + 2.0) * (0.5 + a2.value), (df + 2.0) * a2e),
+        ),
+        equal(
+            &|r| r.k1[0],
+            2,
+            Estimate::new(
+                -(df + 2.0) * (0.5 + 0.75 * a2.value),
+                0.75 * (df + 2.0) * a2e,
+            ),
+        ),
+    ];
+    let measured: u64 = per * meas as u64 * cfg.replicas as u64;
+    let candidates: u64 = accs.iter().map(|a| a.candidates).sum();
+    let curve = |f: &dyn Fn(&ReplicaCurves) -> &Vec<f64>| {
+        per_point(&reps.iter().map(|r| f(&r[0]).clone()).collect::<Vec<_>>())
+    };
+    Ok(GreenKuboRun {
+        config: cfg.clone(),
+        a2,
+        a3,
+        zeta0,
+        nu,
+        weight_a2: wa2,
+        weight_a3: wa3,
+        shear: curve(&|r| &r.f),
+        heat: curve(&|r| &r.k3),
+        heat_mu: curve(&|r| &r.k1),
+        eta_curve: per_point(&ie),
+        kappa_curve: per_point(&ik),
+        mu_curve: per_point(&im),
+        lag_collisions,
+        s,
+        equal_time,
+        accepted: measured + burn_accepted,
+        candidates,
+        replicas: reps,
+    })
+}
+
+/// Decay rates (units v0/l, > 0) of the reduced integrands beyond the window, from the spectral
+/// operator: eta e^((lambda_2 - zeta0/2) s), kappa e^((lambda_1 + zeta0/2) s), the K1 part of mu
+/// e^(lambda_1 s), lambda_l the leading kinetic eigenvalue of block l (the plateau margins).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TailRates {
+    /// zeta0/2 - Re lambda_2.
+    pub eta: f64,
+    /// -zeta0/2 - Re lambda_1.
+    pub kappa: f64,
+    /// -Re lambda_1.
+    pub mu_k1: f64,
+}
+
+/// A coefficient from the simulation: window integral plus tail, with its statistical error
+/// (replicas) and the tail's systematic bound; `estimate.error` is both in quadrature.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Measured {
+    /// Value and total error bar (one standard error and the tail bound in quadrature).
+    pub estimate: Estimate,
+    /// Integral over the window (no tail), with its replica error.
+    pub window: Estimate,
+    /// Tail beyond the window, with its replica error.
+    pub tail: Estimate,
+    /// Systematic bound of the tail (spectral curve's single-exponential tail against its
+    /// plateau), or 0 when no spectral curve is given.
+    pub tail_bound: f64,
+}
+
+/// kappa*, mu*, eta* (in that order: eta, kappa, mu) with tails at the given rates; `bounds`
+/// are the tail systematics [eta, kappa, mu]. The statistical error is the replica spread, with
+/// the relative error of nu (the time scale) and the errors of the measured a2, a3 (through the
+/// weight, by the derivative curves) added in quadrature.
+pub fn coefficients(
+    run: &GreenKuboRun,
+    rates: &TailRates,
+    bounds: [f64; 3],
+) -> Result<[Measured; 3]> {
+    for (name, r) in [
+        ("eta", rates.eta),
+        ("kappa", rates.kappa),
+        ("mu", rates.mu_k1),
+    ] {
+        if !(r.is_finite() && r > 0.0) {
+            return Err(SonineError::NoCertifiedValue(format!(
+                "no decaying spectral tail for {name} (rate {r}): the Green-Kubo integral has no plateau"
+            )));
+        }
+    }
+    let d = run.config.d;
+    let k0 = kappa_tilde_0(d)?;
+    let e0 = eta_tilde_0(d)?;
+    let z = run.zeta0.value;
+    let s = &run.s;
+    let l = s.len() - 1;
+    let sw = s[l];
+    let h = s[1] - s[0];
+    let from = l - l / 5;
+    let nu_rel = run.nu.relative().unwrap_or(0.0);
+    // extrapolate g(s_k) e^(-r (s_w - s_k)) to s_w from the last fifth of the window, averaged
+    let tail_of = |g: &[f64], r: f64| {
+        let m = (from..=l)
+            .map(|k| g[k] * (-r * (sw - s[k])).exp())
+            .sum::<f64>()
+            / (l - from + 1) as f64;
+        m / r
+    };
+    // [window, tail] of (eta, kappa, mu) for one set of curves
+    let functional = |r: &ReplicaCurves| -> [[f64; 2]; 3] {
+        let (e, k, m) = integrands(r, s, z, k0, e0);
+        let last = |g: &[f64]| *running_integral(g, h).last().expect("lags");
+        let k1: Vec<f64> = r.k1.iter().map(|x| x / k0).collect();
+        let k3: Vec<f64> = k.iter().map(|x| 2.0 * x).collect();
+        [
+            [last(&e), tail_of(&e, rates.eta)],
+            [last(&k), tail_of(&k, rates.kappa)],
+            [
+                last(&m),
+                tail_of(&k1, rates.mu_k1) + tail_of(&k3, rates.kappa),
+            ],
+        ]
+    };
+    let vals: Vec<[[[f64; 2]; 3]; 3]> = run
+        .replicas
+        .iter()
+        .map(|r| std::array::from_fn(|v| functional(&r[v])))
+        .collect();
+    let (e2, e3) = (run.a2.error.unwrap_or(0.0), run.a3.error.unwrap_or(0.0));
+    Ok(std::array::from_fn(|q| {
+        let pick = |v: usize, part: &dyn Fn(&[f64; 2]) -> f64| {
+            mean_err(&vals.iter().map(|x| part(&x[v][q])).collect::<Vec<_>>())
+        };
+        let win = pick(0, &|x| x[0]);
+        let tail = pick(0, &|x| x[1]);
+        let tot = pick(0, &|x| x[0] + x[1]);
+        let (s2, s3) = (pick(1, &|x| x[0] + x[1]).value, pick(2, &|x| x[0] + x[1]).value);
+        let stat = tot.error.map(|e| {
+            (e * e + (nu_rel * tot.value).powi(2) + (s2 * e2).powi(2) + (s3 * e3).powi(2)).sqrt()
+        });
+        Measured {
+            estimate: Estimate {
+                value: tot.value,
+                error: stat.map(|e| e.hypot(bounds[q])),
+            },
+            window: win,
+            tail,
+            tail_bound: bounds[q],
+        }
+    }))
+}
+
+/// The spectral operator's side of the comparison, around chi_S = M (1 + a2 S2 + a3 S3) with
+/// the simulation's measured a2, a3 and zeta0 ([`ReferenceState::custom`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Spectral {
+    /// The reference state's a2, a3 and zeta0.
+    pub a2: f64,
+    /// a3 of the reference state.
+    pub a3: f64,
+    /// zeta0 of the reference state.
+    pub zeta0: f64,
+    /// Full-operator verdicts (convergence study, [`crate::convergence::auto`]): kappa, mu, eta.
+    pub verdicts: Vec<crate::transport::Verdict>,
+    /// Basis size and scale of the kappa/mu curves (the kappa verdict's window end).
+    pub l1_basis: [f64; 2],
+    /// Basis size and scale of the eta curve.
+    pub l2_basis: [f64; 2],
+    /// Reduced running Green-Kubo curves on the simulation's lag grid ([`crate::transport::Curves`]).
+    pub curves: crate::transport::Curves,
+    /// Decay rates used for the simulation's tails.
+    pub rates: TailRates,
+    /// Tail bounds [eta, kappa, mu]: |spectral plateau - curve(s_w) - spectral tail estimate|.
+    pub tail_bounds: [f64; 3],
+}
+
+/// The simulation held against the spectral operator and the closed forms.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Comparison {
+    /// The simulation.
+    pub run: GreenKuboRun,
+    /// kappa*, mu*, eta* from the simulation (window integral, spectral tail, error bars).
+    pub kappa: Measured,
+    /// mu* from the simulation.
+    pub mu: Measured,
+    /// eta* from the simulation.
+    pub eta: Measured,
+    /// The spectral side.
+    pub spectral: Spectral,
+    /// Standard first Sonine (a2 from (2.6)).
+    pub first_sonine: crate::references::SonineApprox,
+    /// Modified first Sonine.
+    pub modified_sonine: crate::references::SonineApprox,
+}
+
+use crate::model::reference::ReferenceState;
+
+/// Where a verdict's estimate comes from: (N, theta), defaulting to N = 8, theta = 1.
+fn verdict_basis(v: Option<&crate::transport::Verdict>) -> (usize, f64) {
+    match v {
+        Some(v) => (
+            v.window.map(|w| w[1]).unwrap_or(8),
+            v.theta.unwrap_or(1.0),
+        ),
+        None => (8, 1.0),
+    }
+}
+
+/// Compare a run with the full operator around its measured a2, a3, zeta0: convergence study
+/// for the values, one Galerkin evaluation (at the verdict's basis) for the curves and the
+/// spectral decay rates of the tails, and the first and modified Sonine closed forms.
+pub fn compare(run: GreenKuboRun) -> Result<Comparison> {
+    use crate::collision::gauss::GaussEngine;
+    use crate::convergence::{auto, AutoOptions};
+    use crate::transport::{raw, Quantities, Quantity};
+    let d = run.config.d;
+    let alpha = run.config.alpha;
+    let refs = ReferenceState::custom(d, alpha, vec![run.a2.value, run.a3.value], run.zeta0.value)?;
+    let engine = GaussEngine::default();
+    let study = auto(&refs, &Quantities::ALL, &AutoOptions::default(), &engine)?;
+    let sw = *run.s.last().expect("lags");
+    let delta = 1e-3;
+    let mut grid = run.s.clone();
+    grid.extend([sw - delta, sw + delta]);
+    let l = run.s.len();
+    let (n1, t1) = verdict_basis(study.verdict(Quantity::Kappa));
+    let (n2, t2) = verdict_basis(study.verdict(Quantity::Eta));
+    let q1 = Quantities {
+        kappa: true,
+        mu: true,
+        eta: false,
+    };
+    let q2 = Quantities {
+        kappa: false,
+        mu: false,
+        eta: true,
+    };
+    let e1 = raw(&refs, n1, t1, &q1, Some(&grid), &engine)?;
+    let e2 = raw(&refs, n2, t2, &q2, Some(&grid), &engine)?;
+    let z = refs.zeta0;
+    let lead1 = e1.diagnostics.leading_l1.map(|v| v[0]).unwrap_or(f64::NAN);
+    let rates = TailRates {
+        eta: e2.margins.eta.unwrap_or(f64::NAN),
+        kappa: e1.margins.kappa.unwrap_or(f64::NAN),
+        mu_k1: -lead1,
+    };
+    let c1 = e1.curves.as_ref().expect("curves requested");
+    let c2 = e2.curves.as_ref().expect("curves requested");
+    let (kc, mc, ec) = (
+        c1.kappa.clone().unwrap_or_default(),
+        c1.mu.clone().unwrap_or_default(),
+        c2.eta.clone().unwrap_or_default(),
+    );
+    let slope = |c: &[f64]| (c[l + 1] - c[l]) / (2.0 * delta);
+    let plateau = |c: Option<&crate::transport::Coefficient>| {
+        c.and_then(crate::transport::Coefficient::value)
+            .unwrap_or(f64::NAN)
+    };
+    let bound = |c: &[f64], p: f64, tail: f64| {
+        let b = (p - c[l - 1] - tail).abs();
+        if b.is_finite() {
+            b
+        } else {
+            0.0
+        }
+    };
+    let (dk, dm, de) = (slope(&kc), slope(&mc), slope(&ec));
+    let tail_bounds = [
+        bound(&ec, plateau(e2.eta.as_ref()), de / rates.eta),
+        bound(&kc, plateau(e1.kappa.as_ref()), dk / rates.kappa),
+        bound(
+            &mc,
+            plateau(e1.mu.as_ref()),
+            (dm - 2.0 * dk) / rates.mu_k1 + 2.0 * dk / rates.kappa,
+        ),
+    ];
+    let [eta, kappa, mu] = coefficients(&run, &rates, tail_bounds)?;
+    let cut = |c: Vec<f64>| Some(c[..l].to_vec());
+    let curves = crate::transport::Curves {
+        s: run.s.clone(),
+        kappa: cut(kc),
+        mu: cut(mc),
+        eta: cut(ec),
+    };
+    Ok(Comparison {
+        kappa,
+        mu,
+        eta,
+        spectral: Spectral {
+            a2: run.a2.value,
+            a3: run.a3.value,
+            zeta0: z,
+            verdicts: study.verdicts.clone(),
+            l1_basis: [n1 as f64, t1],
+            l2_basis: [n2 as f64, t2],
+            curves,
+            rates,
+            tail_bounds,
+        },
+        first_sonine: crate::references::first_sonine(d, alpha)?,
+        modified_sonine: crate::references::modified_sonine(d, alpha)?,
+        run,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::reference::sonine_values_and_derivatives;
+
+    /// The weight polynomial equals the recurrence values of the Sonine polynomials and their
+    /// derivatives (an independent construction), and w = 2 for a Maxwellian.
+    #[test]
+    fn weight_matches_the_sonine_recurrence() {
+        for d in [2usize, 3] {
+            let (a2, a3) = (0.047, -0.013);
+            let w = Weight::new(d, a2, a3);
+            for &x in &[0.0, 0.3, 1.7, 4.2, 9.0] {
+                let (mut v, mut dv) = ([0.0; 4], [0.0; 4]);
+                sonine_values_and_derivatives(d, x, &mut v, &mut dv);
+                let p = 1.0 + a2 * v[2] + a3 * v[3];
+                let dp = a2 * dv[2] + a3 * dv[3];
+                assert!((w.chihat(x) - p).abs() < 1e-12 * p.abs().max(1.0));
+                assert!((w.at(x) - (2.0 - 2.0 * dp / p)).abs() < 1e-12);
+            }
+            assert_eq!(Weight::new(d, 0.0, 0.0).at(2.3), 2.0);
+        }
+    }
+
+    /// The running integral is exact for cubics at even points and accurate for an exponential.
+    #[test]
+    fn running_integral_of_known_functions() {
+        let h = 0.1;
+        let f: Vec<f64> = (0..11).map(|k| (k as f64 * h).powi(3)).collect();
+        let r = running_integral(&f, h);
+        for k in (0..11).step_by(2) {
+            let x = k as f64 * h;
+            assert!((r[k] - x.powi(4) / 4.0).abs() < 1e-13);
+        }
+        let g: Vec<f64> = (0..41).map(|k| (-3.0 * k as f64 * h).exp()).collect();
+        let r = running_integral(&g, h);
+        for k in 1..41 {
+            let x = k as f64 * h;
+            let exact = (1.0 - (-3.0 * x).exp()) / 3.0;
+            assert!((r[k] - exact).abs() < 2e-4 * exact, "k = {k}");
+        }
+    }
+}
