@@ -156,8 +156,14 @@ fn table(c: &Comparison) -> String {
             num(ms, 6)
         );
     }
-    let _ = writeln!(s, "s = 0: correlation <A B>/n, one-particle moment, exact identity of the source");
-    for (name, e) in ["F  (eta)", "K3 (kappa)", "K1 (mu)"].iter().zip(&r.equal_time) {
+    let _ = writeln!(
+        s,
+        "s = 0: correlation <A B>/n, one-particle moment, exact identity of the source"
+    );
+    for (name, e) in ["F  (eta)", "K3 (kappa)", "K1 (mu)"]
+        .iter()
+        .zip(&r.equal_time)
+    {
         let _ = writeln!(
             s,
             "  {:<10} {:>20} {:>20} {:>20}",

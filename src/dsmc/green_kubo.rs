@@ -96,7 +96,7 @@ impl Default for GreenKuboConfig {
             collisions: 4000.0,
             burn_in: 40.0,
             window: 12.0,
-            sample_every: 0.2,
+            sample_every: 0.5,
             seed: 1,
         }
     }
@@ -250,17 +250,21 @@ struct ReplicaCurves {
 pub struct GreenKuboRun {
     /// The parameters.
     pub config: GreenKuboConfig,
-    /// Kurtosis a2 of the measured phase.
+    /// Kurtosis a2 of the measured phase, Boltzmann limit ([`boltzmann_limit`]).
     pub a2: Estimate,
-    /// Sixth-moment coefficient a3 of the measured phase.
+    /// Sixth-moment coefficient a3 of the measured phase, Boltzmann limit.
     pub a3: Estimate,
+    /// a2 as measured in the n-particle replicas (energy and momentum fixed).
+    pub a2_raw: Estimate,
+    /// a3 as measured in the n-particle replicas.
+    pub a3_raw: Estimate,
     /// Cooling rate zeta0 (units v0/l).
     pub zeta0: Estimate,
     /// Collision frequency per particle nu (units v0/l).
     pub nu: Estimate,
-    /// a2 of the burn-in's second half, used in the weight w.
+    /// a2 of the base weight (burn-in's second half, Boltzmann limit, at least 0).
     pub weight_a2: f64,
-    /// a3 of the burn-in's second half, used in the weight w.
+    /// a3 of the base weight (burn-in's second half, Boltzmann limit, at most 0).
     pub weight_a3: f64,
     /// Lags in collisions per particle.
     pub lag_collisions: Vec<f64>,
@@ -368,7 +372,13 @@ fn observe<const D: usize>(v: &[Vec<f64>; D], w: &Weight) -> Sample {
                 r3 * (c[0] * c[0] + c[1] * c[1] - 2.0 * c[2] * c[2]),
             ]
         } else {
-            [c[0] * c[1], 0.5 * (c[0] * c[0] - c[1] * c[1]), 0.0, 0.0, 0.0]
+            [
+                c[0] * c[1],
+                0.5 * (c[0] * c[0] - c[1] * c[1]),
+                0.0,
+                0.0,
+                0.0,
+            ]
         };
         let mut dd = 0.0;
         for k in 0..nc {
@@ -493,6 +503,20 @@ fn run_replica<const D: usize>(
     acc
 }
 
+/// The Boltzmann-limit a2, a3 from those measured in a replica of n particles whose total
+/// momentum (zero) and energy are fixed. There the velocities lie on a sphere of K = (n - 1) d
+/// dimensions, which scales the normalised moments of one particle by
+/// <c^4>: K/(K + 2) and <c^6>: K^2/((K + 2)(K + 4)) (exact for the uniform sphere, the elastic
+/// state; taken as the leading finite-n effect for alpha < 1). With r4 = 1 + a2 and
+/// r6 = 1 + 3 a2 - a3 the normalised moments, r4 = r4_n (K + 2)/K, r6 = r6_n (K + 2)(K + 4)/K^2.
+pub fn boltzmann_limit(d: usize, n: usize, a2_n: f64, a3_n: f64) -> (f64, f64) {
+    let k = ((n.max(2) - 1) * d) as f64;
+    let r4 = (1.0 + a2_n) * (k + 2.0) / k;
+    let r6 = (1.0 + 3.0 * a2_n - a3_n) * (k + 2.0) * (k + 4.0) / (k * k);
+    let a2 = r4 - 1.0;
+    (a2, 1.0 + 3.0 * a2 - r6)
+}
+
 /// Cumulative integral of f on a uniform grid of spacing h: composite Simpson at even k, Simpson
 /// to k - 1 plus the three-point rule h (-f_{k-2} + 8 f_{k-1} + 5 f_k)/12 at odd k >= 3, the
 /// trapezoid at k = 1 (refined by the three-point rule h (5 f0 + 8 f1 - f2)/12 when f2 exists).
@@ -523,25 +547,22 @@ fn integrands(
     k0: f64,
     e0: f64,
 ) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    let eta = r
-        .f
-        .iter()
-        .zip(s)
-        .map(|(f, &t)| (-0.5 * zeta0 * t).exp() * f / e0)
-        .collect();
-    let kappa = r
-        .k3
-        .iter()
-        .zip(s)
-        .map(|(k, &t)| 0.5 * (0.5 * zeta0 * t).exp() * k / k0)
-        .collect();
-    let mu = r
-        .k1
-        .iter()
-        .zip(&r.k3)
-        .zip(s)
-        .map(|((k1, k3), &t)| (k1 + (0.5 * zeta0 * t).exp() * k3) / k0)
-        .collect();
+    let eta =
+        r.f.iter()
+            .zip(s)
+            .map(|(f, &t)| (-0.5 * zeta0 * t).exp() * f / e0)
+            .collect();
+    let kappa =
+        r.k3.iter()
+            .zip(s)
+            .map(|(k, &t)| 0.5 * (0.5 * zeta0 * t).exp() * k / k0)
+            .collect();
+    let mu =
+        r.k1.iter()
+            .zip(&r.k3)
+            .zip(s)
+            .map(|((k1, k3), &t)| (k1 + (0.5 * zeta0 * t).exp() * k3) / k0)
+            .collect();
     (eta, kappa, mu)
 }
 
@@ -595,8 +616,15 @@ fn run_d<const D: usize>(
         })
         .collect();
     let rf = cfg.replicas as f64;
-    let wa2 = cells.iter().map(|c| c.1).sum::<f64>() / rf;
-    let wa3 = cells.iter().map(|c| c.2).sum::<f64>() / rf;
+    let (pa2, pa3) = boltzmann_limit(
+        D,
+        n,
+        cells.iter().map(|c| c.1).sum::<f64>() / rf,
+        cells.iter().map(|c| c.2).sum::<f64>() / rf,
+    );
+    // the base weight is taken at the nearest (a2 >= 0, a3 <= 0) state, where
+    // 1 + a2 S2 + a3 S3 > 0 at large c; the derivative curves carry it to the measured a2, a3
+    let (wa2, wa3) = (pa2.max(0.0), pa3.min(0.0));
     let weight = Weight::new(D, wa2, wa3);
     let burn_accepted: u64 = cells.iter().map(|c| c.3).sum();
     let done = std::sync::atomic::AtomicUsize::new(0);
@@ -615,12 +643,18 @@ fn run_d<const D: usize>(
         )));
     }
     let est = |f: &dyn Fn(&Acc) -> f64| mean_err(&accs.iter().map(f).collect::<Vec<_>>());
-    let (a2, a3, nu, zeta0) = (
+    let (a2_raw, a3_raw, nu, zeta0) = (
         est(&|a| a.a2),
         est(&|a| a.a3),
         est(&|a| a.nu),
         est(&|a| a.zeta0),
     );
+    let lim: Vec<(f64, f64)> = accs
+        .iter()
+        .map(|a| boltzmann_limit(D, n, a.a2, a.a3))
+        .collect();
+    let a2 = mean_err(&lim.iter().map(|x| x.0).collect::<Vec<_>>());
+    let a3 = mean_err(&lim.iter().map(|x| x.1).collect::<Vec<_>>());
     // carry the weight from the burn-in's (wa2, wa3) to the run's (a2, a3), first order
     let (d2, d3) = (a2.value - wa2, a3.value - wa3);
     let mix = |v: &[Vec<f64>; 3]| -> Vec<f64> {
@@ -704,6 +738,8 @@ fn run_d<const D: usize>(
         config: cfg.clone(),
         a2,
         a3,
+        a2_raw,
+        a3_raw,
         zeta0,
         nu,
         weight_a2: wa2,
@@ -817,7 +853,10 @@ pub fn coefficients(
         let win = pick(0, &|x| x[0]);
         let tail = pick(0, &|x| x[1]);
         let tot = pick(0, &|x| x[0] + x[1]);
-        let (s2, s3) = (pick(1, &|x| x[0] + x[1]).value, pick(2, &|x| x[0] + x[1]).value);
+        let (s2, s3) = (
+            pick(1, &|x| x[0] + x[1]).value,
+            pick(2, &|x| x[0] + x[1]).value,
+        );
         let stat = tot.error.map(|e| {
             (e * e + (nu_rel * tot.value).powi(2) + (s2 * e2).powi(2) + (s3 * e3).powi(2)).sqrt()
         });
@@ -881,10 +920,7 @@ use crate::model::reference::ReferenceState;
 /// Where a verdict's estimate comes from: (N, theta), defaulting to N = 8, theta = 1.
 fn verdict_basis(v: Option<&crate::transport::Verdict>) -> (usize, f64) {
     match v {
-        Some(v) => (
-            v.window.map(|w| w[1]).unwrap_or(8),
-            v.theta.unwrap_or(1.0),
-        ),
+        Some(v) => (v.window.map(|w| w[1]).unwrap_or(8), v.theta.unwrap_or(1.0)),
         None => (8, 1.0),
     }
 }

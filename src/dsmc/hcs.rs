@@ -334,7 +334,12 @@ impl<const D: usize> Cell<D> {
     }
 
     /// Sequential pair selection until `target` collisions are accepted.
-    pub(super) fn interval_sequential(&mut self, target: u64, alpha: f64, majorant: f64) -> Interval {
+    pub(super) fn interval_sequential(
+        &mut self,
+        target: u64,
+        alpha: f64,
+        majorant: f64,
+    ) -> Interval {
         let n = self.n;
         let beta = crate::model::beta(alpha);
         let coef = 0.5 * (1.0 - alpha * alpha);
@@ -404,7 +409,11 @@ impl<const D: usize> Cell<D> {
 
     /// Measure a2, a3, <|c1 - c2|^3> (pairs k, k + n/2) and the histogram, then rescale to
     /// <c^2> = d/2 and reset the majorant bound.
-    pub(super) fn snapshot(&mut self, hist: Option<(&mut [f64], &mut f64)>, width: f64) -> (f64, f64, f64) {
+    pub(super) fn snapshot(
+        &mut self,
+        hist: Option<(&mut [f64], &mut f64)>,
+        width: f64,
+    ) -> (f64, f64, f64) {
         let n = self.n;
         // Remove the rounding drift of the total momentum before rescaling: the dissipation
         // does not damp it, so every rescaling (factor > 1) would amplify it by 1/sqrt(T) and a
