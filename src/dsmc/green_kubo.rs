@@ -1061,7 +1061,9 @@ mod tests {
         for k in 1..41 {
             let x = k as f64 * h;
             let exact = (1.0 - (-3.0 * x).exp()) / 3.0;
-            assert!((r[k] - exact).abs() < 2e-4 * exact, "k = {k}");
+            // odd k end on a three-point interval rule, error h^4 |f'''|/24 = 1.2e-4 of f0 here
+            let tol = if k % 2 == 1 { 4e-3 } else { 2e-4 };
+            assert!((r[k] - exact).abs() < tol * exact, "k = {k}");
         }
     }
 }
