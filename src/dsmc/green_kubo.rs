@@ -6,14 +6,14 @@
 //! [`super::hcs`] (sequential pair selection, zero total momentum, energy rescaled to
 //! <c^2> = d/2 at every sample). Every `sample_every` collisions per particle the one-particle
 //! sums A = sum_i a(c_i), B = sum_i b(c_i) are formed and every sample is a time origin: the
-//! correlation C(s) = <A(s0 + s) B(s0)>/n is averaged over all origins s0 of a replica, and the
+//! correlation `C(s) = <A(s0 + s) B(s0)>/n` is averaged over all origins s0 of a replica, and the
 //! replica means give the error bar of every point. Time: C collisions per particle is
 //! s = C/nu in units l/v0 ((2.8); nu the measured collision frequency).
 //!
 //! In the Boltzmann limit C(s) = int a [e^(s Lambda) h_b] dc (physics notes, section 14), with
 //! the initial function h_b of the N-particle ensemble. With the total momentum fixed at zero,
-//! exchangeable particles have h_b = chi (b - c <c b>/<c_z^2>) for odd b (the constraint's pair
-//! correlation, -<a c><c b>/<c_z^2> per particle); it has no component along the momentum mode
+//! exchangeable particles have `h_b = chi (b - c <c b>/<c_z^2>)` for odd b (the constraint's pair
+//! correlation, `-<a c><c b>/<c_z^2>` per particle); it has no component along the momentum mode
 //! (its left eigenvector is c: int c h_b = 0), so the simulation applies the theory's momentum
 //! projection P by itself. The energy rescaling fixes sum c^2, which acts only on functions not
 //! orthogonal to c^2; every flux used here is (odd or traceless).
@@ -157,9 +157,9 @@ impl GreenKuboConfig {
 /// polynomial coefficients in x.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Weight {
-    /// P(x) = p[0] + p[1] x + p[2] x^2 + p[3] x^3.
+    /// P(x) = `p[0] + p[1] x + p[2] x^2 + p[3] x^3`.
     pub p: [f64; 4],
-    /// P'(x) = q[0] + q[1] x + q[2] x^2.
+    /// P'(x) = `q[0] + q[1] x + q[2] x^2`.
     pub q: [f64; 3],
     /// S2(x) coefficients.
     pub s2: [f64; 4],
@@ -188,7 +188,7 @@ impl Weight {
         Weight { p, q, s2, s3 }
     }
 
-    /// [w, dw/da2, dw/da3] at x = c^2: with P = 1 + a2 S2 + a3 S3,
+    /// `[w, dw/da2, dw/da3]` at x = c^2: with P = 1 + a2 S2 + a3 S3,
     /// dw/da_k = -2 (S_k' P - P' S_k)/P^2. The derivatives carry the weight from the a2, a3 it
     /// was built with to the run's final a2, a3 (first order; [`run`]).
     #[inline(always)]
@@ -220,13 +220,13 @@ impl Weight {
 }
 
 /// The s = 0 checks of one curve: the N-particle equal-time correlation C(0), the one-particle
-/// moment with the momentum-constraint term, <a b> - <a c_z><c_z b>/<c_z^2> (equal to C(0)
+/// moment with the momentum-constraint term, `<a b> - <a c_z><c_z b>/<c_z^2>` (equal to C(0)
 /// under molecular chaos), their difference, and the exact identity of the true source.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct EqualTime {
-    /// C(0) = <A B>/n.
+    /// `C(0) = <A B>/n`.
     pub correlation: Estimate,
-    /// One-particle moment <a b> - <a c_z><c_z b>/<c_z^2>.
+    /// One-particle moment `<a b> - <a c_z><c_z b>/<c_z^2>`.
     pub one_particle: Estimate,
     /// correlation - one_particle, replica by replica.
     pub difference: Estimate,
@@ -270,11 +270,11 @@ pub struct GreenKuboRun {
     pub lag_collisions: Vec<f64>,
     /// Lags s = C/nu (units l/v0).
     pub s: Vec<f64>,
-    /// F(s) = <A_D(s) B_D(0)>/n (shear, averaged over the traceless components).
+    /// `F(s) = <A_D(s) B_D(0)>/n` (shear, averaged over the traceless components).
     pub shear: Vec<Estimate>,
-    /// K3(s) = <Sigma(s) B_3(0)>/n (heat flux, kappa source).
+    /// `K3(s) = <Sigma(s) B_3(0)>/n` (heat flux, kappa source).
     pub heat: Vec<Estimate>,
-    /// K1(s) = <Sigma(s) B_1(0)>/n (heat flux, mu source).
+    /// `K1(s) = <Sigma(s) B_1(0)>/n` (heat flux, mu source).
     pub heat_mu: Vec<Estimate>,
     /// Reduced running integral eta~(s)/eta~0 = int_0^s e^(-zeta0 s'/2) F ds'/eta~0.
     pub eta_curve: Vec<Estimate>,
@@ -322,7 +322,7 @@ const fn shear_components(d: usize) -> usize {
     }
 }
 
-/// Observables of one sample for the three weights [w, dw/da2, dw/da3] (index v): l = 2:
+/// Observables of one sample for the three weights `[w, dw/da2, dw/da3]` (index v): l = 2:
 /// A_k, B_k = sum w_v D_k; l = 1: Sigma, b3, b1 per component; and the one-particle equal-time
 /// moments (F, K3, K1) with the constraint term.
 struct Sample {
@@ -788,7 +788,7 @@ pub struct Measured {
 }
 
 /// kappa*, mu*, eta* (in that order: eta, kappa, mu) with tails at the given rates; `bounds`
-/// are the tail systematics [eta, kappa, mu]. The statistical error is the replica spread, with
+/// are the tail systematics `[eta, kappa, mu]`. The statistical error is the replica spread, with
 /// the relative error of nu (the time scale) and the errors of the measured a2, a3 (through the
 /// weight, by the derivative curves) added in quadrature.
 pub fn coefficients(
@@ -892,7 +892,7 @@ pub struct Spectral {
     pub curves: crate::transport::Curves,
     /// Decay rates used for the simulation's tails.
     pub rates: TailRates,
-    /// Tail bounds [eta, kappa, mu]: |spectral plateau - curve(s_w) - spectral tail estimate|.
+    /// Tail bounds `[eta, kappa, mu]`: |spectral plateau - curve(s_w) - spectral tail estimate|.
     pub tail_bounds: [f64; 3],
 }
 
