@@ -91,8 +91,8 @@ impl Default for GreenKuboConfig {
         GreenKuboConfig {
             d: 3,
             alpha: 0.8,
-            particles: 2000,
-            replicas: 16,
+            particles: 1000,
+            replicas: 64,
             collisions: 4000.0,
             burn_in: 40.0,
             window: 12.0,
