@@ -5,10 +5,10 @@
 # rerun it; SCAN_FORCE=1 reruns everything). Every point: 4 independent replicas of 2000
 # particles, 100 time units after 60 of burn-in, the automatic grid (cells of l/4, collision
 # probability 0.1 per step) unless dz and dt are given; one thread, nice.
-# Covered (what the 2-core shared machine allowed, about 25 CPU minutes in all):
+# Covered (what the 2-core shared machine allowed):
 #   d = 2 thermal: alpha 0.95, 0.9, 0.8, 0.7 x Nz 1, 2, 4, 7
-#   d = 3 thermal: alpha 0.9, 0.7 x Nz 1, 2, 4
-#   sawtooth: d = 2 alpha 0.9 Nz 4, 7; d = 3 alpha 0.9 Nz 2
+#   d = 3 thermal: alpha 0.95, 0.9, 0.8, 0.7 x Nz 1, 2, 4; alpha 0.9 at Nz = 7
+#   sawtooth: d = 2 alpha 0.9, 0.8 Nz 4, 7; d = 3 alpha 0.9 Nz 2
 #   grid and step halved: d = 2 alpha 0.9 Nz 4; d = 3 alpha 0.9 Nz 2
 set -e
 B=${SONINE_BIN:-target/release/sonine}
@@ -32,13 +32,17 @@ for a in 0.95 0.9 0.8 0.7; do
     run d2_a${a}_nz${nz}_thermal --dim 2 --alpha $a --nz $nz --wall thermal
   done
 done
-for a in 0.9 0.7; do
+for a in 0.95 0.9 0.8 0.7; do
   for nz in 1 2 4; do
     run d3_a${a}_nz${nz}_thermal --dim 3 --alpha $a --nz $nz --wall thermal
   done
 done
+# d = 3 at Nz = 7: the collapsed layer (alpha = 0.7 there did not finish in 5 minutes)
+run d3_a0.9_nz7_thermal --dim 3 --alpha 0.9 --nz 7 --wall thermal
 run d2_a0.9_nz4_sawtooth --dim 2 --alpha 0.9 --nz 4 --wall sawtooth
 run d2_a0.9_nz7_sawtooth --dim 2 --alpha 0.9 --nz 7 --wall sawtooth
+run d2_a0.8_nz4_sawtooth --dim 2 --alpha 0.8 --nz 4 --wall sawtooth
+run d2_a0.8_nz7_sawtooth --dim 2 --alpha 0.8 --nz 7 --wall sawtooth
 run d3_a0.9_nz2_sawtooth --dim 3 --alpha 0.9 --nz 2 --wall sawtooth
 # grid and step halved from the automatic values of the same point (read from its JSON)
 half() {
