@@ -1,0 +1,269 @@
+//! The coefficients from the measured correlation functions, and their comparison with the
+//! spectral operator: window integrals plus a tail at the spectral decay rate ([`TailRates`]),
+//! the tail's systematic bound, and the full-operator, first- and modified-Sonine values at the
+//! simulation's measured reference state ([`compare`]). The measurement itself is the parent
+//! module, [`super`].
+
+use super::*;
+/// Decay rates (units v0/l, > 0) of the reduced integrands beyond the window, from the spectral
+/// operator: eta e^((lambda_2 - zeta0/2) s), kappa e^((lambda_1 + zeta0/2) s), the K1 part of mu
+/// e^(lambda_1 s), lambda_l the leading kinetic eigenvalue of block l (the plateau margins).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TailRates {
+    /// zeta0/2 - Re lambda_2.
+    pub eta: f64,
+    /// -zeta0/2 - Re lambda_1.
+    pub kappa: f64,
+    /// -Re lambda_1.
+    pub mu_k1: f64,
+}
+
+/// A coefficient from the simulation: window integral plus tail, with its statistical error
+/// (replicas) and the tail's systematic bound; `estimate.error` is both in quadrature.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Measured {
+    /// Value and total error bar (one standard error and the tail bound in quadrature).
+    pub estimate: Estimate,
+    /// Integral over the window (no tail), with its replica error.
+    pub window: Estimate,
+    /// Tail beyond the window, with its replica error.
+    pub tail: Estimate,
+    /// Systematic bound of the tail (spectral curve's single-exponential tail against its
+    /// plateau), or 0 when no spectral curve is given.
+    pub tail_bound: f64,
+}
+
+/// kappa*, mu*, eta* (in that order: eta, kappa, mu) with tails at the given rates; `bounds`
+/// are the tail systematics `[eta, kappa, mu]`. The statistical error is the replica spread, with
+/// the relative error of nu (the time scale) and the errors of the measured a2, a3 (through the
+/// weight, by the derivative curves) added in quadrature.
+pub fn coefficients(
+    run: &GreenKuboRun,
+    rates: &TailRates,
+    bounds: [f64; 3],
+) -> Result<[Measured; 3]> {
+    for (name, r) in [
+        ("eta", rates.eta),
+        ("kappa", rates.kappa),
+        ("mu", rates.mu_k1),
+    ] {
+        if !(r.is_finite() && r > 0.0) {
+            return Err(SonineError::NoCertifiedValue(format!(
+                "no decaying spectral tail for {name} (rate {r}): the Green-Kubo integral has no plateau"
+            )));
+        }
+    }
+    let d = run.config.d;
+    let k0 = kappa_tilde_0(d)?;
+    let e0 = eta_tilde_0(d)?;
+    let z = run.zeta0.value;
+    let s = &run.s;
+    let l = s.len() - 1;
+    let sw = s[l];
+    let h = s[1] - s[0];
+    let from = l - l / 5;
+    let nu_rel = run.nu.relative().unwrap_or(0.0);
+    // extrapolate g(s_k) e^(-r (s_w - s_k)) to s_w from the last fifth of the window, averaged
+    let tail_of = |g: &[f64], r: f64| {
+        let m = (from..=l)
+            .map(|k| g[k] * (-r * (sw - s[k])).exp())
+            .sum::<f64>()
+            / (l - from + 1) as f64;
+        m / r
+    };
+    // [window, tail] of (eta, kappa, mu) for one set of curves
+    let functional = |r: &ReplicaCurves| -> [[f64; 2]; 3] {
+        let (e, k, m) = integrands(r, s, z, k0, e0);
+        let last = |g: &[f64]| *running_integral(g, h).last().expect("lags");
+        let k1: Vec<f64> = r.k1.iter().map(|x| x / k0).collect();
+        let k3: Vec<f64> = k.iter().map(|x| 2.0 * x).collect();
+        [
+            [last(&e), tail_of(&e, rates.eta)],
+            [last(&k), tail_of(&k, rates.kappa)],
+            [
+                last(&m),
+                tail_of(&k1, rates.mu_k1) + tail_of(&k3, rates.kappa),
+            ],
+        ]
+    };
+    let vals: Vec<[[[f64; 2]; 3]; 3]> = run
+        .replicas
+        .iter()
+        .map(|r| std::array::from_fn(|v| functional(&r[v])))
+        .collect();
+    let (e2, e3) = (run.a2.error.unwrap_or(0.0), run.a3.error.unwrap_or(0.0));
+    Ok(std::array::from_fn(|q| {
+        let pick = |v: usize, part: &dyn Fn(&[f64; 2]) -> f64| {
+            mean_err(&vals.iter().map(|x| part(&x[v][q])).collect::<Vec<_>>())
+        };
+        let win = pick(0, &|x| x[0]);
+        let tail = pick(0, &|x| x[1]);
+        let tot = pick(0, &|x| x[0] + x[1]);
+        let (s2, s3) = (
+            pick(1, &|x| x[0] + x[1]).value,
+            pick(2, &|x| x[0] + x[1]).value,
+        );
+        let stat = tot.error.map(|e| {
+            (e * e + (nu_rel * tot.value).powi(2) + (s2 * e2).powi(2) + (s3 * e3).powi(2)).sqrt()
+        });
+        Measured {
+            estimate: Estimate {
+                value: tot.value,
+                error: stat.map(|e| e.hypot(bounds[q])),
+            },
+            window: win,
+            tail,
+            tail_bound: bounds[q],
+        }
+    }))
+}
+
+/// The spectral operator's side of the comparison, around chi_S = M (1 + a2 S2 + a3 S3) with
+/// the simulation's measured a2, a3 and zeta0 ([`ReferenceState::custom`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Spectral {
+    /// The reference state's a2, a3 and zeta0.
+    pub a2: f64,
+    /// a3 of the reference state.
+    pub a3: f64,
+    /// zeta0 of the reference state.
+    pub zeta0: f64,
+    /// Full-operator verdicts (convergence study, [`crate::convergence::auto`]): kappa, mu, eta.
+    pub verdicts: Vec<crate::transport::Verdict>,
+    /// Basis size and scale of the kappa/mu curves (the kappa verdict's window end).
+    pub l1_basis: [f64; 2],
+    /// Basis size and scale of the eta curve.
+    pub l2_basis: [f64; 2],
+    /// Reduced running Green-Kubo curves on the simulation's lag grid ([`crate::transport::Curves`]).
+    pub curves: crate::transport::Curves,
+    /// Decay rates used for the simulation's tails.
+    pub rates: TailRates,
+    /// Tail bounds `[eta, kappa, mu]`: |spectral plateau - curve(s_w) - spectral tail estimate|.
+    pub tail_bounds: [f64; 3],
+}
+
+/// The simulation held against the spectral operator and the closed forms.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Comparison {
+    /// The simulation.
+    pub run: GreenKuboRun,
+    /// kappa*, mu*, eta* from the simulation (window integral, spectral tail, error bars).
+    pub kappa: Measured,
+    /// mu* from the simulation.
+    pub mu: Measured,
+    /// eta* from the simulation.
+    pub eta: Measured,
+    /// The spectral side.
+    pub spectral: Spectral,
+    /// Standard first Sonine (a2 from (2.6)).
+    pub first_sonine: crate::references::SonineApprox,
+    /// Modified first Sonine.
+    pub modified_sonine: crate::references::SonineApprox,
+}
+
+use crate::model::reference::ReferenceState;
+
+/// Where a verdict's estimate comes from: (N, theta), defaulting to N = 8, theta = 1.
+fn verdict_basis(v: Option<&crate::transport::Verdict>) -> (usize, f64) {
+    match v {
+        Some(v) => (v.window.map(|w| w[1]).unwrap_or(8), v.theta.unwrap_or(1.0)),
+        None => (8, 1.0),
+    }
+}
+
+/// Compare a run with the full operator around its measured a2, a3, zeta0: convergence study
+/// for the values, one Galerkin evaluation (at the verdict's basis) for the curves and the
+/// spectral decay rates of the tails, and the first and modified Sonine closed forms.
+pub fn compare(run: GreenKuboRun) -> Result<Comparison> {
+    use crate::collision::gauss::GaussEngine;
+    use crate::convergence::{auto, AutoOptions};
+    use crate::transport::{raw, Quantities, Quantity};
+    let d = run.config.d;
+    let alpha = run.config.alpha;
+    let refs = ReferenceState::custom(d, alpha, vec![run.a2.value, run.a3.value], run.zeta0.value)?;
+    let engine = GaussEngine::default();
+    let study = auto(&refs, &Quantities::ALL, &AutoOptions::default(), &engine)?;
+    let sw = *run.s.last().expect("lags");
+    let delta = 1e-3;
+    let mut grid = run.s.clone();
+    grid.extend([sw - delta, sw + delta]);
+    let l = run.s.len();
+    let (n1, t1) = verdict_basis(study.verdict(Quantity::Kappa));
+    let (n2, t2) = verdict_basis(study.verdict(Quantity::Eta));
+    let q1 = Quantities {
+        kappa: true,
+        mu: true,
+        eta: false,
+    };
+    let q2 = Quantities {
+        kappa: false,
+        mu: false,
+        eta: true,
+    };
+    let e1 = raw(&refs, n1, t1, &q1, Some(&grid), &engine)?;
+    let e2 = raw(&refs, n2, t2, &q2, Some(&grid), &engine)?;
+    let z = refs.zeta0;
+    let lead1 = e1.diagnostics.leading_l1.map(|v| v[0]).unwrap_or(f64::NAN);
+    let rates = TailRates {
+        eta: e2.margins.eta.unwrap_or(f64::NAN),
+        kappa: e1.margins.kappa.unwrap_or(f64::NAN),
+        mu_k1: -lead1,
+    };
+    let c1 = e1.curves.as_ref().expect("curves requested");
+    let c2 = e2.curves.as_ref().expect("curves requested");
+    let (kc, mc, ec) = (
+        c1.kappa.clone().unwrap_or_default(),
+        c1.mu.clone().unwrap_or_default(),
+        c2.eta.clone().unwrap_or_default(),
+    );
+    let slope = |c: &[f64]| (c[l + 1] - c[l]) / (2.0 * delta);
+    let plateau = |c: Option<&crate::transport::Coefficient>| {
+        c.and_then(crate::transport::Coefficient::value)
+            .unwrap_or(f64::NAN)
+    };
+    let bound = |c: &[f64], p: f64, tail: f64| {
+        let b = (p - c[l - 1] - tail).abs();
+        if b.is_finite() {
+            b
+        } else {
+            0.0
+        }
+    };
+    let (dk, dm, de) = (slope(&kc), slope(&mc), slope(&ec));
+    let tail_bounds = [
+        bound(&ec, plateau(e2.eta.as_ref()), de / rates.eta),
+        bound(&kc, plateau(e1.kappa.as_ref()), dk / rates.kappa),
+        bound(
+            &mc,
+            plateau(e1.mu.as_ref()),
+            (dm - 2.0 * dk) / rates.mu_k1 + 2.0 * dk / rates.kappa,
+        ),
+    ];
+    let [eta, kappa, mu] = coefficients(&run, &rates, tail_bounds)?;
+    let cut = |c: Vec<f64>| Some(c[..l].to_vec());
+    let curves = crate::transport::Curves {
+        s: run.s.clone(),
+        kappa: cut(kc),
+        mu: cut(mc),
+        eta: cut(ec),
+    };
+    Ok(Comparison {
+        kappa,
+        mu,
+        eta,
+        spectral: Spectral {
+            a2: run.a2.value,
+            a3: run.a3.value,
+            zeta0: z,
+            verdicts: study.verdicts.clone(),
+            l1_basis: [n1 as f64, t1],
+            l2_basis: [n2 as f64, t2],
+            curves,
+            rates,
+            tail_bounds,
+        },
+        first_sonine: crate::references::first_sonine(d, alpha)?,
+        modified_sonine: crate::references::modified_sonine(d, alpha)?,
+        run,
+    })
+}
