@@ -37,7 +37,7 @@
 //! estimators over the three windows, (max - min)/2, is the systematic error of the
 //! extraction (reported next to the statistical bar, never added to it).
 
-use super::estimators::{coldest_cell, fit_minimum, linear_fit, poly_eval, poly_fit, MinimumIssue};
+use super::minimum::{coldest_cell, fit_minimum, linear_fit, poly_eval, poly_fit, MinimumIssue};
 use crate::error::{Result, SonineError};
 
 /// c_d of the hard-sphere mean free path l = 1/(c_d n sigma^(d-1)): 2 sqrt 2 for disks, sqrt 2 pi
@@ -307,7 +307,7 @@ fn fit_on(
     p: &CellProfile,
     cells: &[usize],
     coldest: usize,
-) -> std::result::Result<super::estimators::Minimum, MinimumIssue> {
+) -> std::result::Result<super::minimum::Minimum, MinimumIssue> {
     let zs: Vec<f64> = cells.iter().map(|&c| p.zc(c)).collect();
     let ts: Vec<f64> = cells.iter().map(|&c| p.t[c]).collect();
     let qs: Vec<f64> = cells.iter().map(|&c| p.q[c]).collect();

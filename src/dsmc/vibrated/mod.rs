@@ -53,15 +53,17 @@ mod estimators;
 mod gas;
 mod grid;
 mod local;
+mod minimum;
 
 pub use comparison::{
     interior_start, mu_star_references, InteriorStart, MuStarReferences, NS_START_MEAN_FREE_PATHS,
 };
-pub use estimators::{MinimumIssue, MAX_DZ_OVER_MFP, MIN_CELLS_PER_SCALE};
+pub use estimators::{MAX_DZ_OVER_MFP, MIN_CELLS_PER_SCALE};
 pub use local::{
     knudsen, mfp_constant, wall_values, CellProfile, MinimumPlan, MuStarValues, ESTIMATORS,
     MAIN_WINDOW, MAX_HALF, MIN_HALF, WALL_MIN_CELLS, WINDOW_FRACTIONS,
 };
+pub use minimum::MinimumIssue;
 
 use super::stats::Verdict;
 use super::{check_particles, check_positive, streams};
