@@ -11,7 +11,7 @@
 //! only while some quantity is not yet converged and its sequence at this theta is clean and still
 //! shrinking; it stops as soon as every requested quantity is settled. After the scales
 //! `thetas` (1, 1.5, 2) it climbs to the larger scales `climb` (3, 4, 6, 8) one at a time (each
-//! with one assembly at [`climb_basis`]: N = 24 for d = 2, 16 for d = 3), each only while some
+//! with one assembly at [`climb_basis`]: N = 32 for d = 2, 16 for d = 3), each only while some
 //! quantity is not yet settled
 //! (converged, or extrapolated to a relative error bar <= 1e-3; [`climbs`]) and the previous
 //! climb helped (gave a missing value or cut a relative bar by [`CLIMB_GAIN`]). The stopping rule
@@ -300,12 +300,12 @@ pub struct AutoOptions {
     pub climb_basis: Option<usize>,
 }
 
-/// The default basis size at a climbed scale: 24 for d = 2, 16 for d = 3 (the d = 3 assembly
-/// costs about 8 times more at N = 24 than at 16, the d = 2 one about 3 times: a budget in
-/// basis sizes, not seconds).
+/// The default basis size at a climbed scale: 32 for d = 2, 16 for d = 3 (the d = 3 assembly
+/// costs about 8 times more at N = 24 than at 16, the d = 2 one about 4 times more at N = 32
+/// than at 24: a budget in basis sizes, not seconds; at d = 2, alpha <= 0.2 mu* needs N > 24).
 pub fn climb_basis(d: usize) -> usize {
     if d == 2 {
-        24
+        32
     } else {
         16
     }
@@ -352,12 +352,17 @@ fn relative_bar(v: &Verdict) -> Option<f64> {
     }
 }
 
-/// The stopping rule of the climb ([`auto`]): the last climbed scale helped if it gave a value
+/// The stopping rule of the climb ([`auto`]): while some unsettled quantity has no value the
+/// climb goes on; once every one has a value, the last climbed scale helped if it gave a value
 /// to some unsettled quantity that had none, or cut the relative error bar of one by at least
-/// [`CLIMB_GAIN`]. A climb that helps nobody ends the climbing: at strong dissipation the wider
-/// scales delay the breakdown but converge more slowly, so once one step gains nothing the
-/// next ones do not either (measured over the coverage alphas, docs/verdicts.md).
+/// [`CLIMB_GAIN`]. A climb that refines nobody ends the climbing: at strong dissipation the
+/// wider scales delay the breakdown but converge more slowly, so once one step gains nothing
+/// the next ones do not either.
 fn climb_helped(before: &[Verdict], after: &[Verdict]) -> bool {
+    // a quantity still without a value keeps the climb going: only a wider scale can give one
+    if after.iter().any(|a| !settled(a) && a.value.is_none()) {
+        return true;
+    }
     before.iter().zip(after).any(|(b, a)| {
         if settled(b) {
             return false;

@@ -48,9 +48,18 @@ fn failures_are_sorted_into_input_and_computation() {
             other => panic!("{args:?}: {other:?}"),
         }
     }
-    // mu* at d = 2, alpha = 0.35 has no certified value: the computation, not the input, failed
-    match run_in_process(["profile", "--alpha", "0.35"]) {
-        Err(RunError::Computation(m)) => assert!(m.contains("no certified value"), "{m}"),
+    // first Sonine at d = 2, alpha = 0.2 gives mu*/(kappa* - mu*) >= 4: no steady profile, the
+    // computation, not the input, failed
+    match run_in_process([
+        "profile",
+        "--dim",
+        "2",
+        "--alpha",
+        "0.2",
+        "--coefficients",
+        "first_sonine",
+    ]) {
+        Err(RunError::Computation(m)) => assert!(m.contains("no steady profile"), "{m}"),
         other => panic!("{other:?}"),
     }
 }

@@ -791,10 +791,11 @@ fn bad_input_gives_typed_errors() {
             Err(SonineError::InvalidAlpha(_))
         ));
     }
-    // the full operator has no certified value here: a typed error, not a number
+    // the full operator at alpha = 0.2 (extrapolated kappa* 1.75, mu* 1.48 since the study
+    // climbs to N = 32 at d = 2) gives mu*/(kappa* - mu*) = 5.5 >= 4: a typed error, not a number
     assert!(matches!(
-        compute(&req(0.3, CoefficientSource::Full)),
-        Err(SonineError::NoCertifiedValue(_))
+        compute(&req(0.2, CoefficientSource::Full)),
+        Err(SonineError::NoSteadyProfile(_))
     ));
     // first Sonine at small alpha gives kappa* < mu*: no steady profile
     assert!(matches!(
@@ -904,19 +905,25 @@ fn cli_json_table_and_csv() {
 
 #[test]
 fn cli_flags_a_failed_error_propagation() {
-    // d = 3, alpha = 0.25: the re-solve at mu* + its error bar does not fix q(top) to working
-    // precision, so that side of the bar has no profile. The output says so and keeps the
-    // one-sided bars (before: every bar null, exit 0, nothing flagged).
+    // d = 3, alpha = 0.2: the re-solves at kappa* +- and mu* - its error bar do not fix q(top)
+    // to working precision, so those sides of the bars have no profile. The output says so and
+    // keeps the one-sided bars (before: every bar null, exit 0, nothing flagged).
     let (code, out, err) = run(&[
-        "profile", "--dim", "3", "--alpha", "0.25", "--json", "--points", "3",
+        "profile", "--dim", "3", "--alpha", "0.2", "--json", "--points", "3",
     ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["verdict"]["status"], "flagged");
     let flags = v["verdict"]["flags"].as_array().unwrap();
-    assert!(flags[0].as_str().unwrap().contains("mu* +"), "{flags:?}");
+    assert!(
+        flags[0]
+            .as_str()
+            .unwrap()
+            .contains("error propagation, solve at kappa* +"),
+        "{flags:?}"
+    );
     assert!(v["z_min_err"].as_f64().unwrap() > 0.0);
-    let (_, out, _) = run(&["profile", "--dim", "3", "--alpha", "0.25", "--points", "3"]);
+    let (_, out, _) = run(&["profile", "--dim", "3", "--alpha", "0.2", "--points", "3"]);
     assert!(out.starts_with("# FLAGGED") || out.lines().nth(1).unwrap().starts_with("# FLAGGED"));
     assert!(out.contains("verdict: FLAGGED"), "{out}");
 }
@@ -940,7 +947,7 @@ fn cli_bad_input_is_one_line() {
         &["profile", "--reference", "hcs:1"],
         &["profile", "--points", "1"],
         &["profile", "--height", "-1"],
-        &["profile", "--alpha", "0.3"],
+        &["profile", "--dim", "2", "--alpha", "0.2"],
         &[
             "profile",
             "--alpha",

@@ -45,6 +45,10 @@ pub struct TransportArgs {
     /// `none`: no climb.
     #[arg(long, value_parser = climb_list)]
     auto_climb: Option<ClimbList>,
+    /// With --basis auto: basis size N of the one assembly at each climbed scale [default: 32
+    /// for d = 2, 16 for d = 3].
+    #[arg(long)]
+    auto_climb_basis: Option<usize>,
     /// Quantities to compute: comma list of kappa, mu, eta.
     #[arg(long, default_value = "kappa,mu,eta", value_parser = quantities)]
     quantities: Quantities,
@@ -252,6 +256,14 @@ fn check_options(a: &TransportArgs, mc: bool) -> Result<()> {
                 a.auto_first.unwrap_or(d.first_basis),
                 a.auto_max.unwrap_or(d.max_basis),
             );
+            if let Some(n) = a.auto_climb_basis {
+                let top = sonine::model::basis::MAX_BASIS;
+                if !(2..=top).contains(&n) {
+                    return Err(SonineError::InvalidParameter(format!(
+                        "--auto-climb-basis must lie in 2..={top}, got {n}"
+                    )));
+                }
+            }
             if first > max {
                 return Err(SonineError::InvalidParameter(format!(
                     "--auto-first ({first}) must not exceed --auto-max ({max})"
@@ -263,9 +275,10 @@ fn check_options(a: &TransportArgs, mc: bool) -> Result<()> {
                 || a.auto_max.is_some()
                 || a.auto_thetas.is_some()
                 || a.auto_climb.is_some()
+                || a.auto_climb_basis.is_some()
             {
                 return bad(
-                    "--auto-first, --auto-max, --auto-thetas and --auto-climb apply to --basis auto",
+                    "--auto-first, --auto-max, --auto-thetas, --auto-climb and --auto-climb-basis apply to --basis auto",
                 );
             }
             if mc && a.curves.is_some() {
@@ -313,7 +326,7 @@ pub fn run_transport(a: &TransportArgs) -> Result<String> {
                 max_basis: a.auto_max.unwrap_or(d.max_basis),
                 thetas: a.auto_thetas.clone().unwrap_or(d.thetas),
                 climb: a.auto_climb.clone().map_or(d.climb, |c| c.0),
-                climb_basis: None,
+                climb_basis: a.auto_climb_basis,
             };
             let pb = progress(refs.len(), a.quiet, "transport");
             // a long sweep shares tables in beta across its alphas (route fixed by the request)
@@ -600,7 +613,8 @@ fn transport_table(a: &TransportArgs, rows: &[TransportRow]) -> String {
                     format!(
                         ", then {} at N = {} while unsettled",
                         list(&cl),
-                        sonine::convergence::climb_basis(a.dim)
+                        a.auto_climb_basis
+                            .unwrap_or_else(|| sonine::convergence::climb_basis(a.dim))
                     )
                 },
                 a.auto_first.unwrap_or(d.first_basis),
