@@ -1,0 +1,840 @@
+//! Kind: independent anchor. A few collision-matrix elements at large basis sizes (N = 40, 48)
+//! evaluated in double-double arithmetic (`qd`, about 32 digits) with Gauss rules built here in
+//! double-double, against which the double-precision Gauss engine's elements are measured. This
+//! says where double precision ends (docs/verdicts.md "Where double precision ends").
+//!
+//! The route is the brute-force one of `tests/independent_quadrature.rs` in higher precision,
+//! reduced only as far as the run time demands:
+//!
+//! - Gauss-Hermite, generalised Gauss-Laguerre and Gauss-Legendre rules are polished here by
+//!   Newton's method on the orthonormal three-term recurrence in double-double (the f64 rules of
+//!   `sonine::quadrature` only seed Newton), with Christoffel weights 1/sum_k p_k(x)^2; their
+//!   moments are checked against exact Gamma values to 1e-26;
+//! - the radial functions use the standard Laguerre recurrence in monic form,
+//!   q_(k+1) = (x - (2k + a + 1)) q_k - k (k + a) q_(k-1), q_k = (-1)^k k! L_k^(a) (all
+//!   coefficients exact in f64), normalised by 1/sqrt(k! Gamma(k + a + 1)) in double-double,
+//!   not the engine's orthonormal recurrence;
+//! - the harmonic average over m is the addition theorem evaluated explicitly: for d = 2
+//!   |a|^l |b|^l cos(l (phi_a - phi_b)) = Re((a_x + i a_y)(b_x - i b_y))^l by complex powers, for
+//!   d = 3 |a|^l |b|^l P_l(cos gamma) with Bonnet's recurrence in cos gamma (not the engine's
+//!   homogeneous zonal recurrence);
+//! - with the m-average the integrand is invariant under joint rotations, so g lies along one
+//!   axis and (d = 3) the impact vector s in a plane containing g; the centre-of-mass H is
+//!   integrated by the full tensor Hermite rule (only the d = 3 component normal to that plane
+//!   is folded, it enters through squares), s by a full Legendre rule in t = sin(angle) on
+//!   [-1, 1] (d = 2) or in u = (s.g^)^2 on [0, 1] (d = 3).
+//!
+//! Pair Gaussians, test/trial/chi functions and the "first"/"second" orderings are those of
+//! `tests/independent_quadrature.rs` (docs/theory.md sections 4-5). A reference element (n, n')
+//! does not depend on N (the basis is hierarchical), so one extended evaluation serves the
+//! engine at every N > max(n, n'); the rules are exact for the largest degree of the element
+//! set. Only the elements named in `ELEMENTS_*` are accumulated.
+//!
+//! The error of the engine is stated relative to the largest |element| of the engine's
+//! component matrix at that N (the scale rounding acts on), and element-wise.
+
+use rayon::prelude::*;
+use sonine::collision::{gauss::GaussEngine, BlockSpec, CollisionEngine};
+use sonine::quadrature::{gauss_hermite, gauss_laguerre, gauss_legendre};
+
+/// A double-double number hi + lo with |lo| <= ulp(hi)/2 (about 32 significant digits), from
+/// the error-free transformations two-sum and two-prod (fused multiply-add). Every operation
+/// is inlined, so the hot loop compiled with the fma target feature uses the instruction.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Dd(f64, f64);
+
+#[inline(always)]
+fn two_sum(a: f64, b: f64) -> Dd {
+    let s = a + b;
+    let bb = s - a;
+    Dd(s, (a - (s - bb)) + (b - bb))
+}
+
+#[inline(always)]
+fn quick_two_sum(a: f64, b: f64) -> Dd {
+    let s = a + b;
+    Dd(s, b - (s - a))
+}
+
+#[inline(always)]
+fn two_prod(a: f64, b: f64) -> Dd {
+    let p = a * b;
+    Dd(p, a.mul_add(b, -p))
+}
+
+impl Dd {
+    const PI: Dd = Dd(std::f64::consts::PI, 1.2246467991473532e-16);
+
+    #[inline(always)]
+    fn mul_f64(self, b: f64) -> Dd {
+        let p = two_prod(self.0, b);
+        quick_two_sum(p.0, self.1.mul_add(b, p.1))
+    }
+
+    #[inline(always)]
+    fn sub_f64(self, b: f64) -> Dd {
+        let s = two_sum(self.0, -b);
+        quick_two_sum(s.0, s.1 + self.1)
+    }
+
+    #[inline(always)]
+    fn sqrt(self) -> Dd {
+        if self.0 <= 0.0 {
+            return Dd(0.0, 0.0);
+        }
+        // one Newton (Karp) step from the f64 root doubles the digits
+        let x = self.0.sqrt();
+        let r = (self - two_prod(x, x)).0;
+        quick_two_sum(x, r / (2.0 * x))
+    }
+}
+
+impl std::ops::Add for Dd {
+    type Output = Dd;
+    #[inline(always)]
+    fn add(self, b: Dd) -> Dd {
+        let s = two_sum(self.0, b.0);
+        let t = two_sum(self.1, b.1);
+        let s = quick_two_sum(s.0, s.1 + t.0);
+        quick_two_sum(s.0, s.1 + t.1)
+    }
+}
+
+impl std::ops::Neg for Dd {
+    type Output = Dd;
+    #[inline(always)]
+    fn neg(self) -> Dd {
+        Dd(-self.0, -self.1)
+    }
+}
+
+impl std::ops::Sub for Dd {
+    type Output = Dd;
+    #[inline(always)]
+    fn sub(self, b: Dd) -> Dd {
+        self + (-b)
+    }
+}
+
+impl std::ops::Mul for Dd {
+    type Output = Dd;
+    #[inline(always)]
+    fn mul(self, b: Dd) -> Dd {
+        let p = two_prod(self.0, b.0);
+        let e = self.0.mul_add(b.1, self.1.mul_add(b.0, p.1));
+        quick_two_sum(p.0, e)
+    }
+}
+
+impl std::ops::Div for Dd {
+    type Output = Dd;
+    #[inline(always)]
+    fn div(self, b: Dd) -> Dd {
+        // long division: three f64 quotient digits
+        let q1 = self.0 / b.0;
+        let r = self - b.mul_f64(q1);
+        let q2 = r.0 / b.0;
+        let r = r - b.mul_f64(q2);
+        let q3 = r.0 / b.0;
+        quick_two_sum(q1, q2) + Dd(q3, 0.0)
+    }
+}
+
+impl std::ops::AddAssign for Dd {
+    #[inline(always)]
+    fn add_assign(&mut self, b: Dd) {
+        *self = *self + b;
+    }
+}
+
+impl std::ops::SubAssign for Dd {
+    #[inline(always)]
+    fn sub_assign(&mut self, b: Dd) {
+        *self = *self - b;
+    }
+}
+
+impl std::ops::MulAssign for Dd {
+    #[inline(always)]
+    fn mul_assign(&mut self, b: Dd) {
+        *self = *self * b;
+    }
+}
+
+fn dd(x: f64) -> Dd {
+    Dd(x, 0.0)
+}
+
+/// Gamma(m/2) for a positive integer m, in double-double.
+fn gamma_half(m: usize) -> Dd {
+    assert!(m > 0);
+    // start at Gamma(1) or Gamma(1/2), then Gamma(z/2 + 1) = (z/2) Gamma(z/2)
+    let (mut g, mut z) = if m.is_multiple_of(2) {
+        (dd(1.0), 2usize)
+    } else {
+        (Dd::PI.sqrt(), 1usize)
+    };
+    while z < m {
+        g *= dd(z as f64 / 2.0);
+        z += 2;
+    }
+    g
+}
+
+/// A Gauss rule in double-double.
+struct Rule {
+    x: Vec<Dd>,
+    w: Vec<Dd>,
+}
+
+/// The n-node Gauss rule of the weight with monic recurrence
+/// pi_(k+1) = (x - alpha_k) pi_k - beta_k pi_(k-1) and total mass mu0: the nodes `seeds` are
+/// polished by Newton on the orthonormal recurrence in double-double, the weights are the
+/// Christoffel numbers 1/sum_(k<n) p_k(x)^2.
+fn polish(seeds: &[f64], alpha: &dyn Fn(usize) -> Dd, beta: &dyn Fn(usize) -> Dd, mu0: Dd) -> Rule {
+    let n = seeds.len();
+    let sb: Vec<Dd> = (0..=n).map(|k| if k == 0 { dd(0.0) } else { beta(k).sqrt() }).collect();
+    let p0 = dd(1.0) / mu0.sqrt();
+    // p_0..p_n and p_n' at x
+    let eval = |x: Dd| -> (Dd, Dd, Dd) {
+        let (mut pm, mut p) = (dd(0.0), p0);
+        let (mut dm, mut dp) = (dd(0.0), dd(0.0));
+        let mut sum = p * p;
+        for k in 0..n {
+            let t = x - alpha(k);
+            let pn = (t * p - sb[k] * pm) / sb[k + 1];
+            let dn = (p + t * dp - sb[k] * dm) / sb[k + 1];
+            (pm, p, dm, dp) = (p, pn, dp, dn);
+            if k + 1 < n {
+                sum += p * p;
+            }
+        }
+        (p, dp, sum)
+    };
+    let mut x: Vec<Dd> = Vec::with_capacity(n);
+    let mut w: Vec<Dd> = Vec::with_capacity(n);
+    for &s in seeds {
+        let mut xi = dd(s);
+        for _ in 0..4 {
+            let (p, dp, _) = eval(xi);
+            xi -= p / dp;
+        }
+        let (_, _, sum) = eval(xi);
+        x.push(xi);
+        w.push(dd(1.0) / sum);
+    }
+    Rule { x, w }
+}
+
+/// Gauss-Hermite, weight e^(-x^2) on the real line.
+fn hermite(n: usize) -> Rule {
+    let seeds = gauss_hermite(n).unwrap().nodes;
+    polish(&seeds, &|_| dd(0.0), &|k| dd(k as f64 / 2.0), Dd::PI.sqrt())
+}
+
+/// Generalised Gauss-Laguerre, weight x^(m/2 - 1) e^(-x) on [0, inf) (exponent a = m/2 - 1).
+fn laguerre(n: usize, m: usize) -> Rule {
+    let a = m as f64 / 2.0 - 1.0;
+    let seeds = gauss_laguerre(n, a).unwrap().nodes;
+    polish(
+        &seeds,
+        &|k| dd(2.0 * k as f64 + a + 1.0),
+        &|k| dd(k as f64 * (k as f64 + a)),
+        gamma_half(m),
+    )
+}
+
+/// Gauss-Legendre, weight 1 on [-1, 1].
+fn legendre(n: usize) -> Rule {
+    let seeds = gauss_legendre(n).unwrap().nodes;
+    polish(
+        &seeds,
+        &|_| dd(0.0),
+        &|k| {
+            let k = k as f64;
+            dd(k * k) / dd(4.0 * k * k - 1.0)
+        },
+        dd(2.0),
+    )
+}
+
+/// Largest relative error of sum_i w_i x_i^j against the exact moment, j in `powers`.
+fn moment_error(r: &Rule, powers: &[usize], exact: &dyn Fn(usize) -> Dd) -> f64 {
+    let mut worst: f64 = 0.0;
+    for &j in powers {
+        let mut s = dd(0.0);
+        for (x, w) in r.x.iter().zip(&r.w) {
+            let mut xp = dd(1.0);
+            for _ in 0..j {
+                xp *= *x;
+            }
+            s += *w * xp;
+        }
+        let e = exact(j);
+        worst = worst.max(((s - e) / e).0.abs());
+    }
+    worst
+}
+
+#[test]
+fn extended_rules_integrate_exact_moments() {
+    // Hermite: int x^(2j) e^(-x^2) = Gamma(j + 1/2); Laguerre: int x^j x^a e^(-x) =
+    // Gamma(j + a + 1); Legendre: int x^(2j) = 2/(2j + 1). Degrees up to 2n - 2.
+    for n in [50, 131] {
+        let r = hermite(n);
+        let pw: Vec<usize> = (0..n.min(100)).step_by(7).map(|j| 2 * j).collect();
+        let e = moment_error(&r, &pw, &|j| gamma_half(j + 1));
+        eprintln!("hermite {n}: {e:.1e}");
+        assert!(e < 1e-26, "hermite {n}: {e:e}");
+    }
+    for (n, m) in [(30, 3), (66, 4)] {
+        let r = laguerre(n, m);
+        let pw: Vec<usize> = (0..(2 * n - 1).min(100)).step_by(9).collect();
+        let e = moment_error(&r, &pw, &|j| gamma_half(2 * j + m));
+        eprintln!("laguerre {n} (a = {}): {e:.1e}", m as f64 / 2.0 - 1.0);
+        assert!(e < 1e-26, "laguerre {n}: {e:e}");
+    }
+    let r = legendre(97);
+    let pw: Vec<usize> = (0..97).step_by(8).map(|j| 2 * j).collect();
+    let e = moment_error(&r, &pw, &|j| dd(2.0) / dd(j as f64 + 1.0));
+    eprintln!("legendre 97: {e:.1e}");
+    assert!(e < 1e-26, "legendre: {e:e}");
+}
+
+/// Which ordering of J a matrix belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Order {
+    /// <phi_n, J[chi_k, psi_n']>: chi at c1, trial at c2.
+    First,
+    /// <phi_n, J[psi_n', chi_k]>: trial at c1, chi at c2.
+    Second,
+}
+
+/// One block: dimension, angular momentum, restitution, basis and chi scales.
+#[derive(Clone, Copy, Debug)]
+struct Case {
+    d: usize,
+    l: usize,
+    alpha: f64,
+    theta: f64,
+    chi_theta: f64,
+}
+
+/// Sonine components of chi compared (first-Sonine chi has k = 0 and 2).
+const KS: [usize; 2] = [0, 2];
+
+/// Monic Laguerre values q_0..q_n at x for exponent a (q_k = (-1)^k k! L_k^(a)).
+#[inline(always)]
+fn monic(x: Dd, a: f64, out: &mut [Dd]) {
+    let (mut qm, mut q) = (dd(0.0), dd(1.0));
+    out[0] = q;
+    for k in 0..out.len() - 1 {
+        let kf = k as f64;
+        let qn = x.sub_f64(2.0 * kf + a + 1.0) * q - qm.mul_f64(kf * (kf + a));
+        (qm, q) = (q, qn);
+        out[k + 1] = q;
+    }
+}
+
+/// 1/sqrt(k! Gamma(k + a + 1)), k = 0..n-1, with a = m/2 - 1: the orthonormal p_k = norm_k q_k
+/// (sign: p_k has a positive leading coefficient, as q_k).
+fn norms(n: usize, m: usize) -> Vec<Dd> {
+    let mut out = Vec::with_capacity(n);
+    let (mut fact, mut gam) = (dd(1.0), gamma_half(m));
+    let a = m as f64 / 2.0 - 1.0;
+    for k in 0..n {
+        if k > 0 {
+            fact *= dd(k as f64);
+            gam *= dd(k as f64 + a);
+        }
+        out.push(dd(1.0) / (fact * gam).sqrt());
+    }
+    out
+}
+
+/// |a|^l |b|^l G_l(a^ . b^) with G_l = cos(l angle) (d = 2) or P_l (d = 3).
+#[inline(always)]
+fn zonal(d: usize, l: usize, a: &[Dd; 3], b: &[Dd; 3]) -> Dd {
+    if l == 0 {
+        return dd(1.0);
+    }
+    if d == 2 {
+        // (a_x + i a_y)(b_x - i b_y), raised to the l-th power
+        let zr = a[0] * b[0] + a[1] * b[1];
+        let zi = a[1] * b[0] - a[0] * b[1];
+        let (mut pr, mut pi) = (zr, zi);
+        for _ in 1..l {
+            (pr, pi) = (pr * zr - pi * zi, pr * zi + pi * zr);
+        }
+        return pr;
+    }
+    let s = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let r2 = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) * (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+    if r2.0 == 0.0 {
+        return dd(0.0);
+    }
+    let r = r2.sqrt();
+    let z = s / r;
+    // Bonnet: (k + 1) P_(k+1) = (2k + 1) z P_k - k P_(k-1)
+    let (mut pm, mut p) = (dd(1.0), z);
+    let mut rl = r;
+    for k in 1..l {
+        let kf = k as f64;
+        let pn = (dd(2.0 * kf + 1.0) * z * p - dd(kf) * pm) / dd(kf + 1.0);
+        (pm, p) = (p, pn);
+        rl *= r;
+    }
+    p * rl
+}
+
+#[inline(always)]
+fn dot(a: &[Dd; 3], b: &[Dd; 3]) -> Dd {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Number of impact points whose test-function recurrences run side by side (in lanes, so
+/// that the double-double operations of independent points overlap and vectorise).
+const LANES: usize = 8;
+
+/// LANES double-doubles, structure of arrays.
+#[derive(Clone, Copy, Debug, Default)]
+struct Lanes {
+    hi: [f64; LANES],
+    lo: [f64; LANES],
+}
+
+impl Lanes {
+    #[inline(always)]
+    fn from_fn(f: impl Fn(usize) -> Dd) -> Lanes {
+        let mut out = Lanes::default();
+        for i in 0..LANES {
+            let v = f(i);
+            out.hi[i] = v.0;
+            out.lo[i] = v.1;
+        }
+        out
+    }
+
+    #[inline(always)]
+    fn splat(v: f64) -> Lanes {
+        Lanes {
+            hi: [v; LANES],
+            lo: [0.0; LANES],
+        }
+    }
+
+    #[inline(always)]
+    fn get(&self, i: usize) -> Dd {
+        Dd(self.hi[i], self.lo[i])
+    }
+
+    #[inline(always)]
+    fn add(&self, b: &Lanes) -> Lanes {
+        let mut o = Lanes::default();
+        for i in 0..LANES {
+            let v = Dd(self.hi[i], self.lo[i]) + Dd(b.hi[i], b.lo[i]);
+            o.hi[i] = v.0;
+            o.lo[i] = v.1;
+        }
+        o
+    }
+
+    #[inline(always)]
+    fn mul(&self, b: &Lanes) -> Lanes {
+        let mut o = Lanes::default();
+        for i in 0..LANES {
+            let v = Dd(self.hi[i], self.lo[i]) * Dd(b.hi[i], b.lo[i]);
+            o.hi[i] = v.0;
+            o.lo[i] = v.1;
+        }
+        o
+    }
+
+    /// (self - c) * q - qm * e, c and e exact f64: one step of the monic recurrence.
+    #[inline(always)]
+    fn step(&self, c: f64, q: &Lanes, qm: &Lanes, e: f64) -> Lanes {
+        let mut o = Lanes::default();
+        for i in 0..LANES {
+            let t = Dd(self.hi[i], self.lo[i]).sub_f64(c) * Dd(q.hi[i], q.lo[i]);
+            let v = t - Dd(qm.hi[i], qm.lo[i]).mul_f64(e);
+            o.hi[i] = v.0;
+            o.lo[i] = v.1;
+        }
+        o
+    }
+}
+
+/// Everything one centre-of-mass point needs (see [`extended`]).
+struct Ctx {
+    d: usize,
+    l: usize,
+    order: Order,
+    nt: usize,
+    nr: usize,
+    kmax: usize,
+    a_lag: f64,
+    a_chi: f64,
+    beta: Dd,
+    inv_th: Dd,
+    inv_thc: Dd,
+    w1: Dd,
+    w2: Dd,
+    b_d: Dd,
+    radial: Vec<(Dd, Dd)>,
+    svec: Vec<([Dd; 3], Dd, Dd)>,
+    norm_t: Vec<Dd>,
+    chi_fac: Vec<Dd>,
+    rows: Vec<bool>,
+    /// The rows asked for, ascending.
+    row_list: Vec<usize>,
+    elems: Vec<(usize, usize)>,
+}
+
+impl Ctx {
+    /// Adds the contribution of the centre-of-mass point `hp` (weight `wh`) to `acc`, using the
+    /// fused multiply-add instruction where the processor has it.
+    fn point(&self, hp: &[Dd; 3], wh: Dd, acc: &mut [Dd]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the feature was detected at run time.
+            unsafe { self.point_fma(hp, wh, acc) };
+            return;
+        }
+        self.point_body(hp, wh, acc);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "fma,avx2")]
+    fn point_fma(&self, hp: &[Dd; 3], wh: Dd, acc: &mut [Dd]) {
+        self.point_body(hp, wh, acc);
+    }
+
+    #[inline(always)]
+    fn point_body(&self, hp: &[Dd; 3], wh: Dd, acc: &mut [Dd]) {
+        let (d, l, nt, nr, kmax) = (self.d, self.l, self.nt, self.nr, self.kmax);
+        let ne = self.elems.len();
+        let mut q = vec![dd(0.0); nt.max(nr).max(kmax + 1)];
+        let mut zsum = vec![dd(0.0); nt];
+        let mut trial = vec![dd(0.0); nr];
+        let mut chi = [dd(0.0); KS.len()];
+        for &(gm, wg) in &self.radial {
+            let g = if d == 3 {
+                [dd(0.0), dd(0.0), gm]
+            } else {
+                [gm, dd(0.0), dd(0.0)]
+            };
+            let c1: [Dd; 3] = std::array::from_fn(|i| hp[i] + self.w1 * g[i]);
+            let c2: [Dd; 3] = std::array::from_fn(|i| hp[i] - self.w2 * g[i]);
+            let (ct, cx) = match self.order {
+                Order::First => (c2, c1),
+                Order::Second => (c1, c2),
+            };
+            // trial p_n'(c_t^2/theta) (the |c_t|^l sits in the zonal factor)
+            monic(dot(&ct, &ct) * self.inv_th, self.a_lag, &mut q[..nr]);
+            for (t, (qv, nv)) in trial.iter_mut().zip(q.iter().zip(&self.norm_t)) {
+                *t = *qv * *nv;
+            }
+            monic(dot(&cx, &cx) * self.inv_thc, self.a_chi, &mut q[..kmax + 1]);
+            for ((c, &k), f) in chi.iter_mut().zip(&KS).zip(&self.chi_fac) {
+                *c = q[k] * *f;
+            }
+            // gain minus loss of the test functions, paired with the trial harmonic
+            zsum.iter_mut().for_each(|z| *z = dd(0.0));
+            // impact points in groups of LANES (padded with zero weights)
+            let mut zl = vec![Lanes::default(); self.row_list.len()];
+            for grp in self.svec.chunks(LANES) {
+                let pick = |i: usize| &grp[i.min(grp.len() - 1)];
+                let mut x = Lanes::default();
+                let mut f = Lanes::default();
+                for i in 0..LANES {
+                    let (sv, mu, ws) = pick(i);
+                    let v = self.beta * gm * *mu;
+                    let c1p: [Dd; 3] = std::array::from_fn(|j| c1[j] - v * sv[j]);
+                    let xi = dot(&c1p, &c1p) * self.inv_th;
+                    let fi = if i < grp.len() {
+                        *ws * zonal(d, l, &c1p, &ct)
+                    } else {
+                        dd(0.0)
+                    };
+                    (x.hi[i], x.lo[i], f.hi[i], f.lo[i]) = (xi.0, xi.1, fi.0, fi.1);
+                }
+                // monic recurrence in lanes, accumulating f q_n for the rows asked for
+                let (mut qm, mut qc) = (Lanes::splat(0.0), Lanes::splat(1.0));
+                let mut r = 0;
+                for k in 0..nt {
+                    if k > 0 {
+                        let kf = (k - 1) as f64;
+                        let qn = x.step(2.0 * kf + self.a_lag + 1.0, &qc, &qm, kf * (kf + self.a_lag));
+                        (qm, qc) = (qc, qn);
+                    }
+                    if self.rows[k] {
+                        zl[r] = zl[r].add(&f.mul(&qc));
+                        r += 1;
+                    }
+                }
+            }
+            for (r, &n) in self.row_list.iter().enumerate() {
+                let mut t = dd(0.0);
+                for i in 0..LANES {
+                    t += zl[r].get(i);
+                }
+                zsum[n] = t;
+            }
+            let f = self.b_d * zonal(d, l, &c1, &ct);
+            monic(dot(&c1, &c1) * self.inv_th, self.a_lag, &mut q[..nt]);
+            for n in 0..nt {
+                if self.rows[n] {
+                    zsum[n] -= f * q[n];
+                }
+            }
+            let w = wh * wg;
+            for (ki, c) in chi.iter().enumerate() {
+                let wc = w * *c;
+                for (e, &(n, m)) in self.elems.iter().enumerate() {
+                    acc[ki * ne + e] += wc * (zsum[n] * self.norm_t[n]) * trial[m];
+                }
+            }
+        }
+    }
+}
+
+/// The elements `elems` (row n = test, column n' = trial) of the component matrices of `order`
+/// for chi components `KS`, in double-double: out[k][e].
+fn extended(case: &Case, order: Order, elems: &[(usize, usize)]) -> Vec<Vec<Dd>> {
+    let Case {
+        d,
+        l,
+        alpha,
+        theta,
+        chi_theta,
+    } = *case;
+    let nt = elems.iter().map(|e| e.0).max().unwrap() + 1; // test functions 0..nt
+    let nr = elems.iter().map(|e| e.1).max().unwrap() + 1; // trial functions 0..nr
+    let kmax = *KS.iter().max().unwrap();
+    let ma = 2 * l + d; // exponent a = l + d/2 - 1 = ma/2 - 1
+    let a_lag = ma as f64 / 2.0 - 1.0;
+    let a_chi = d as f64 / 2.0 - 1.0;
+    let beta = dd(0.5 * (1.0 + alpha));
+    let (th, thc) = (dd(theta), dd(chi_theta));
+    let (inv_th, inv_thc) = (dd(1.0) / th, dd(1.0) / thc);
+    // pair Gaussian e^(-a c1^2 - b c2^2)
+    let (pa, pb) = match order {
+        Order::First => (inv_thc, inv_th),
+        Order::Second => (inv_th, inv_thc),
+    };
+    let sig = pa + pb;
+    let (w1, w2) = (pb / sig, pa / sig);
+    let kap = pa * pb / sig;
+    // degrees: test p_t, trial p_r (in the velocities), total D
+    let deg = elems
+        .iter()
+        .map(|&(n, m)| 2 * n + 2 * m + 2 * l + 2 * kmax)
+        .max()
+        .unwrap();
+    let p_t = 2 * (nt - 1) + l;
+    // centre of mass: full Hermite rule per component, scaled to e^(-sig H^2)
+    let h = hermite(deg / 2 + 1);
+    let sc = dd(1.0) / sig.sqrt();
+    let hn: Vec<(Dd, Dd)> = h.x.iter().zip(&h.w).map(|(x, w)| (*x * sc, *w * sc)).collect();
+    // the component normal to g^ and s (y) enters through its square only: fold the symmetric
+    // rule onto y >= 0 (by index, so that an odd rule's middle node is exactly 0)
+    let mut sorted = hn.clone();
+    sorted.sort_by(|p, q| p.0 .0.total_cmp(&q.0 .0));
+    let nh = sorted.len();
+    let fold: Vec<(Dd, Dd)> = (0..nh)
+        .filter(|i| 2 * i + 1 >= nh)
+        .map(|i| {
+            if 2 * i + 1 == nh {
+                (dd(0.0), sorted[i].1)
+            } else {
+                (sorted[i].0, sorted[i].1 * dd(2.0))
+            }
+        })
+        .collect();
+    let mut hpts: Vec<([Dd; 3], Dd)> = Vec::new();
+    // (d = 2: y is normal to g^ = e_x, and the reflection y -> -y, t -> -t leaves the
+    // integrand unchanged, so H_y is folded with the full t rule)
+    for &(x, wx) in &hn {
+        if d == 3 {
+            for &(z, wz) in &hn {
+                for &(y, wy) in &fold {
+                    hpts.push(([x, y, z], wx * wy * wz));
+                }
+            }
+        } else {
+            for &(y, wy) in &fold {
+                hpts.push(([x, y, dd(0.0)], wx * wy));
+            }
+        }
+    }
+    // |g|: int g^d e^(-kap g^2) f dg = (1/2) kap^(-(d+1)/2) int y^((d-1)/2) e^(-y) f(y/kap) dy
+    let rl = laguerre(deg / 4 + 1, d + 1);
+    let gfac = if d == 3 {
+        dd(0.5) / (kap * kap)
+    } else {
+        dd(0.5) / (kap * kap.sqrt())
+    };
+    let radial: Vec<(Dd, Dd)> = rl
+        .x
+        .iter()
+        .zip(&rl.w)
+        .map(|(y, w)| ((*y / kap).sqrt(), *w * gfac))
+        .collect();
+    // impact vector s with the weight (s.g^) dOmega_s; g^ = e_z (d = 3) or e_x (d = 2);
+    // mu = s.g^. Loss: int (s.g^) dOmega_s = pi (d = 3), 2 (d = 2).
+    let mut svec: Vec<([Dd; 3], Dd, Dd)> = Vec::new(); // (s, mu, weight)
+    let b_d;
+    if d == 3 {
+        // pi int_0^1 du over u = mu^2, polynomial of degree p_t in u
+        let r = legendre(p_t / 2 + 1);
+        for (t, w) in r.x.iter().zip(&r.w) {
+            let u = (*t + dd(1.0)) * dd(0.5);
+            let mu = u.sqrt();
+            let sp = (dd(1.0) - u).sqrt();
+            svec.push(([sp, dd(0.0), mu], mu, *w * dd(0.5) * Dd::PI));
+        }
+        b_d = Dd::PI;
+    } else {
+        // t = sin(angle to g) on [-1, 1], even polynomial of degree 2 p_t
+        let r = legendre(p_t + 1);
+        for (t, w) in r.x.iter().zip(&r.w) {
+            let mu = (dd(1.0) - *t * *t).sqrt();
+            svec.push(([mu, *t, dd(0.0)], mu, *w));
+        }
+        b_d = dd(2.0);
+    }
+    let norm_t = norms(nt.max(nr), ma);
+    // chi's S_k = L_k^(d/2-1) = (-1)^k q_k / k!
+    let chi_fac: Vec<Dd> = KS
+        .iter()
+        .map(|&k| {
+            let f: f64 = (1..=k).map(|i| i as f64).product();
+            dd(if k % 2 == 0 { 1.0 } else { -1.0 }) / dd(f)
+        })
+        .collect();
+    let rows: Vec<bool> = (0..nt).map(|n| elems.iter().any(|e| e.0 == n)).collect();
+    let ne = elems.len();
+    let ctx = Ctx {
+        d,
+        l,
+        order,
+        nt,
+        nr,
+        kmax,
+        a_lag,
+        a_chi,
+        beta,
+        inv_th,
+        inv_thc,
+        w1,
+        w2,
+        b_d,
+        radial,
+        svec,
+        norm_t: norm_t.clone(),
+        chi_fac,
+        row_list: (0..nt).filter(|&n| rows[n]).collect(),
+        rows,
+        elems: elems.to_vec(),
+    };
+    let zero = || vec![dd(0.0); KS.len() * ne];
+    let acc = hpts
+        .par_iter()
+        .fold(zero, |mut acc, (hp, wh)| {
+            ctx.point(hp, *wh, &mut acc);
+            acc
+        })
+        .reduce(zero, |mut x, y| {
+            for (a, b) in x.iter_mut().zip(&y) {
+                *a += *b;
+            }
+            x
+        });
+    // prefactor (theta theta_chi)^(-d/2) pi^(-d) K_d^2 theta^(-l), K_d^2 = 2 pi^(d/2); the
+    // 1/|S| of the addition theorem cancels the |S| of the direction of g
+    let pi_half_d = if d == 3 {
+        Dd::PI * Dd::PI.sqrt()
+    } else {
+        Dd::PI
+    };
+    let tt = th * thc;
+    let tt_d = if d == 3 { tt * tt.sqrt() } else { tt };
+    let mut th_l = dd(1.0);
+    for _ in 0..l {
+        th_l *= th;
+    }
+    let pref = dd(2.0) * pi_half_d / (tt_d * pi_half_d * pi_half_d * th_l);
+    (0..KS.len())
+        .map(|ki| (0..ne).map(|e| acc[ki * ne + e] * pref).collect())
+        .collect()
+}
+
+/// The engine's component matrices of a case at basis size n.
+fn engine(case: &Case, n: usize) -> Vec<sonine::collision::ComponentMatrices> {
+    let spec = BlockSpec::new(
+        case.d,
+        case.l,
+        0.5 * (1.0 + case.alpha),
+        case.theta,
+        n,
+        case.chi_theta,
+    )
+    .unwrap();
+    GaussEngine::default().components(&spec, &KS).unwrap().0
+}
+
+/// For the engine at size n: (largest |engine - extended| over the elements with indices < n,
+/// relative to the largest |element| of the engine's matrix; largest element-wise relative
+/// error over those elements larger than 1e-3 of that scale).
+fn errors(
+    mats: &[sonine::collision::ComponentMatrices],
+    order: Order,
+    n: usize,
+    elems: &[(usize, usize)],
+    ext: &[Vec<Dd>],
+) -> (f64, f64) {
+    let (mut rel, mut elem): (f64, f64) = (0.0, 0.0);
+    for (ki, m) in mats.iter().enumerate() {
+        let a = match order {
+            Order::First => &m.first,
+            Order::Second => &m.second,
+        };
+        let mut scale: f64 = 0.0;
+        for j in 0..n {
+            for i in 0..n {
+                scale = scale.max(a[(i, j)].abs());
+            }
+        }
+        for (e, &(i, j)) in elems.iter().enumerate() {
+            if i >= n || j >= n {
+                continue;
+            }
+            let x = ext[ki][e];
+            let diff = (dd(a[(i, j)]) - x).0.abs();
+            rel = rel.max(diff / scale);
+            if x.0.abs() > 1e-3 * scale {
+                elem = elem.max(diff / x.0.abs());
+            }
+        }
+    }
+    (rel, elem)
+}
+
+#[test]
+fn study() {
+    let case = Case { d: 2, l: 1, alpha: 0.5, theta: 2.0, chi_theta: 1.0 };
+    for nmax in [16usize, 24, 32] {
+        let elems = vec![(0, 0), (0, nmax - 1), (nmax - 1, 0), (nmax - 1, nmax - 1), (nmax / 2, nmax / 2)];
+        let t = std::time::Instant::now();
+        let ext = extended(&case, Order::First, &elems);
+        eprintln!("extended N={nmax}: {:?}", t.elapsed());
+        let mats = engine(&case, nmax);
+        let (r, e) = errors(&mats, Order::First, nmax, &elems, &ext);
+        eprintln!("N={nmax}: rel {r:.2e} elem {e:.2e}");
+        for (ki, k) in KS.iter().enumerate() {
+            for (e, &(i, j)) in elems.iter().enumerate() {
+                eprintln!("k={k} ({i},{j}) engine {:.17e} ext {:.17e}", mats[ki].first[(i, j)], ext[ki][e].0);
+            }
+        }
+    }
+}
