@@ -34,7 +34,9 @@
 //! component matrix at that N (the scale rounding acts on), and element-wise.
 
 use rayon::prelude::*;
-use sonine::collision::{gauss::GaussEngine, BlockSpec, CollisionEngine};
+use sonine::collision::{
+    assemble, gauss::GaussEngine, AssemblyRequest, BlockSpec, CollisionEngine, ComponentMatrices,
+};
 use sonine::quadrature::{gauss_hermite, gauss_laguerre, gauss_legendre};
 
 /// A double-double number hi + lo with |lo| <= ulp(hi)/2 (about 32 significant digits), from
@@ -193,7 +195,9 @@ struct Rule {
 /// Christoffel numbers 1/sum_(k<n) p_k(x)^2.
 fn polish(seeds: &[f64], alpha: &dyn Fn(usize) -> Dd, beta: &dyn Fn(usize) -> Dd, mu0: Dd) -> Rule {
     let n = seeds.len();
-    let sb: Vec<Dd> = (0..=n).map(|k| if k == 0 { dd(0.0) } else { beta(k).sqrt() }).collect();
+    let sb: Vec<Dd> = (0..=n)
+        .map(|k| if k == 0 { dd(0.0) } else { beta(k).sqrt() })
+        .collect();
     let p0 = dd(1.0) / mu0.sqrt();
     // p_0..p_n and p_n' at x
     let eval = |x: Dd| -> (Dd, Dd, Dd) {
@@ -405,17 +409,6 @@ struct Lanes {
 
 impl Lanes {
     #[inline(always)]
-    fn from_fn(f: impl Fn(usize) -> Dd) -> Lanes {
-        let mut out = Lanes::default();
-        for i in 0..LANES {
-            let v = f(i);
-            out.hi[i] = v.0;
-            out.lo[i] = v.1;
-        }
-        out
-    }
-
-    #[inline(always)]
     fn splat(v: f64) -> Lanes {
         Lanes {
             hi: [v; LANES],
@@ -493,28 +486,30 @@ struct Ctx {
 impl Ctx {
     /// Adds the contribution of the centre-of-mass point `hp` (weight `wh`) to `acc`, using the
     /// fused multiply-add instruction where the processor has it.
-    fn point(&self, hp: &[Dd; 3], wh: Dd, acc: &mut [Dd]) {
+    fn point(&self, hp: &[Dd; 3], wh: Dd, acc: &mut [Dd], abs: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("avx2") {
+        if std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("avx2")
+        {
             // SAFETY: the feature was detected at run time.
-            unsafe { self.point_fma(hp, wh, acc) };
+            unsafe { self.point_fma(hp, wh, acc, abs) };
             return;
         }
-        self.point_body(hp, wh, acc);
+        self.point_body(hp, wh, acc, abs);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "fma,avx2")]
-    fn point_fma(&self, hp: &[Dd; 3], wh: Dd, acc: &mut [Dd]) {
-        self.point_body(hp, wh, acc);
+    fn point_fma(&self, hp: &[Dd; 3], wh: Dd, acc: &mut [Dd], abs: &mut [f64]) {
+        self.point_body(hp, wh, acc, abs);
     }
 
     #[inline(always)]
-    fn point_body(&self, hp: &[Dd; 3], wh: Dd, acc: &mut [Dd]) {
+    fn point_body(&self, hp: &[Dd; 3], wh: Dd, acc: &mut [Dd], abs: &mut [f64]) {
         let (d, l, nt, nr, kmax) = (self.d, self.l, self.nt, self.nr, self.kmax);
         let ne = self.elems.len();
         let mut q = vec![dd(0.0); nt.max(nr).max(kmax + 1)];
         let mut zsum = vec![dd(0.0); nt];
+        let mut zabs = vec![0.0f64; nt];
         let mut trial = vec![dd(0.0); nr];
         let mut chi = [dd(0.0); KS.len()];
         for &(gm, wg) in &self.radial {
@@ -539,9 +534,9 @@ impl Ctx {
                 *c = q[k] * *f;
             }
             // gain minus loss of the test functions, paired with the trial harmonic
-            zsum.iter_mut().for_each(|z| *z = dd(0.0));
             // impact points in groups of LANES (padded with zero weights)
             let mut zl = vec![Lanes::default(); self.row_list.len()];
+            let mut za = vec![[0.0f64; LANES]; self.row_list.len()];
             for grp in self.svec.chunks(LANES) {
                 let pick = |i: usize| &grp[i.min(grp.len() - 1)];
                 let mut x = Lanes::default();
@@ -564,11 +559,19 @@ impl Ctx {
                 for k in 0..nt {
                     if k > 0 {
                         let kf = (k - 1) as f64;
-                        let qn = x.step(2.0 * kf + self.a_lag + 1.0, &qc, &qm, kf * (kf + self.a_lag));
+                        let qn = x.step(
+                            2.0 * kf + self.a_lag + 1.0,
+                            &qc,
+                            &qm,
+                            kf * (kf + self.a_lag),
+                        );
                         (qm, qc) = (qc, qn);
                     }
                     if self.rows[k] {
                         zl[r] = zl[r].add(&f.mul(&qc));
+                        for i in 0..LANES {
+                            za[r][i] += (f.hi[i] * qc.hi[i]).abs();
+                        }
                         r += 1;
                     }
                 }
@@ -579,12 +582,14 @@ impl Ctx {
                     t += zl[r].get(i);
                 }
                 zsum[n] = t;
+                zabs[n] = za[r].iter().sum();
             }
             let f = self.b_d * zonal(d, l, &c1, &ct);
             monic(dot(&c1, &c1) * self.inv_th, self.a_lag, &mut q[..nt]);
             for n in 0..nt {
                 if self.rows[n] {
                     zsum[n] -= f * q[n];
+                    zabs[n] += (f.0 * q[n].0).abs();
                 }
             }
             let w = wh * wg;
@@ -592,15 +597,23 @@ impl Ctx {
                 let wc = w * *c;
                 for (e, &(n, m)) in self.elems.iter().enumerate() {
                     acc[ki * ne + e] += wc * (zsum[n] * self.norm_t[n]) * trial[m];
+                    abs[ki * ne + e] += (wc.0 * zabs[n] * self.norm_t[n].0 * trial[m].0).abs();
                 }
             }
         }
     }
 }
 
+/// Extended-precision elements: value[k][e] and the sum of the absolute values of the
+/// quadrature terms abs[k][e] (the scale on which rounding acts; |value| <= abs).
+struct Extended {
+    value: Vec<Vec<Dd>>,
+    abs: Vec<Vec<f64>>,
+}
+
 /// The elements `elems` (row n = test, column n' = trial) of the component matrices of `order`
-/// for chi components `KS`, in double-double: out[k][e].
-fn extended(case: &Case, order: Order, elems: &[(usize, usize)]) -> Vec<Vec<Dd>> {
+/// for chi components `KS`, in double-double.
+fn extended(case: &Case, order: Order, elems: &[(usize, usize)]) -> Extended {
     let Case {
         d,
         l,
@@ -635,7 +648,11 @@ fn extended(case: &Case, order: Order, elems: &[(usize, usize)]) -> Vec<Vec<Dd>>
     // centre of mass: full Hermite rule per component, scaled to e^(-sig H^2)
     let h = hermite(deg / 2 + 1);
     let sc = dd(1.0) / sig.sqrt();
-    let hn: Vec<(Dd, Dd)> = h.x.iter().zip(&h.w).map(|(x, w)| (*x * sc, *w * sc)).collect();
+    let hn: Vec<(Dd, Dd)> =
+        h.x.iter()
+            .zip(&h.w)
+            .map(|(x, w)| (*x * sc, *w * sc))
+            .collect();
     // the component normal to g^ and s (y) enters through its square only: fold the symmetric
     // rule onto y >= 0 (by index, so that an odd rule's middle node is exactly 0)
     let mut sorted = hn.clone();
@@ -674,12 +691,11 @@ fn extended(case: &Case, order: Order, elems: &[(usize, usize)]) -> Vec<Vec<Dd>>
     } else {
         dd(0.5) / (kap * kap.sqrt())
     };
-    let radial: Vec<(Dd, Dd)> = rl
-        .x
-        .iter()
-        .zip(&rl.w)
-        .map(|(y, w)| ((*y / kap).sqrt(), *w * gfac))
-        .collect();
+    let radial: Vec<(Dd, Dd)> =
+        rl.x.iter()
+            .zip(&rl.w)
+            .map(|(y, w)| ((*y / kap).sqrt(), *w * gfac))
+            .collect();
     // impact vector s with the weight (s.g^) dOmega_s; g^ = e_z (d = 3) or e_x (d = 2);
     // mu = s.g^. Loss: int (s.g^) dOmega_s = pi (d = 3), 2 (d = 2).
     let mut svec: Vec<([Dd; 3], Dd, Dd)> = Vec::new(); // (s, mu, weight)
@@ -737,18 +753,21 @@ fn extended(case: &Case, order: Order, elems: &[(usize, usize)]) -> Vec<Vec<Dd>>
         rows,
         elems: elems.to_vec(),
     };
-    let zero = || vec![dd(0.0); KS.len() * ne];
-    let acc = hpts
+    let zero = || (vec![dd(0.0); KS.len() * ne], vec![0.0f64; KS.len() * ne]);
+    let (acc, abs) = hpts
         .par_iter()
-        .fold(zero, |mut acc, (hp, wh)| {
-            ctx.point(hp, *wh, &mut acc);
-            acc
+        .fold(zero, |(mut acc, mut abs), (hp, wh)| {
+            ctx.point(hp, *wh, &mut acc, &mut abs);
+            (acc, abs)
         })
-        .reduce(zero, |mut x, y| {
+        .reduce(zero, |(mut x, mut xa), (y, ya)| {
             for (a, b) in x.iter_mut().zip(&y) {
                 *a += *b;
             }
-            x
+            for (a, b) in xa.iter_mut().zip(&ya) {
+                *a += *b;
+            }
+            (x, xa)
         });
     // prefactor (theta theta_chi)^(-d/2) pi^(-d) K_d^2 theta^(-l), K_d^2 = 2 pi^(d/2); the
     // 1/|S| of the addition theorem cancels the |S| of the direction of g
@@ -764,13 +783,18 @@ fn extended(case: &Case, order: Order, elems: &[(usize, usize)]) -> Vec<Vec<Dd>>
         th_l *= th;
     }
     let pref = dd(2.0) * pi_half_d / (tt_d * pi_half_d * pi_half_d * th_l);
-    (0..KS.len())
-        .map(|ki| (0..ne).map(|e| acc[ki * ne + e] * pref).collect())
-        .collect()
+    Extended {
+        value: (0..KS.len())
+            .map(|ki| (0..ne).map(|e| acc[ki * ne + e] * pref).collect())
+            .collect(),
+        abs: (0..KS.len())
+            .map(|ki| (0..ne).map(|e| abs[ki * ne + e] * pref.0).collect())
+            .collect(),
+    }
 }
 
 /// The engine's component matrices of a case at basis size n.
-fn engine(case: &Case, n: usize) -> Vec<sonine::collision::ComponentMatrices> {
+fn engine(case: &Case, n: usize) -> Vec<ComponentMatrices> {
     let spec = BlockSpec::new(
         case.d,
         case.l,
@@ -783,58 +807,274 @@ fn engine(case: &Case, n: usize) -> Vec<sonine::collision::ComponentMatrices> {
     GaussEngine::default().components(&spec, &KS).unwrap().0
 }
 
-/// For the engine at size n: (largest |engine - extended| over the elements with indices < n,
-/// relative to the largest |element| of the engine's matrix; largest element-wise relative
-/// error over those elements larger than 1e-3 of that scale).
-fn errors(
-    mats: &[sonine::collision::ComponentMatrices],
-    order: Order,
-    n: usize,
-    elems: &[(usize, usize)],
-    ext: &[Vec<Dd>],
-) -> (f64, f64) {
-    let (mut rel, mut elem): (f64, f64) = (0.0, 0.0);
-    for (ki, m) in mats.iter().enumerate() {
-        let a = match order {
-            Order::First => &m.first,
-            Order::Second => &m.second,
-        };
-        let mut scale: f64 = 0.0;
-        for j in 0..n {
-            for i in 0..n {
-                scale = scale.max(a[(i, j)].abs());
-            }
-        }
-        for (e, &(i, j)) in elems.iter().enumerate() {
-            if i >= n || j >= n {
-                continue;
-            }
-            let x = ext[ki][e];
-            let diff = (dd(a[(i, j)]) - x).0.abs();
-            rel = rel.max(diff / scale);
-            if x.0.abs() > 1e-3 * scale {
-                elem = elem.max(diff / x.0.abs());
-            }
+/// The elements checked for the sizes `ns`: for each N the first and last rows and columns at
+/// their ends, (0, 0), (0, N-1), (N-1, 0), a diagonal element (N/2, N/2) and, if `corner`,
+/// (N-1, N-1) (the most expensive: it needs the rules of the full block).
+fn elements(ns: &[usize], corner: bool) -> Vec<(usize, usize)> {
+    let mut e = vec![(0, 0)];
+    for &n in ns {
+        e.extend([(0, n - 1), (n - 1, 0), (n / 2, n / 2)]);
+        if corner {
+            e.push((n - 1, n - 1));
         }
     }
-    (rel, elem)
+    e.sort_unstable();
+    e.dedup();
+    e
 }
 
-#[test]
-fn study() {
-    let case = Case { d: 2, l: 1, alpha: 0.5, theta: 2.0, chi_theta: 1.0 };
-    for nmax in [16usize, 24, 32] {
-        let elems = vec![(0, 0), (0, nmax - 1), (nmax - 1, 0), (nmax - 1, nmax - 1), (nmax / 2, nmax / 2)];
-        let t = std::time::Instant::now();
-        let ext = extended(&case, Order::First, &elems);
-        eprintln!("extended N={nmax}: {:?}", t.elapsed());
-        let mats = engine(&case, nmax);
-        let (r, e) = errors(&mats, Order::First, nmax, &elems, &ext);
-        eprintln!("N={nmax}: rel {r:.2e} elem {e:.2e}");
-        for (ki, k) in KS.iter().enumerate() {
-            for (e, &(i, j)) in elems.iter().enumerate() {
-                eprintln!("k={k} ({i},{j}) engine {:.17e} ext {:.17e}", mats[ki].first[(i, j)], ext[ki][e].0);
+/// The engine's error at one N over the elements with indices < N.
+#[derive(Clone, Copy, Debug)]
+struct Measured {
+    n: usize,
+    /// max |engine - extended| / max |engine matrix element|.
+    rel: f64,
+    /// max |engine - extended| / |extended| over the elements above 1e-3 of the scale.
+    elem: f64,
+    /// max |engine - extended| / (eps sum |quadrature terms|): the error in units of the
+    /// rounding scale of the sums.
+    ulps: f64,
+    /// max sum |quadrature terms| / max |engine matrix element|: how far the terms of the
+    /// sums outgrow the block (the growth of the Laguerre values at the outer nodes).
+    growth: f64,
+    /// (k, n, n') of the element with the largest error relative to the scale.
+    worst: (usize, usize, usize),
+}
+
+/// Compares the engine at every N in `ns` with the extended elements of each ordering in
+/// `orders` (one engine call per N); one [`Measured`] per (ordering, N).
+fn measure(case: &Case, orders: &[(Order, Vec<(usize, usize)>)], ns: &[usize]) -> Vec<Measured> {
+    let exts: Vec<Extended> = orders.iter().map(|(o, e)| extended(case, *o, e)).collect();
+    let mut out = Vec::new();
+    for &n in ns {
+        let mats = engine(case, n);
+        for ((order, elems), ext) in orders.iter().zip(&exts) {
+            out.push(compare(case, *order, n, &mats, elems, ext));
+        }
+    }
+    out
+}
+
+/// The engine's error at size n over the elements with indices < n.
+fn compare(
+    case: &Case,
+    order: Order,
+    n: usize,
+    mats: &[ComponentMatrices],
+    elems: &[(usize, usize)],
+    ext: &Extended,
+) -> Measured {
+    {
+        let mut m = Measured {
+            n,
+            rel: 0.0,
+            elem: 0.0,
+            ulps: 0.0,
+            growth: 0.0,
+            worst: (0, 0, 0),
+        };
+        for (ki, c) in mats.iter().enumerate() {
+            assert_eq!(c.k, KS[ki]);
+            let a = match order {
+                Order::First => &c.first,
+                Order::Second => &c.second,
+            };
+            let mut scale: f64 = 0.0;
+            for j in 0..n {
+                for i in 0..n {
+                    scale = scale.max(a[(i, j)].abs());
+                }
             }
+            for (e, &(i, j)) in elems.iter().enumerate() {
+                if i >= n || j >= n {
+                    continue;
+                }
+                let x = ext.value[ki][e];
+                let diff = (dd(a[(i, j)]) - x).0.abs();
+                if diff / scale > m.rel {
+                    m.rel = diff / scale;
+                    m.worst = (KS[ki], i, j);
+                }
+                m.growth = m.growth.max(ext.abs[ki][e] / scale);
+                if x.0.abs() > 1e-3 * scale {
+                    m.elem = m.elem.max(diff / x.0.abs());
+                }
+                m.ulps = m.ulps.max(diff / (f64::EPSILON * ext.abs[ki][e]));
+            }
+        }
+        let Case {
+            d,
+            l,
+            alpha,
+            theta,
+            chi_theta,
+        } = *case;
+        eprintln!(
+            "d={d} l={l} alpha={alpha} theta={theta} theta_chi={chi_theta} {order:?} N={n}: \
+             |engine - extended|/max = {:.2e} (k, n, n' = {:?}), element-wise {:.2e}, \
+             {:.1} eps*sum|terms|, sum|terms|/max = {:.1e}",
+            m.rel, m.worst, m.elem, m.ulps, m.growth
+        );
+        m
+    }
+}
+
+/// The bound on the engine's error, in units of eps times the sum of the absolute values of
+/// the quadrature terms of the element (the scale on which double rounding acts): N. Each
+/// radial value comes from an N-step recurrence, and the matrix element is a sum of products
+/// of such values; a worst-case accumulation of one rounding per step of the longest
+/// recurrence gives N eps sum|terms|, while the Gauss rules themselves (relative errors of a
+/// few eps on nodes and weights) add O(1) eps sum|terms|. Measured: at most 23 (N = 32), 18
+/// (N = 40), 12 (N = 48), so the bound is not reached but is of the observed order.
+fn bound(n: usize) -> f64 {
+    n as f64
+}
+
+fn check(ms: &[Measured], what: &str) {
+    for m in ms {
+        assert!(
+            m.ulps < bound(m.n) && m.rel < 1e-12,
+            "{what} N = {}: error {:.2e} of the largest element, {:.1} eps*sum|terms| (bound {})",
+            m.n,
+            m.rel,
+            m.ulps,
+            bound(m.n)
+        );
+    }
+}
+
+/// d = 2 at N = 40 and 48: l = 1 at theta = 2 with the corner (N-1, N-1), both orderings;
+/// l = 2 at theta = 1 (N = 48) and l = 0 at theta = 1 (N = 40) (first and last rows and
+/// columns, a diagonal element). d = 3: l = 1 at theta = 2, N = 24 (the d = 3 engine at N = 40-48 takes minutes;
+/// see the ignored test below).
+#[test]
+fn engine_matches_extended_precision_at_n40_and_n48() {
+    let ns = [40, 48];
+    let a = Case {
+        d: 2,
+        l: 1,
+        alpha: 0.5,
+        theta: 2.0,
+        chi_theta: 1.0,
+    };
+    let both = [
+        (Order::First, elements(&ns, true)),
+        (Order::Second, elements(&ns, false)),
+    ];
+    check(&measure(&a, &both, &ns), "d=2 l=1 theta=2");
+    let c = Case {
+        d: 2,
+        l: 2,
+        alpha: 0.5,
+        theta: 1.0,
+        chi_theta: 1.0,
+    };
+    check(
+        &measure(&c, &[(Order::First, elements(&[48], false))], &[48]),
+        "d=2 l=2 first",
+    );
+    let z = Case {
+        d: 2,
+        l: 0,
+        alpha: 0.5,
+        theta: 1.0,
+        chi_theta: 1.0,
+    };
+    check(
+        &measure(&z, &[(Order::Second, elements(&[40], false))], &[40]),
+        "d=2 l=0 second",
+    );
+    let s = Case {
+        d: 3,
+        l: 1,
+        alpha: 0.5,
+        theta: 2.0,
+        chi_theta: 1.0,
+    };
+    check(
+        &measure(&s, &[(Order::First, elements(&[24], false))], &[24]),
+        "d=3 l=1 first",
+    );
+}
+
+/// Condition numbers sigma_max/sigma_min of an N x N matrix (nalgebra SVD).
+fn condition(m: &faer::Mat<f64>) -> f64 {
+    let n = m.nrows();
+    let a = nalgebra::DMatrix::from_fn(n, n, |i, j| m[(i, j)]);
+    let sv = a.singular_values();
+    sv.max() / sv.min()
+}
+
+/// The study behind docs/verdicts.md "Where double precision ends": the engine's error at
+/// N = 16..48 against the extended elements, the growth of the quadrature terms and the
+/// condition numbers of the assembled blocks. Ignored by default (several minutes: the d = 3
+/// engine at N = 48 alone takes over a minute on one core); run with
+/// `cargo test --release --test extended_precision -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn where_double_precision_ends() {
+    let ns = [16, 24, 32, 40, 48];
+    let a = Case {
+        d: 2,
+        l: 1,
+        alpha: 0.5,
+        theta: 2.0,
+        chi_theta: 1.0,
+    };
+    let both = [
+        (Order::First, elements(&ns, true)),
+        (Order::Second, elements(&ns, false)),
+    ];
+    check(&measure(&a, &both, &ns), "d=2 l=1 theta=2");
+    let c = Case {
+        d: 2,
+        l: 2,
+        alpha: 0.5,
+        theta: 1.0,
+        chi_theta: 1.0,
+    };
+    check(
+        &measure(&c, &[(Order::First, elements(&[24, 48], true))], &[24, 48]),
+        "d=2 l=2 first",
+    );
+    let s = Case {
+        d: 3,
+        l: 1,
+        alpha: 0.5,
+        theta: 2.0,
+        chi_theta: 1.0,
+    };
+    let n3 = [24, 32, 40, 48];
+    check(
+        &measure(&s, &[(Order::First, elements(&n3, false))], &n3),
+        "d=3 l=1 first",
+    );
+    let s0 = Case {
+        d: 3,
+        l: 0,
+        alpha: 0.5,
+        theta: 1.0,
+        chi_theta: 1.0,
+    };
+    check(
+        &measure(&s0, &[(Order::Second, elements(&[48], false))], &[48]),
+        "d=3 l=0 second",
+    );
+    for (d, l, theta) in [(2, 1, 2.0), (2, 2, 1.0), (3, 1, 2.0)] {
+        for &n in &ns {
+            if d == 3 && n > 32 {
+                continue;
+            }
+            let mut req = AssemblyRequest::first_sonine(d, 0.5, &[l], n).unwrap();
+            req.theta = theta;
+            let asm = assemble(&req, &GaussEngine::default()).unwrap();
+            let b = &asm.blocks[0];
+            eprintln!(
+                "d={d} l={l} alpha=0.5 theta={theta} N={n}: cond(Lambda) = {:.2e}, cond(A) = {:.2e}, cond(D) = {:.2e}",
+                condition(&b.lambda),
+                condition(&b.collision),
+                condition(&b.drift)
+            );
         }
     }
 }
