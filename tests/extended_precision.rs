@@ -35,7 +35,9 @@
 
 use rayon::prelude::*;
 use sonine::collision::{
-    assemble, gauss::GaussEngine, AssemblyRequest, BlockSpec, CollisionEngine, ComponentMatrices,
+    assemble,
+    gauss::{exact_orders, GaussEngine},
+    AssemblyRequest, BlockSpec, CollisionEngine, ComponentMatrices,
 };
 use sonine::quadrature::{gauss_hermite, gauss_laguerre, gauss_legendre};
 
@@ -834,8 +836,8 @@ struct Measured {
     /// max |engine - extended| / (eps sum |quadrature terms|): the error in units of the
     /// rounding scale of the sums.
     ulps: f64,
-    /// max sum |quadrature terms| / max |engine matrix element|: how far the terms of the
-    /// sums outgrow the block (the growth of the Laguerre values at the outer nodes).
+    /// max sum |quadrature terms| / max |engine matrix element| over the elements new at this N
+    /// (max(n, n') = N - 1): how far the terms of the sums outgrow the block.
     growth: f64,
     /// (k, n, n') of the element with the largest error relative to the scale.
     worst: (usize, usize, usize),
@@ -844,6 +846,15 @@ struct Measured {
 /// Compares the engine at every N in `ns` with the extended elements of each ordering in
 /// `orders` (one engine call per N); one [`Measured`] per (ordering, N).
 fn measure(case: &Case, orders: &[(Order, Vec<(usize, usize)>)], ns: &[usize]) -> Vec<Measured> {
+    measure_with(case, orders, ns).0
+}
+
+/// [`measure`], also returning the extended elements of each ordering.
+fn measure_with(
+    case: &Case,
+    orders: &[(Order, Vec<(usize, usize)>)],
+    ns: &[usize],
+) -> (Vec<Measured>, Vec<Extended>) {
     let exts: Vec<Extended> = orders.iter().map(|(o, e)| extended(case, *o, e)).collect();
     let mut out = Vec::new();
     for &n in ns {
@@ -852,7 +863,7 @@ fn measure(case: &Case, orders: &[(Order, Vec<(usize, usize)>)], ns: &[usize]) -
             out.push(compare(case, *order, n, &mats, elems, ext));
         }
     }
-    out
+    (out, exts)
 }
 
 /// The engine's error at size n over the elements with indices < n.
@@ -895,7 +906,9 @@ fn compare(
                     m.rel = diff / scale;
                     m.worst = (KS[ki], i, j);
                 }
-                m.growth = m.growth.max(ext.abs[ki][e] / scale);
+                if i.max(j) == n - 1 {
+                    m.growth = m.growth.max(ext.abs[ki][e] / scale);
+                }
                 if x.0.abs() > 1e-3 * scale {
                     m.elem = m.elem.max(diff / x.0.abs());
                 }
@@ -1021,11 +1034,32 @@ fn where_double_precision_ends() {
         theta: 2.0,
         chi_theta: 1.0,
     };
+    // the first ordering's elements reach N = 64 (beyond the engine's limit: extended only)
+    let ns_ext = [16, 24, 32, 40, 48, 56, 64];
     let both = [
-        (Order::First, elements(&ns, true)),
+        (Order::First, elements(&ns_ext, true)),
         (Order::Second, elements(&ns, false)),
     ];
-    check(&measure(&a, &both, &ns), "d=2 l=1 theta=2");
+    let (ms, exts) = measure_with(&a, &both, &ns);
+    check(&ms, "d=2 l=1 theta=2");
+    // the rounding scale a double engine would meet: sum |terms| of the elements new at N,
+    // relative to the largest computed element of the component (at N <= 48 that is the
+    // engine's block maximum, compare the growth printed above)
+    let (elems, ext) = (&both[0].1, &exts[0]);
+    for (ki, k) in KS.iter().enumerate() {
+        let top = ext.value[ki].iter().fold(0.0f64, |m, v| m.max(v.0.abs()));
+        for &n in &ns_ext {
+            let g = elems
+                .iter()
+                .zip(&ext.abs[ki])
+                .filter(|(e, _)| e.0.max(e.1) == n - 1)
+                .fold(0.0f64, |m, (_, a)| m.max(*a));
+            eprintln!(
+                "d=2 l=1 theta=2 first k={k} N={n}: sum|terms|/max (extended) = {:.1e}",
+                g / top
+            );
+        }
+    }
     let c = Case {
         d: 2,
         l: 2,
@@ -1076,5 +1110,62 @@ fn where_double_precision_ends() {
                 condition(&b.drift)
             );
         }
+    }
+}
+
+/// The engine's double-precision Gauss rules (`sonine::quadrature`, as sized by
+/// `exact_orders`) against the double-double rules: largest relative error of a node and of a
+/// weight, for the rule sizes of blocks l = 2 with N = 24 and 48. Bound: 2n eps for a rule of
+/// n nodes. A node polished by Newton in double is correct to a few eps relative; a Christoffel
+/// weight 1/sum_(k<n) p_k^2 sums n positive terms, p_k coming from a k-step recurrence with up
+/// to about k eps relative error (2k eps for p_k^2), so the worst case is 2n eps. (A first
+/// guess of 64 eps for all sizes was wrong: the Legendre weights measure 0.8-0.95 n eps, 79 eps
+/// at 100 nodes, nearly the worst case; Hermite and Laguerre weights 0.3-0.6 n eps, nodes a
+/// few eps.) These weight errors, 1e-14 relative at N = 48, are the floor of the elements'
+/// accuracy.
+#[test]
+fn double_rules_agree_with_extended_rules() {
+    for n in [24, 48] {
+        let o = exact_orders(2, n, 2, 0);
+        let mut worst: f64 = 0.0; // in units of n eps
+        let mut rules: Vec<(String, Vec<f64>, Vec<f64>, Rule)> = Vec::new();
+        let h = gauss_hermite(o.hermite).unwrap();
+        rules.push((
+            format!("hermite {}", o.hermite),
+            h.nodes,
+            h.weights,
+            hermite(o.hermite),
+        ));
+        for (m, a) in [(3, 0.5), (4, 1.0)] {
+            let r = gauss_laguerre(o.radial, a).unwrap();
+            rules.push((
+                format!("laguerre {} a={a}", o.radial),
+                r.nodes,
+                r.weights,
+                laguerre(o.radial, m),
+            ));
+        }
+        for k in [o.angular, 2 * o.angular] {
+            let r = gauss_legendre(k).unwrap();
+            rules.push((format!("legendre {k}"), r.nodes, r.weights, legendre(k)));
+        }
+        for (name, x64, w64, r) in &rules {
+            let (mut ex, mut ew): (f64, f64) = (0.0, 0.0);
+            for (i, (x, w)) in x64.iter().zip(w64).enumerate() {
+                // the double-double rule was seeded with these nodes, in the same order
+                let (xd, wd) = (r.x[i], r.w[i]);
+                if xd.0 != 0.0 {
+                    ex = ex.max(((dd(*x) - xd) / xd).0.abs());
+                }
+                ew = ew.max(((dd(*w) - wd) / wd).0.abs());
+            }
+            eprintln!(
+                "N = {n}: {name}: node {:.1} eps, weight {:.1} eps",
+                ex / f64::EPSILON,
+                ew / f64::EPSILON
+            );
+            worst = worst.max(ex.max(ew) / (2.0 * x64.len() as f64 * f64::EPSILON));
+        }
+        assert!(worst < 1.0, "N = {n}: rules off by {worst:.2} x 2n eps");
     }
 }
