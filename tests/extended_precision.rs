@@ -1094,6 +1094,12 @@ fn where_double_precision_ends() {
         &measure(&s0, &[(Order::Second, elements(&[48], false))], &[48]),
         "d=3 l=0 second",
     );
+    for n in [64, 96] {
+        eprintln!(
+            "N = {n}: rules off by {:.2} x 2n eps at most",
+            rule_errors(n)
+        );
+    }
     for (d, l, theta) in [(2, 1, 2.0), (2, 2, 1.0), (3, 1, 2.0)] {
         for &n in &ns {
             if d == 3 && n > 32 {
@@ -1126,46 +1132,53 @@ fn where_double_precision_ends() {
 #[test]
 fn double_rules_agree_with_extended_rules() {
     for n in [24, 48] {
-        let o = exact_orders(2, n, 2, 0);
-        let mut worst: f64 = 0.0; // in units of n eps
-        let mut rules: Vec<(String, Vec<f64>, Vec<f64>, Rule)> = Vec::new();
-        let h = gauss_hermite(o.hermite).unwrap();
-        rules.push((
-            format!("hermite {}", o.hermite),
-            h.nodes,
-            h.weights,
-            hermite(o.hermite),
-        ));
-        for (m, a) in [(3, 0.5), (4, 1.0)] {
-            let r = gauss_laguerre(o.radial, a).unwrap();
-            rules.push((
-                format!("laguerre {} a={a}", o.radial),
-                r.nodes,
-                r.weights,
-                laguerre(o.radial, m),
-            ));
-        }
-        for k in [o.angular, 2 * o.angular] {
-            let r = gauss_legendre(k).unwrap();
-            rules.push((format!("legendre {k}"), r.nodes, r.weights, legendre(k)));
-        }
-        for (name, x64, w64, r) in &rules {
-            let (mut ex, mut ew): (f64, f64) = (0.0, 0.0);
-            for (i, (x, w)) in x64.iter().zip(w64).enumerate() {
-                // the double-double rule was seeded with these nodes, in the same order
-                let (xd, wd) = (r.x[i], r.w[i]);
-                if xd.0 != 0.0 {
-                    ex = ex.max(((dd(*x) - xd) / xd).0.abs());
-                }
-                ew = ew.max(((dd(*w) - wd) / wd).0.abs());
-            }
-            eprintln!(
-                "N = {n}: {name}: node {:.1} eps, weight {:.1} eps",
-                ex / f64::EPSILON,
-                ew / f64::EPSILON
-            );
-            worst = worst.max(ex.max(ew) / (2.0 * x64.len() as f64 * f64::EPSILON));
-        }
+        let worst = rule_errors(n);
         assert!(worst < 1.0, "N = {n}: rules off by {worst:.2} x 2n eps");
     }
+}
+
+/// The largest error of the engine's rules for block size N (l = 2, chi up to S_2), in units of
+/// 2n eps (n the size of the rule).
+fn rule_errors(n: usize) -> f64 {
+    let o = exact_orders(2, n, 2, 0);
+    let mut worst: f64 = 0.0; // in units of n eps
+    let mut rules: Vec<(String, Vec<f64>, Vec<f64>, Rule)> = Vec::new();
+    let h = gauss_hermite(o.hermite).unwrap();
+    rules.push((
+        format!("hermite {}", o.hermite),
+        h.nodes,
+        h.weights,
+        hermite(o.hermite),
+    ));
+    for (m, a) in [(3, 0.5), (4, 1.0)] {
+        let r = gauss_laguerre(o.radial, a).unwrap();
+        rules.push((
+            format!("laguerre {} a={a}", o.radial),
+            r.nodes,
+            r.weights,
+            laguerre(o.radial, m),
+        ));
+    }
+    for k in [o.angular, 2 * o.angular] {
+        let r = gauss_legendre(k).unwrap();
+        rules.push((format!("legendre {k}"), r.nodes, r.weights, legendre(k)));
+    }
+    for (name, x64, w64, r) in &rules {
+        let (mut ex, mut ew): (f64, f64) = (0.0, 0.0);
+        for (i, (x, w)) in x64.iter().zip(w64).enumerate() {
+            // the double-double rule was seeded with these nodes, in the same order
+            let (xd, wd) = (r.x[i], r.w[i]);
+            if xd.0 != 0.0 {
+                ex = ex.max(((dd(*x) - xd) / xd).0.abs());
+            }
+            ew = ew.max(((dd(*w) - wd) / wd).0.abs());
+        }
+        eprintln!(
+            "N = {n}: {name}: node {:.1} eps, weight {:.1} eps",
+            ex / f64::EPSILON,
+            ew / f64::EPSILON
+        );
+        worst = worst.max(ex.max(ew) / (2.0 * x64.len() as f64 * f64::EPSILON));
+    }
+    worst
 }
