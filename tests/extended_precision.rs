@@ -571,8 +571,8 @@ impl Ctx {
                     }
                     if self.rows[k] {
                         zl[r] = zl[r].add(&f.mul(&qc));
-                        for i in 0..LANES {
-                            za[r][i] += (f.hi[i] * qc.hi[i]).abs();
+                        for (z, (fh, qh)) in za[r].iter_mut().zip(f.hi.iter().zip(&qc.hi)) {
+                            *z += (fh * qh).abs();
                         }
                         r += 1;
                     }
@@ -701,8 +701,7 @@ fn extended(case: &Case, order: Order, elems: &[(usize, usize)]) -> Extended {
     // impact vector s with the weight (s.g^) dOmega_s; g^ = e_z (d = 3) or e_x (d = 2);
     // mu = s.g^. Loss: int (s.g^) dOmega_s = pi (d = 3), 2 (d = 2).
     let mut svec: Vec<([Dd; 3], Dd, Dd)> = Vec::new(); // (s, mu, weight)
-    let b_d;
-    if d == 3 {
+    let b_d = if d == 3 {
         // pi int_0^1 du over u = mu^2, polynomial of degree p_t in u
         let r = legendre(p_t / 2 + 1);
         for (t, w) in r.x.iter().zip(&r.w) {
@@ -711,7 +710,7 @@ fn extended(case: &Case, order: Order, elems: &[(usize, usize)]) -> Extended {
             let sp = (dd(1.0) - u).sqrt();
             svec.push(([sp, dd(0.0), mu], mu, *w * dd(0.5) * Dd::PI));
         }
-        b_d = Dd::PI;
+        Dd::PI
     } else {
         // t = sin(angle to g) on [-1, 1], even polynomial of degree 2 p_t
         let r = legendre(p_t + 1);
@@ -719,8 +718,8 @@ fn extended(case: &Case, order: Order, elems: &[(usize, usize)]) -> Extended {
             let mu = (dd(1.0) - *t * *t).sqrt();
             svec.push(([mu, *t, dd(0.0)], mu, *w));
         }
-        b_d = dd(2.0);
-    }
+        dd(2.0)
+    };
     let norm_t = norms(nt.max(nr), ma);
     // chi's S_k = L_k^(d/2-1) = (-1)^k q_k / k!
     let chi_fac: Vec<Dd> = KS
