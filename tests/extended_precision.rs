@@ -1019,7 +1019,7 @@ fn condition(m: &faer::Mat<f64>) -> f64 {
 
 /// The study behind docs/verdicts.md "Where double precision ends": the engine's error at
 /// N = 16..48 against the extended elements, the growth of the quadrature terms and the
-/// condition numbers of the assembled blocks. Ignored by default (several minutes: the d = 3
+/// condition numbers of the assembled blocks (`condition_of_the_blocks`). Ignored by default (several minutes: the d = 3
 /// engine at N = 48 alone takes over a minute on one core); run with
 /// `cargo test --release --test extended_precision -- --ignored --nocapture`.
 #[test]
@@ -1099,8 +1099,18 @@ fn where_double_precision_ends() {
             rule_errors(n)
         );
     }
+}
+
+/// Condition numbers of the assembled blocks (first-Sonine chi, alpha = 0.5) at N = 16..48
+/// (d = 3 up to 32): Lambda^(l) = A + (zeta0/2) D, the collision part A (singular for l = 1:
+/// momentum) and the drift D, with the smallest singular value of Lambda and the smallest
+/// |eigenvalue| of Lambda, which say whether a large condition number comes from an eigenvalue
+/// near zero (the spectrum) or from non-normality. Ignored (about a minute); part of the study.
+#[test]
+#[ignore]
+fn condition_of_the_blocks() {
     for (d, l, theta) in [(2, 1, 2.0), (2, 2, 1.0), (3, 1, 2.0)] {
-        for &n in &ns {
+        for n in [16, 24, 32, 40, 48] {
             if d == 3 && n > 32 {
                 continue;
             }
@@ -1108,9 +1118,54 @@ fn where_double_precision_ends() {
             req.theta = theta;
             let asm = assemble(&req, &GaussEngine::default()).unwrap();
             let b = &asm.blocks[0];
+            let lam = nalgebra::DMatrix::from_fn(n, n, |i, j| b.lambda[(i, j)]);
+            let sv = lam.singular_values();
+            let ev = lam.complex_eigenvalues();
+            let emin = ev.iter().fold(f64::INFINITY, |m, z| m.min(z.norm()));
+            let emax = ev.iter().fold(0.0f64, |m, z| m.max(z.norm()));
+            // sensitivity of a transport-like observable to element errors at the measured
+            // level: x = Lambda^(-1) e_j with j the source function (heat flux n = 1 for
+            // l = 1, shear n = 0 for l = 2), observable x_j; Lambda perturbed by
+            // 1e-14 max|Lambda| times a fixed pseudo-random sign pattern (three patterns)
+            let j = if l == 1 { 1 } else { 0 };
+            let top = lam.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let mut e = nalgebra::DVector::zeros(n);
+            e[j] = 1.0;
+            let x = lam.clone().lu().solve(&e).unwrap();
+            // (a) absolute errors 1e-14 max|Lambda|, (b) element-wise relative errors
+            // 1e-13 |Lambda_ij| (the two ends of the measured error pattern)
+            let (mut da, mut db): (f64, f64) = (0.0, 0.0);
+            let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+            for _ in 0..3 {
+                let mut signs = Vec::with_capacity(n * n);
+                for _ in 0..n * n {
+                    seed = seed
+                        .wrapping_mul(6_364_136_223_846_793_005)
+                        .wrapping_add(1_442_695_040_888_963_407);
+                    signs.push(if seed >> 63 == 1 { 1.0 } else { -1.0 });
+                }
+                let pa = nalgebra::DMatrix::from_fn(n, n, |r, c| 1e-14 * top * signs[r * n + c]);
+                let pb = nalgebra::DMatrix::from_fn(n, n, |r, c| {
+                    1e-13 * lam[(r, c)].abs() * signs[r * n + c]
+                });
+                let xa = (&lam + pa).lu().solve(&e).unwrap();
+                let xb = (&lam + pb).lu().solve(&e).unwrap();
+                da = da.max(((xa[j] - x[j]) / x[j]).abs());
+                db = db.max(((xb[j] - x[j]) / x[j]).abs());
+            }
             eprintln!(
-                "d={d} l={l} alpha=0.5 theta={theta} N={n}: cond(Lambda) = {:.2e}, cond(A) = {:.2e}, cond(D) = {:.2e}",
+                "d={d} l={l} alpha=0.5 theta={theta} N={n}: observable x_{j} moves by {da:.1e} \
+                 (errors 1e-14 max) or {db:.1e} (errors 1e-13 element-wise)"
+            );
+            eprintln!(
+                "d={d} l={l} alpha=0.5 theta={theta} N={n}: cond(Lambda) = {:.2e} \
+                 (sigma {:.2e}..{:.2e}, |eigenvalue| {:.2e}..{:.2e}), cond(A) = {:.2e}, \
+                 cond(D) = {:.2e}",
                 condition(&b.lambda),
+                sv.min(),
+                sv.max(),
+                emin,
+                emax,
                 condition(&b.collision),
                 condition(&b.drift)
             );
