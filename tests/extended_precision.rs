@@ -1,7 +1,11 @@
 //! Kind: independent anchor. A few collision-matrix elements at large basis sizes (N = 40, 48)
-//! evaluated in double-double arithmetic (`qd`, about 32 digits) with Gauss rules built here in
-//! double-double, against which the double-precision Gauss engine's elements are measured. This
-//! says where double precision ends (docs/verdicts.md "Where double precision ends").
+//! evaluated in double-double arithmetic (a hand-written two-sum/two-prod type below, about 32
+//! digits; every operation inlined so that the hot loop uses the fused multiply-add) with Gauss
+//! rules built here in double-double, against which the double-precision Gauss engine's
+//! elements and rules are measured. The bound on the engine's error is N eps times the sum of
+//! the absolute quadrature terms of the element (see [`bound`]). The ignored tests are the study
+//! behind docs/verdicts.md "Large bases: where double precision ends" (errors at N = 16..48,
+//! rounding scale to N = 64, condition numbers and the sensitivity of a solve).
 //!
 //! The route is the brute-force one of `tests/independent_quadrature.rs` in higher precision,
 //! reduced only as far as the run time demands:
@@ -794,6 +798,22 @@ fn extended(case: &Case, order: Order, elems: &[(usize, usize)]) -> Extended {
     }
 }
 
+/// A block at alpha = 0.5 with the chi components on the Maxwellian (theta_chi = 1).
+const fn case(d: usize, l: usize, theta: f64) -> Case {
+    Case {
+        d,
+        l,
+        alpha: 0.5,
+        theta,
+        chi_theta: 1.0,
+    }
+}
+
+/// [`measure`] at one N with the elements of that N (no corner).
+fn one(case: &Case, order: Order, n: usize) -> Vec<Measured> {
+    measure(case, &[(order, elements(&[n], false))], &[n])
+}
+
 /// The engine's component matrices of a case at basis size n.
 fn engine(case: &Case, n: usize) -> Vec<ComponentMatrices> {
     let spec = BlockSpec::new(
@@ -962,51 +982,18 @@ fn check(ms: &[Measured], what: &str) {
 #[test]
 fn engine_matches_extended_precision_at_n40_and_n48() {
     let ns = [40, 48];
-    let a = Case {
-        d: 2,
-        l: 1,
-        alpha: 0.5,
-        theta: 2.0,
-        chi_theta: 1.0,
-    };
+    let a = case(2, 1, 2.0);
     let both = [
         (Order::First, elements(&ns, true)),
         (Order::Second, elements(&ns, false)),
     ];
     check(&measure(&a, &both, &ns), "d=2 l=1 theta=2");
-    let c = Case {
-        d: 2,
-        l: 2,
-        alpha: 0.5,
-        theta: 1.0,
-        chi_theta: 1.0,
-    };
-    check(
-        &measure(&c, &[(Order::First, elements(&[48], false))], &[48]),
-        "d=2 l=2 first",
-    );
-    let z = Case {
-        d: 2,
-        l: 0,
-        alpha: 0.5,
-        theta: 1.0,
-        chi_theta: 1.0,
-    };
-    check(
-        &measure(&z, &[(Order::Second, elements(&[40], false))], &[40]),
-        "d=2 l=0 second",
-    );
-    let s = Case {
-        d: 3,
-        l: 1,
-        alpha: 0.5,
-        theta: 2.0,
-        chi_theta: 1.0,
-    };
-    check(
-        &measure(&s, &[(Order::First, elements(&[24], false))], &[24]),
-        "d=3 l=1 first",
-    );
+    let c = case(2, 2, 1.0);
+    check(&one(&c, Order::First, 48), "d=2 l=2 first");
+    let z = case(2, 0, 1.0);
+    check(&one(&z, Order::Second, 40), "d=2 l=0 second");
+    let s = case(3, 1, 2.0);
+    check(&one(&s, Order::First, 24), "d=3 l=1 first");
 }
 
 /// Condition numbers sigma_max/sigma_min of an N x N matrix (nalgebra SVD).
@@ -1019,20 +1006,14 @@ fn condition(m: &faer::Mat<f64>) -> f64 {
 
 /// The study behind docs/verdicts.md "Where double precision ends": the engine's error at
 /// N = 16..48 against the extended elements, the growth of the quadrature terms and the
-/// condition numbers of the assembled blocks (`condition_of_the_blocks`). Ignored by default (several minutes: the d = 3
-/// engine at N = 48 alone takes over a minute on one core); run with
+/// condition numbers of the assembled blocks (`condition_of_the_blocks`). Ignored by default
+/// (about ten minutes on one core: the d = 3 engine at N = 48 alone takes over a minute); run with
 /// `cargo test --release --test extended_precision -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn where_double_precision_ends() {
     let ns = [16, 24, 32, 40, 48];
-    let a = Case {
-        d: 2,
-        l: 1,
-        alpha: 0.5,
-        theta: 2.0,
-        chi_theta: 1.0,
-    };
+    let a = case(2, 1, 2.0);
     // the first ordering's elements reach N = 64 (beyond the engine's limit: extended only)
     let ns_ext = [16, 24, 32, 40, 48, 56, 64];
     let both = [
@@ -1059,40 +1040,19 @@ fn where_double_precision_ends() {
             );
         }
     }
-    let c = Case {
-        d: 2,
-        l: 2,
-        alpha: 0.5,
-        theta: 1.0,
-        chi_theta: 1.0,
-    };
+    let c = case(2, 2, 1.0);
     check(
         &measure(&c, &[(Order::First, elements(&[24, 48], true))], &[24, 48]),
         "d=2 l=2 first",
     );
-    let s = Case {
-        d: 3,
-        l: 1,
-        alpha: 0.5,
-        theta: 2.0,
-        chi_theta: 1.0,
-    };
+    let s = case(3, 1, 2.0);
     let n3 = [24, 32, 40, 48];
     check(
         &measure(&s, &[(Order::First, elements(&n3, false))], &n3),
         "d=3 l=1 first",
     );
-    let s0 = Case {
-        d: 3,
-        l: 0,
-        alpha: 0.5,
-        theta: 1.0,
-        chi_theta: 1.0,
-    };
-    check(
-        &measure(&s0, &[(Order::Second, elements(&[48], false))], &[48]),
-        "d=3 l=0 second",
-    );
+    let s0 = case(3, 0, 1.0);
+    check(&one(&s0, Order::Second, 48), "d=3 l=0 second");
     for n in [64, 96] {
         eprintln!(
             "N = {n}: rules off by {:.2} x 2n eps at most",
