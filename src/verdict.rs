@@ -30,7 +30,8 @@
 //! - tail model (Extrapolation; only for sequences marked [`Sequence::with_tail_model`], the
 //!   transport coefficients in N): when the last [`TAIL_CHANGES`] changes d_j of the clean prefix
 //!   have one sign and shrink strictly, and their ratios rho_j = |d_j/d_(j-1)| are at most
-//!   [`TAIL_RATIO_CAP`], each of the last [`TAIL_FIT`] ratios predicts the remaining sum
+//!   [`TAIL_RATIO_CAP`] (the latest at least [`TAIL_RATIO_MIN`]: a slow tail), each of the last
+//!   [`TAIL_FIT`] ratios predicts the remaining sum
 //!   T = sum_(j > m) |d_j| under two models: geometric (Aitken, d_j ~ r^j): T = |d_m| rho/(1 - rho);
 //!   algebraic (Richardson in 1/N, d_j ~ j^(-q), q = ln rho_n / ln((n-1)/n) > 1):
 //!   T = |d_m| m^q (m + 1/2)^(1-q)/(q - 1). The data choose the model whose predictions agree
@@ -82,6 +83,12 @@ pub const CONVERGED_TOL: f64 = 1e-3;
 pub const ASYMPTOTIC_TOL: f64 = 5e-2;
 /// Largest ratio r of successive changes used in the geometric tail estimate.
 pub const TAIL_RATIO_CAP: f64 = 0.95;
+/// Smallest latest ratio of successive changes for which a tail model is fitted: faster
+/// sequences are judged by their end window (its geometric tail is then small), and at mild
+/// dissipation their monotone stretches at a wide scale can turn later, which a fit to six
+/// changes cannot see (the trust pin measured limits 1-2.3 bars off at ratios 0.41-0.51, all at
+/// theta = 2 for alpha >= 0.6); the slow tails of strong dissipation have ratios 0.6-0.95.
+pub const TAIL_RATIO_MIN: f64 = 0.6;
 /// Number of trailing changes a tail model is fitted to (module docs, "Extrapolation").
 pub const TAIL_CHANGES: usize = 6;
 /// Number of latest change ratios whose tail predictions must agree.
@@ -716,7 +723,7 @@ fn estimate_tail(vals: &[(usize, f64)], scale: f64) -> Option<Estimate> {
             (rho, geo, alg)
         })
         .collect();
-    if fits.iter().any(|f| f.0 > TAIL_RATIO_CAP) {
+    if fits.iter().any(|f| f.0 > TAIL_RATIO_CAP) || fits[TAIL_FIT - 1].0 < TAIL_RATIO_MIN {
         return None;
     }
     let judge = |t: &dyn Fn(&(f64, f64, f64)) -> f64| {

@@ -139,9 +139,9 @@ fn studies_refuse_statistical_engines() {
 
 /// The automatic study is deterministic and adaptive: at d = 3, alpha = 0.8 every quantity
 /// converges in the first stage (theta = 1, N <= 12); at alpha = 0.5 the oscillating theta = 1
-/// and theta = 1.5 sequences are not extended, and theta = 2 at N <= 12 already settles kappa*
-/// and mu* (extrapolated by the tail model within a relative 1e-3), so nothing is extended and
-/// nothing climbed; its error bars contain the
+/// and theta = 1.5 sequences are not extended, theta = 2 is (N <= 16; its changes shrink by
+/// about 0.5 per step, too fast for a tail model), mu* stays asymptotic, so the study climbs to
+/// theta = 3 once, which cuts no bar (the climb stops there); its error bars contain the
 /// values of a study up to N = 24 over theta = 1..4 (its theta = 2 window N = 19..21, widened
 /// to the later values: kappa* 1.619031 +- 5.7e-5, mu* 0.873980 +- 1.04e-4).
 #[test]
@@ -166,8 +166,8 @@ fn auto_budget_is_adaptive_and_deterministic() {
         let (x, y) = (v.value.unwrap(), w.value.unwrap());
         assert!((x - y).abs() <= 1e-12 * x.abs(), "{x} vs {y}");
     }
-    assert_eq!(a.thetas, vec![1.0, 1.5, 2.0]);
-    assert_eq!(a.max_basis, vec![12, 12, 12]);
+    assert_eq!(a.thetas, vec![1.0, 1.5, 2.0, 3.0]);
+    assert_eq!(a.max_basis, vec![12, 12, 16, 16]);
     for (q, want, want_err) in [
         (Quantity::Kappa, 1.619031, 5.7e-5),
         (Quantity::Mu, 0.873980, 1.04e-4),

@@ -906,8 +906,8 @@ fn cli_json_table_and_csv() {
 #[test]
 fn cli_flags_a_failed_error_propagation() {
     // d = 3, alpha = 0.2: the re-solves at kappa* +- and mu* - its error bar do not fix q(top)
-    // to working precision, so those sides of the bars have no profile. The output says so and
-    // keeps the one-sided bars (before: every bar null, exit 0, nothing flagged).
+    // to working precision, so those sides of the bars have no profile. The output says so
+    // (before: every bar null, exit 0, nothing flagged).
     let (code, out, err) = run(&[
         "profile", "--dim", "3", "--alpha", "0.2", "--json", "--points", "3",
     ]);
@@ -922,7 +922,9 @@ fn cli_flags_a_failed_error_propagation() {
             .contains("error propagation, solve at kappa* +"),
         "{flags:?}"
     );
-    assert!(v["z_min_err"].as_f64().unwrap() > 0.0);
+    // both kappa* sides failed, so no output has a two-sided propagation: the bars are null,
+    // and the verdict (not a silent exit 0) says why
+    assert!(v["z_min_err"].is_null() && v["kappa_star_err"].as_f64().unwrap() > 0.0);
     let (_, out, _) = run(&["profile", "--dim", "3", "--alpha", "0.2", "--points", "3"]);
     assert!(out.starts_with("# FLAGGED") || out.lines().nth(1).unwrap().starts_with("# FLAGGED"));
     assert!(out.contains("verdict: FLAGGED"), "{out}");

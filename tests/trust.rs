@@ -277,7 +277,8 @@ fn reference_table_is_reproduced() {
             let req = StudyRequest {
                 reference: ReferenceState::first_sonine(d, alpha).unwrap(),
                 quantities: Quantities::ALL,
-                basis: (2, 24),
+                // the default climbs to N = 32 at d = 2 (convergence::climb_basis)
+                basis: (2, if d == 2 { 32 } else { 24 }),
                 thetas: REFERENCE_THETAS.to_vec(),
             };
             (d, alpha, study(&req, &g, &|| {}).unwrap().verdicts)

@@ -195,7 +195,15 @@ fn cli_galerkin_field_and_window_column() {
         let g = r["galerkin"][q].as_f64().unwrap();
         assert_eq!(r["verdict"][q]["galerkin"].as_f64(), Some(g));
     }
-    assert!(r["mu_star"].is_null(), "{r}");
+    // mu* at N = 10 is still converging (ratio 0.65): the tail model extrapolates it, and its
+    // bar holds against the N <= 32 study of the trust pin (mu* = 0.95594 +- 5e-4, this code's
+    // own larger study, tests/data/transport_reference.csv)
+    assert_eq!(r["mu_status"], "extrapolated", "{r}");
+    let (m, e) = (
+        r["mu_star"].as_f64().unwrap(),
+        r["mu_star_err"].as_f64().unwrap(),
+    );
+    assert!((m - 0.95594).abs() <= e, "{m} +- {e}");
     assert!((r["galerkin"]["mu"].as_f64().unwrap() - 0.9412595).abs() < 1e-7);
     let v: serde_json::Value = serde_json::from_str(&sonine(&[
         "transport",
@@ -215,10 +223,11 @@ fn cli_galerkin_field_and_window_column() {
         w["theta"].as_f64().unwrap(),
         w["window"][0],
         w["window"][1],
-        if w["model"] == "end_tail" {
-            "tail"
-        } else {
-            "window"
+        match w["model"].as_str().unwrap() {
+            "end_tail" => "tail",
+            "geometric" => "geom",
+            "algebraic" => "alg",
+            _ => "window",
         }
     );
     assert!(table.contains(&want), "{want} not in\n{table}");

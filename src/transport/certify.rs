@@ -77,7 +77,7 @@ pub fn certify(
         .zip(points)
         .map(|(&x, mut pts)| {
             pts.push(raw.point(x));
-            let mut v = crate::verdict::fixed(x, &Sequence::new(asm.theta, pts));
+            let mut v = crate::verdict::fixed(x, &Sequence::new(asm.theta, pts).with_tail_model());
             if let (Status::NoPlateau, Some(Coefficient::NoPlateau { reason, .. })) =
                 (v.status, raw.coefficient(x))
             {
