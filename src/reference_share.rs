@@ -28,6 +28,9 @@ use serde::Serialize;
 /// Largest K of the HCS study behind the reference set (the default of `sonine hcs`).
 pub const HCS_TERMS: usize = 6;
 
+/// Reference states with their names (`sonine1`, `hcs:K`, or the request's own spec).
+pub type NamedStates = Vec<(String, ReferenceState)>;
+
 /// One reference state's value of a coefficient at the compared truncation.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ReferenceValue {
@@ -77,7 +80,7 @@ fn trusted_terms(d: usize, alpha: f64) -> Vec<usize> {
 pub fn reference_set(
     main: &ReferenceState,
     main_spec: &ReferenceSpec,
-) -> Result<(Vec<(String, ReferenceState)>, Vec<usize>)> {
+) -> Result<(NamedStates, Vec<usize>)> {
     let (d, alpha) = (main.d, main.alpha);
     let trusted = trusted_terms(d, alpha);
     let mut specs = vec![ReferenceSpec::FirstSonine];

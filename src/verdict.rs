@@ -738,7 +738,8 @@ fn estimate_tail(vals: &[(usize, f64)], scale: f64) -> Option<Estimate> {
     } else {
         (Model::Geometric, geo)
     };
-    if !(fit <= TAIL_FIT_TOL) {
+    // a NaN fit (0/0) is no fit either
+    if fit.is_nan() || fit > TAIL_FIT_TOL {
         return None;
     }
     let x = w[TAIL_CHANGES].1;

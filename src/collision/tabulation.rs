@@ -492,23 +492,18 @@ impl BetaTable {
     /// The table stored in `bytes` if it is complete and carries exactly `key` (None otherwise:
     /// a foreign, truncated or stale file is rebuilt).
     fn from_bytes(bytes: &[u8], key: &str, spec: &BlockSpec, ks: &[usize]) -> Option<Self> {
-        let mut pos = 0usize;
-        let mut get = || -> Option<u64> {
-            let x = bytes.get(pos..pos + 8)?;
-            pos += 8;
-            Some(u64::from_le_bytes(x.try_into().ok()?))
+        let word = |at: usize| -> Option<u64> {
+            Some(u64::from_le_bytes(bytes.get(at..at + 8)?.try_into().ok()?))
         };
-        let klen = get()? as usize;
-        drop(get);
-        let kb = bytes.get(8..8 + klen)?;
-        if kb != key.as_bytes() {
+        let klen = word(0)? as usize;
+        if bytes.get(8..8 + klen)? != key.as_bytes() {
             return None;
         }
         let mut pos = 8 + klen;
         let mut get = || -> Option<u64> {
-            let x = bytes.get(pos..pos + 8)?;
+            let x = word(pos)?;
             pos += 8;
-            Some(u64::from_le_bytes(x.try_into().ok()?))
+            Some(x)
         };
         let (m, nk, n) = (get()? as usize, get()? as usize, get()? as usize);
         if m != node_count(spec.l(), spec.n()) || nk != ks.len() || n != spec.n() {

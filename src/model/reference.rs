@@ -370,7 +370,7 @@ mod tests {
         for bad in ["moments:", "moments:x", "moments:nan", "moments:inf,0.1"] {
             assert!(bad.parse::<ReferenceSpec>().is_err(), "{bad}");
         }
-        let too_many = format!("moments:{}", vec!["0.01"; MAX_MOMENTS + 1].join(","));
+        let too_many = format!("moments:{}", ["0.01"; MAX_MOMENTS + 1].join(","));
         assert!(too_many.parse::<ReferenceSpec>().is_err());
         for (a2, ok) in [(0.79, true), (0.81, false), (0.0, true), (-0.01, false)] {
             let s: ReferenceSpec = format!("moments:{a2}").parse().unwrap();
