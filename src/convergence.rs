@@ -376,7 +376,7 @@ fn climb_helped(before: &[Verdict], after: &[Verdict]) -> bool {
 }
 
 /// Factor by which a climbed scale must cut some unsettled relative error bar to justify the
-/// next climb (see [`climb_helped`]).
+/// next climb (the rule of [`auto`], docs/verdicts.md).
 pub const CLIMB_GAIN: f64 = 0.7;
 
 /// Whether studying a larger N at this theta can still turn an unconverged quantity converged:

@@ -225,7 +225,7 @@ impl ReferenceState {
 /// Largest number of measured Sonine coefficients a_2, a_3, ... of a `moments:` reference.
 pub const MAX_MOMENTS: usize = 6;
 
-/// Whether chihat(x) = 1 + sum_(k >= 2) a_k S_k(x) (a[0] = a_2) is positive for every x = c^2 >= 0
+/// Whether chihat(x) = 1 + sum_(k >= 2) a_k S_k(x) (`a[0]` = a_2) is positive for every x = c^2 >= 0
 /// (dimension d), so that chi = M chihat is a distribution: the leading coefficient
 /// (-1)^K a_K / K! of the highest non-zero a_K must be positive (chihat -> +inf), and chihat is
 /// sampled at x = 0, on [0, 100] in steps of 0.01 and at 4000 log-spaced points up to 1e8 (the
