@@ -228,14 +228,38 @@ impl Components {
         ks: &[usize],
         engine: &dyn CollisionEngine,
     ) -> Result<Self> {
+        Self::build(None, d, alpha, blocks, basis, theta, chi_theta, ks, engine)
+    }
+
+    /// The components from a quadrature at alpha (`store` None) or interpolated from the
+    /// tables in beta of `store`.
+    #[allow(clippy::too_many_arguments)]
+    fn build(
+        store: Option<&TableStore>,
+        d: usize,
+        alpha: f64,
+        blocks: &[usize],
+        basis: usize,
+        theta: f64,
+        chi_theta: f64,
+        ks: &[usize],
+        engine: &dyn CollisionEngine,
+    ) -> Result<Self> {
         check_alpha(alpha)?;
         let beta = 0.5 * (1.0 + alpha);
         let blocks = blocks
             .par_iter()
-            .map(|&l| {
-                let spec = BlockSpec::new(d, l, beta, theta, basis, chi_theta)?;
-                let (m, o) = engine.summed_components(&spec, ks)?;
-                Ok((l, m, o))
+            .map(|&l| match store {
+                Some(st) => {
+                    let spec = BlockSpec::new(d, l, 1.0, theta, basis, chi_theta)?;
+                    let t = st.table(&spec, ks, engine)?;
+                    Ok((l, t.eval(beta), t.orders))
+                }
+                None => {
+                    let spec = BlockSpec::new(d, l, beta, theta, basis, chi_theta)?;
+                    let (m, o) = engine.summed_components(&spec, ks)?;
+                    Ok((l, m, o))
+                }
             })
             .collect::<Result<Vec<_>>>()?;
         Ok(Self {
@@ -380,29 +404,17 @@ impl ComponentPool {
             .iter()
             .all(|&l| self.find(reference, l, theta, basis).is_some());
         if !have {
-            let c = match &self.tables {
-                Some(store) => Components::from_tables(
-                    store,
-                    reference.d,
-                    reference.alpha,
-                    ls,
-                    basis,
-                    theta,
-                    reference.theta,
-                    &self.ks,
-                    engine,
-                )?,
-                None => Components::new(
-                    reference.d,
-                    reference.alpha,
-                    ls,
-                    basis,
-                    theta,
-                    reference.theta,
-                    &self.ks,
-                    engine,
-                )?,
-            };
+            let c = Components::build(
+                self.tables.as_deref(),
+                reference.d,
+                reference.alpha,
+                ls,
+                basis,
+                theta,
+                reference.theta,
+                &self.ks,
+                engine,
+            )?;
             self.entries.push(c);
         }
         let blocks = ls
@@ -632,25 +644,16 @@ impl Components {
         ks: &[usize],
         engine: &dyn CollisionEngine,
     ) -> Result<Self> {
-        check_alpha(alpha)?;
-        let beta = 0.5 * (1.0 + alpha);
-        let blocks = ls
-            .iter()
-            .map(|&l| {
-                let spec = BlockSpec::new(d, l, 1.0, theta, basis, chi_theta)?;
-                let t = store.table(&spec, ks, engine)?;
-                Ok((l, t.eval(beta), t.orders))
-            })
-            .collect::<Result<Vec<_>>>()?;
-        Ok(Self {
+        Self::build(
+            Some(store),
             d,
             alpha,
-            theta,
+            ls,
             basis,
+            theta,
             chi_theta,
-            engine: engine.name(),
-            ks: ks.to_vec(),
-            blocks,
-        })
+            ks,
+            engine,
+        )
     }
 }
