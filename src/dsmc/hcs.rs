@@ -414,6 +414,28 @@ impl<const D: usize> Cell<D> {
         hist: Option<(&mut [f64], &mut f64)>,
         width: f64,
     ) -> (f64, f64, f64) {
+        let (a2, a3) = self.rescale(hist, width);
+        let n = self.n;
+        let half = n / 2;
+        let mut g3 = 0.0;
+        for k in 0..half {
+            let mut g2 = 0.0;
+            for vk in &self.v {
+                let g = vk[k] - vk[k + half];
+                g2 += g * g;
+            }
+            g3 += g2 * g2.sqrt();
+        }
+        (a2, a3, if half > 0 { g3 / half as f64 } else { 0.0 })
+    }
+
+    /// [`Self::snapshot`] without the pair moment: shift to zero momentum, measure a2, a3 (and
+    /// the histogram), rescale to <c^2> = d/2 and reset the majorant bound.
+    pub(super) fn rescale(
+        &mut self,
+        hist: Option<(&mut [f64], &mut f64)>,
+        width: f64,
+    ) -> (f64, f64) {
         let n = self.n;
         // Remove the rounding drift of the total momentum before rescaling: the dissipation
         // does not damp it, so every rescaling (factor > 1) would amplify it by 1/sqrt(T) and a
@@ -441,37 +463,33 @@ impl<const D: usize> Cell<D> {
         let a3 = 1.0 + 3.0 * a2 - 8.0 * c6 / (df * (df + 2.0) * (df + 4.0));
         let lam = (df / (2.0 * m2)).sqrt();
         let mut vmax2: f64 = 0.0;
-        for vk in self.v.iter_mut() {
-            vk.iter_mut().for_each(|x| *x *= lam);
-        }
-        let mut hist = hist;
+        // rescale and take the largest speed in one pass (the same products and sums as
+        // rescaling first: the bytes do not depend on the fusion)
         for i in 0..n {
             let mut c2 = 0.0;
-            for vk in &self.v {
-                c2 += vk[i] * vk[i];
+            for vk in self.v.iter_mut() {
+                let x = vk[i] * lam;
+                vk[i] = x;
+                c2 += x * x;
             }
             vmax2 = vmax2.max(c2);
-            if let Some((h, over)) = hist.as_mut() {
+        }
+        if let Some((h, over)) = hist {
+            for i in 0..n {
+                let mut c2 = 0.0;
+                for vk in &self.v {
+                    c2 += vk[i] * vk[i];
+                }
                 let b = (c2.sqrt() / width) as usize;
                 if b < h.len() {
                     h[b] += 1.0;
                 } else {
-                    **over += 1.0;
+                    *over += 1.0;
                 }
             }
         }
         self.vmax2 = vmax2;
-        let half = n / 2;
-        let mut g3 = 0.0;
-        for k in 0..half {
-            let mut g2 = 0.0;
-            for vk in &self.v {
-                let g = vk[k] - vk[k + half];
-                g2 += g * g;
-            }
-            g3 += g2 * g2.sqrt();
-        }
-        (a2, a3, if half > 0 { g3 / half as f64 } else { 0.0 })
+        (a2, a3)
     }
 }
 

@@ -198,13 +198,12 @@ impl Weight {
     pub fn with_derivatives(&self, x: f64) -> [f64; 3] {
         let poly = |c: &[f64; 4]| c[0] + x * (c[1] + x * (c[2] + x * c[3]));
         let dpoly = |c: &[f64; 4]| c[1] + x * (2.0 * c[2] + x * 3.0 * c[3]);
-        let p = self.chihat(x);
-        let dp = self.q[0] + x * (self.q[1] + x * self.q[2]);
-        let ip2 = 1.0 / (p * p);
+        let ip = 1.0 / self.chihat(x);
+        let dpp = (self.q[0] + x * (self.q[1] + x * self.q[2])) * ip;
         [
-            2.0 - 2.0 * dp / p,
-            -2.0 * (dpoly(&self.s2) * p - dp * poly(&self.s2)) * ip2,
-            -2.0 * (dpoly(&self.s3) * p - dp * poly(&self.s3)) * ip2,
+            2.0 - 2.0 * dpp,
+            -2.0 * (dpoly(&self.s2) - dpp * poly(&self.s2)) * ip,
+            -2.0 * (dpoly(&self.s3) - dpp * poly(&self.s3)) * ip,
         ]
     }
 
@@ -224,7 +223,10 @@ impl Weight {
 
 /// The s = 0 checks of one curve: the N-particle equal-time correlation C(0), the one-particle
 /// moment with the momentum-constraint term, `<a b> - <a c_z><c_z b>/<c_z^2>` (equal to C(0)
-/// under molecular chaos), their difference, and the exact identity of the true source.
+/// under molecular chaos), their difference, the exact identity of the true source, and the
+/// split of C(0) = (1/n) sum_ij <a_i b_j> into its self part (i = j) and its distinct part
+/// (i != j: the pair velocity correlations of the n-particle state, the momentum constraint's
+/// `-<a c_z><c_z b>/<c_z^2>` among them).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct EqualTime {
     /// `C(0) = <A B>/n`.
@@ -233,6 +235,11 @@ pub struct EqualTime {
     pub one_particle: Estimate,
     /// correlation - one_particle, replica by replica.
     pub difference: Estimate,
+    /// Self part `(1/n) sum_i <a(c_i) b(c_i)> = <a b>`.
+    pub self_part: Estimate,
+    /// Distinct part `(1/n) sum_(i != j) <a(c_i) b(c_j)>` = correlation - self_part, replica by
+    /// replica.
+    pub distinct: Estimate,
     /// The exact value int a (source) dc of the true Green-Kubo source (1/2,
     /// (d+2)(1/2 + a2), -(d+2)(1/2 + 3 a2/4)); its error is that of the measured a2.
     pub identity: Estimate,
@@ -310,8 +317,11 @@ struct Acc {
     nu: f64,
     zeta0: f64,
     samples: f64,
-    /// one-particle equal-time moments, averaged over samples: F, K3, K1
+    /// one-particle equal-time moments of F, K3, K1 with the constraint term, and the self
+    /// parts (no constraint term), averaged over the samples that took them
     one: [[f64; 3]; 3],
+    own: [[f64; 3]; 3],
+    one_samples: f64,
     candidates: u64,
     weight_bad: bool,
 }
@@ -325,105 +335,252 @@ const fn shear_components(d: usize) -> usize {
     }
 }
 
-/// Observables of one sample for the three weights `[w, dw/da2, dw/da3]` (index v): l = 2:
-/// A_k, B_k = sum w_v D_k; l = 1: Sigma, b3, b1 per component; and the one-particle equal-time
-/// moments (F, K3, K1) with the constraint term.
+/// Fluxes of one sample for the three weights `[w, dw/da2, dw/da3]` (index v): l = 2:
+/// A_k, B_k = sum w_v D_k; l = 1: Sigma, b3, b1 per component.
+#[derive(Debug)]
 struct Sample {
     a2: [f64; 5],
     b2: [[f64; 5]; 3],
     a1: [f64; 3],
     b3: [[f64; 3]; 3],
     b1: [[f64; 3]; 3],
-    one: [[f64; 3]; 3],
     bad: bool,
 }
 
-fn observe<const D: usize>(v: &[Vec<f64>; D], w: &Weight) -> Sample {
+/// Scratch arrays of [`observe`], one per replica: x = c^2, the three weights and one monomial
+/// per particle.
+#[derive(Default)]
+struct Scratch {
+    x: Vec<f64>,
+    w: [Vec<f64>; 3],
+    m: Vec<f64>,
+}
+
+/// The equal-time one-particle moments ([`one_particle`]) are taken every this many samples: they
+/// average over all particles and vary slowly, so sparser samples cost no precision that
+/// matters (their bars stay well below those of C(0)) and save a fifth of the per-sample work.
+const ONE_PARTICLE_EVERY: usize = 4;
+
+/// Lanes of the vectorised sums (independent partial sums, added in order at the end).
+const LANES: usize = 4;
+
+/// `[sum m, sum w0 m, sum w1 m, sum w2 m]` over the particles: partial sums in [`LANES`] lanes
+/// (particle i in lane i mod LANES, the remainder in lane 0), the lanes added in order, so the
+/// bytes do not depend on the machine or the thread count.
+#[inline(always)]
+fn dot4(m: &[f64], w: &[Vec<f64>; 3]) -> [f64; 4] {
+    let n = m.len();
+    let (w0, w1, w2) = (&w[0][..n], &w[1][..n], &w[2][..n]);
+    let mut acc = [[0.0; LANES]; 4];
+    let chunks = m
+        .chunks_exact(LANES)
+        .zip(w0.chunks_exact(LANES))
+        .zip(w1.chunks_exact(LANES))
+        .zip(w2.chunks_exact(LANES));
+    for (((m, a), b), c) in chunks {
+        for l in 0..LANES {
+            acc[0][l] += m[l];
+            acc[1][l] += a[l] * m[l];
+            acc[2][l] += b[l] * m[l];
+            acc[3][l] += c[l] * m[l];
+        }
+    }
+    for i in n - n % LANES..n {
+        acc[0][0] += m[i];
+        acc[1][0] += w0[i] * m[i];
+        acc[2][0] += w1[i] * m[i];
+        acc[3][0] += w2[i] * m[i];
+    }
+    std::array::from_fn(|q| acc[q].iter().sum())
+}
+
+/// m_i = f(a_i, b_i) for every particle, then [`dot4`].
+#[inline(always)]
+fn sums2(sc: &mut Scratch, a: &[f64], b: &[f64], f: impl Fn(f64, f64) -> f64) -> [f64; 4] {
+    for ((m, &a), &b) in sc.m.iter_mut().zip(a).zip(b) {
+        *m = f(a, b);
+    }
+    dot4(&sc.m, &sc.w)
+}
+
+/// m_i = f(a_i, b_i, c_i) for every particle, then [`dot4`].
+#[inline(always)]
+fn sums3(
+    sc: &mut Scratch,
+    a: &[f64],
+    b: &[f64],
+    c: &[f64],
+    f: impl Fn(f64, f64, f64) -> f64,
+) -> [f64; 4] {
+    for (((m, &a), &b), &c) in sc.m.iter_mut().zip(a).zip(b).zip(c) {
+        *m = f(a, b, c);
+    }
+    dot4(&sc.m, &sc.w)
+}
+
+/// Pass one of [`observe`]: x = c^2 and the weights `[w, dw/da2, dw/da3]` of every particle into
+/// the scratch arrays; returns the smallest chi_S/M = P(x) met (the weight needs P > 0).
+#[inline(always)]
+fn weights<const D: usize>(c: &[&[f64]; D], w: &Weight, sc: &mut Scratch) -> f64 {
+    let n = c[0].len();
+    sc.x.clear();
+    sc.x.resize(n, 0.0);
+    sc.m.resize(n, 0.0);
+    for ck in c {
+        for (x, &v) in sc.x.iter_mut().zip(*ck) {
+            *x += v * v;
+        }
+    }
+    let [w0, w1, w2] = &mut sc.w;
+    for q in [&mut *w0, &mut *w1, &mut *w2] {
+        q.resize(n, 0.0);
+    }
+    for (((x, a), b), e) in sc.x.iter().zip(w0.iter_mut()).zip(w1.iter_mut()).zip(w2) {
+        let ws = w.with_derivatives(*x);
+        (*a, *b, *e) = (ws[0], ws[1], ws[2]);
+    }
+    sc.x.iter()
+        .map(|&x| w.chihat(x))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The fluxes of one sample ([`Sample`]) from sums over particles of a few monomials, each
+/// summed unweighted and with the three weights ([`dot4`]):
+///
+/// - D_k: A_D = sum D_k, B_D = sum w D_k;
+/// - c_k, c_k x (x = c^2): Sigma_k = sum c_k x - h sum c_k (h = (d+2)/2),
+///   b3_k = sum w c_k x - sum w c_k, b1_k = sum w c_k/2 - sum w c_k x.
+///
+/// Equal to the particle-by-particle sums of `tests::observe_direct` to rounding (tested).
+#[inline(always)]
+fn observe_impl<const D: usize>(v: &[Vec<f64>; D], w: &Weight, sc: &mut Scratch) -> Sample {
     let n = v[0].len();
-    let df = D as f64;
-    let h = (df + 2.0) / 2.0;
+    let h = (D as f64 + 2.0) / 2.0;
     let r3 = 1.0 / (2.0 * 3f64.sqrt());
     let nc = shear_components(D);
+    let c: [&[f64]; D] = std::array::from_fn(|k| &v[k][..n]);
+    let pmin = weights(&c, w, sc);
     let mut s = Sample {
         a2: [0.0; 5],
         b2: [[0.0; 5]; 3],
         a1: [0.0; 3],
         b3: [[0.0; 3]; 3],
         b1: [[0.0; 3]; 3],
-        one: [[0.0; 3]; 3],
-        bad: false,
+        bad: pmin <= 0.0,
     };
-    // one-particle sums for the constraint term: <Sigma c>, <b3 c>, <b1 c>, <c c> per component
-    let (mut sc, mut b3c, mut b1c, mut cc) = ([0.0; 3], [[0.0; 3]; 3], [[0.0; 3]; 3], [0.0; 3]);
-    for i in 0..n {
-        let mut c = [0.0; 3];
-        let mut x = 0.0;
-        for k in 0..D {
-            c[k] = v[k][i];
-            x += c[k] * c[k];
-        }
-        if w.chihat(x) <= 0.0 {
-            s.bad = true;
-        }
-        let ws = w.with_derivatives(x);
-        let dk: [f64; 5] = if D == 3 {
-            [
-                c[0] * c[1],
-                c[0] * c[2],
-                c[1] * c[2],
-                0.5 * (c[0] * c[0] - c[1] * c[1]),
-                r3 * (c[0] * c[0] + c[1] * c[1] - 2.0 * c[2] * c[2]),
-            ]
-        } else {
-            [
-                c[0] * c[1],
-                0.5 * (c[0] * c[0] - c[1] * c[1]),
-                0.0,
-                0.0,
-                0.0,
-            ]
-        };
-        let mut dd = 0.0;
-        for k in 0..nc {
-            s.a2[k] += dk[k];
-            dd += dk[k] * dk[k];
-        }
-        let fs = x - h;
-        let mut sig = [0.0; 3];
-        for k in 0..D {
-            sig[k] = c[k] * fs;
-            s.a1[k] += sig[k];
-            sc[k] += sig[k] * c[k];
-            cc[k] += c[k] * c[k];
-        }
-        for (vv, &wi) in ws.iter().enumerate() {
-            for k in 0..nc {
-                s.b2[vv][k] += wi * dk[k];
-            }
-            s.one[vv][0] += wi * dd;
-            let (f3, f1) = (wi * (x - 1.0), wi * (0.5 - x));
-            for k in 0..D {
-                let (s3, s1) = (c[k] * f3, c[k] * f1);
-                s.b3[vv][k] += s3;
-                s.b1[vv][k] += s1;
-                s.one[vv][1] += sig[k] * s3;
-                s.one[vv][2] += sig[k] * s1;
-                b3c[vv][k] += s3 * c[k];
-                b1c[vv][k] += s1 * c[k];
-            }
+    let mut dsum = [[0.0; 4]; 5];
+    if D == 3 {
+        let (cx, cy, cz) = (c[0], c[1], c[D - 1]);
+        dsum[0] = sums2(sc, cx, cy, |a, b| a * b);
+        dsum[1] = sums2(sc, cx, cz, |a, b| a * b);
+        dsum[2] = sums2(sc, cy, cz, |a, b| a * b);
+        dsum[3] = sums2(sc, cx, cy, |a, b| 0.5 * (a * a - b * b));
+        dsum[4] = sums3(sc, cx, cy, cz, |a, b, e| r3 * (a * a + b * b - 2.0 * e * e));
+    } else {
+        dsum[0] = sums2(sc, c[0], c[1], |a, b| a * b);
+        dsum[1] = sums2(sc, c[0], c[1], |a, b| 0.5 * (a * a - b * b));
+    }
+    for k in 0..nc {
+        s.a2[k] = dsum[k][0];
+        for q in 0..3 {
+            s.b2[q][k] = dsum[k][q + 1];
         }
     }
-    let nf = n as f64;
-    for vv in 0..3 {
-        s.one[vv][0] /= nf * nc as f64;
-        s.one[vv][1] /= nf * df;
-        s.one[vv][2] /= nf * df;
-        for k in 0..D {
-            s.one[vv][1] -= sc[k] * b3c[vv][k] / (cc[k] * nf * df);
-            s.one[vv][2] -= sc[k] * b1c[vv][k] / (cc[k] * nf * df);
+    let x = std::mem::take(&mut sc.x);
+    for k in 0..D {
+        let m1 = dot4(c[k], &sc.w);
+        let mx = sums2(sc, c[k], &x, |a, b| a * b);
+        s.a1[k] = mx[0] - h * m1[0];
+        for q in 0..3 {
+            s.b3[q][k] = mx[q + 1] - m1[q + 1];
+            s.b1[q][k] = 0.5 * m1[q + 1] - mx[q + 1];
         }
     }
+    sc.x = x;
     s
+}
+
+/// The equal-time one-particle moments of F, K3, K1 (`[weight][curve]`) of the state whose
+/// weights [`observe`] has just put in `sc`: the self part (1/n) sum_i a(c_i) b(c_i), and the
+/// same minus the momentum-constraint term <a c_k><c_k b>/<c_k^2> (the molecular-chaos value of
+/// C(0)). Monomials c_k^2, c_k^2 x and x, x^2, x^3, using sum_k D_k^2 = x^2 (d - 1)/(2d) (the
+/// traceless part of c c) and sum_k Sigma_k b3_k = w x (x - h)(x - 1),
+/// sum_k Sigma_k b1_k = w x (x - h)(1/2 - x).
+#[inline(always)]
+fn one_particle_impl<const D: usize>(v: &[Vec<f64>; D], sc: &mut Scratch) -> [[[f64; 3]; 3]; 2] {
+    let n = v[0].len();
+    let df = D as f64;
+    let h = (df + 2.0) / 2.0;
+    let nc = shear_components(D) as f64;
+    let x = std::mem::take(&mut sc.x);
+    let (mut scc, mut b3c, mut b1c, mut cc) = ([0.0; 3], [[0.0; 3]; 3], [[0.0; 3]; 3], [0.0; 3]);
+    for k in 0..D {
+        let m2 = sums2(sc, &v[k][..n], &x, |a, _| a * a);
+        let m2x = sums2(sc, &v[k][..n], &x, |a, b| a * a * b);
+        cc[k] = m2[0];
+        scc[k] = m2x[0] - h * m2[0];
+        for q in 0..3 {
+            b3c[q][k] = m2x[q + 1] - m2[q + 1];
+            b1c[q][k] = 0.5 * m2[q + 1] - m2x[q + 1];
+        }
+    }
+    let p1 = dot4(&x, &sc.w);
+    let p2 = sums2(sc, &x, &x, |a, _| a * a);
+    let p3 = sums2(sc, &x, &x, |a, _| a * a * a);
+    sc.x = x;
+    let nf = n as f64;
+    let ddf = (df - 1.0) / (2.0 * df);
+    let mut own = [[0.0; 3]; 3];
+    let mut one = [[0.0; 3]; 3];
+    for q in 0..3 {
+        let (x1, x2, x3) = (p1[q + 1], p2[q + 1], p3[q + 1]);
+        // x (x - h)(x - 1) = x^3 - (h + 1) x^2 + h x; x (x - h)(1/2 - x) = -x^3 + (h + 1/2) x^2 - h x/2
+        own[q][0] = ddf * x2 / (nf * nc);
+        own[q][1] = (x3 - (h + 1.0) * x2 + h * x1) / (nf * df);
+        own[q][2] = (-x3 + (h + 0.5) * x2 - 0.5 * h * x1) / (nf * df);
+        one[q] = own[q];
+        for k in 0..D {
+            one[q][1] -= scc[k] * b3c[q][k] / (cc[k] * nf * df);
+            one[q][2] -= scc[k] * b1c[q][k] / (cc[k] * nf * df);
+        }
+    }
+    [own, one]
+}
+
+/// [`observe_impl`], compiled for AVX2 where the processor has it. No fused multiply-add and a
+/// fixed order of every operation: the same bytes as the baseline code (IEEE arithmetic).
+fn observe<const D: usize>(v: &[Vec<f64>; D], w: &Weight, sc: &mut Scratch) -> Sample {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor supports AVX2 (checked just above).
+        return unsafe { observe_avx2(v, w, sc) };
+    }
+    observe_impl(v, w, sc)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn observe_avx2<const D: usize>(v: &[Vec<f64>; D], w: &Weight, sc: &mut Scratch) -> Sample {
+    observe_impl(v, w, sc)
+}
+
+/// [`one_particle_impl`], compiled for AVX2 where the processor has it (as [`observe`]).
+fn one_particle<const D: usize>(v: &[Vec<f64>; D], sc: &mut Scratch) -> [[[f64; 3]; 3]; 2] {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor supports AVX2 (checked just above).
+        return unsafe { one_particle_avx2(v, sc) };
+    }
+    one_particle_impl(v, sc)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn one_particle_avx2<const D: usize>(
+    v: &[Vec<f64>; D],
+    sc: &mut Scratch,
+) -> [[[f64; 3]; 3]; 2] {
+    one_particle_impl(v, sc)
 }
 
 fn run_replica<const D: usize>(
@@ -448,9 +605,10 @@ fn run_replica<const D: usize>(
         count: vec![0.0; ring],
         ..Default::default()
     };
+    let mut scratch = Scratch::default();
     for t in 0..meas {
         let iv = cell.interval_sequential(per, cfg.alpha, 1.0);
-        let (a2, a3, _) = cell.snapshot(None, 1.0);
+        let (a2, a3) = cell.rescale(None, 1.0);
         let (nu, zeta0) = iv.rates(n, D);
         acc.candidates += iv.candidates;
         acc.a2 += a2;
@@ -458,12 +616,17 @@ fn run_replica<const D: usize>(
         acc.nu += nu;
         acc.zeta0 += zeta0;
         acc.samples += 1.0;
-        let s = observe(&cell.v, w);
+        let s = observe(&cell.v, w, &mut scratch);
         acc.weight_bad |= s.bad;
-        for vv in 0..3 {
-            for k in 0..3 {
-                acc.one[vv][k] += s.one[vv][k];
+        if t % ONE_PARTICLE_EVERY == 0 {
+            let [own, one] = one_particle(&cell.v, &mut scratch);
+            for vv in 0..3 {
+                for k in 0..3 {
+                    acc.own[vv][k] += own[vv][k];
+                    acc.one[vv][k] += one[vv][k];
+                }
             }
+            acc.one_samples += 1.0;
         }
         let slot = t % ring;
         past_b2[slot] = s.b2;
@@ -496,7 +659,8 @@ fn run_replica<const D: usize>(
             acc.k1[vv][k] /= c;
         }
         for k in 0..3 {
-            acc.one[vv][k] /= acc.samples;
+            acc.one[vv][k] /= acc.one_samples;
+            acc.own[vv][k] /= acc.one_samples;
         }
     }
     acc.a2 /= acc.samples;
@@ -608,7 +772,7 @@ fn run_d<const D: usize>(
             let (mut a2, mut a3, mut k) = (0.0, 0.0, 0.0);
             for t in 0..burn {
                 cell.interval_sequential(per, cfg.alpha, 1.0);
-                let (x2, x3, _) = cell.snapshot(None, 1.0);
+                let (x2, x3) = cell.rescale(None, 1.0);
                 if 2 * t >= burn {
                     a2 += x2;
                     a3 += x3;
@@ -687,10 +851,16 @@ fn run_d<const D: usize>(
             ]
         })
         .collect();
-    let one: Vec<[f64; 3]> = accs
-        .iter()
-        .map(|a| std::array::from_fn(|q| a.one[0][q] + d2 * a.one[1][q] + d3 * a.one[2][q]))
-        .collect();
+    let mixed = |m: &dyn Fn(&Acc) -> &[[f64; 3]; 3]| -> Vec<[f64; 3]> {
+        accs.iter()
+            .map(|a| {
+                let o = m(a);
+                std::array::from_fn(|q| o[0][q] + d2 * o[1][q] + d3 * o[2][q])
+            })
+            .collect()
+    };
+    let one = mixed(&|a| &a.one);
+    let own = mixed(&|a| &a.own);
     let lag_collisions: Vec<f64> = (0..=lags).map(|k| k as f64 * dc).collect();
     let s: Vec<f64> = lag_collisions.iter().map(|c| c / nu.value).collect();
     let k0 = kappa_tilde_0(D)?;
@@ -707,12 +877,16 @@ fn run_d<const D: usize>(
     let equal = |c: &dyn Fn(&ReplicaCurves) -> f64, j: usize, identity: Estimate| {
         let corr: Vec<f64> = reps.iter().map(|r| c(&r[0])).collect();
         let one: Vec<f64> = one.iter().map(|o| o[j]).collect();
-        let diff: Vec<f64> = corr.iter().zip(&one).map(|(a, b)| a - b).collect();
+        let own: Vec<f64> = own.iter().map(|o| o[j]).collect();
+        let minus =
+            |b: &[f64]| mean_err(&corr.iter().zip(b).map(|(a, b)| a - b).collect::<Vec<_>>());
         EqualTime {
             correlation: mean_err(&corr),
             one_particle: mean_err(&one),
-            difference: mean_err(&diff),
+            difference: minus(&one),
             identity,
+            self_part: mean_err(&own),
+            distinct: minus(&own),
         }
     };
     let a2e = a2.error.unwrap_or(0.0);
@@ -766,6 +940,151 @@ fn run_d<const D: usize>(
 mod tests {
     use super::*;
     use crate::model::reference::sonine_values_and_derivatives;
+
+    /// The straightforward particle-by-particle sums of the observables, the reference of
+    /// [`observe`].
+    pub(super) fn observe_direct<const D: usize>(
+        v: &[Vec<f64>; D],
+        w: &Weight,
+    ) -> (Sample, [[[f64; 3]; 3]; 2]) {
+        let n = v[0].len();
+        let df = D as f64;
+        let h = (df + 2.0) / 2.0;
+        let r3 = 1.0 / (2.0 * 3f64.sqrt());
+        let nc = shear_components(D);
+        let mut one = [[0.0; 3]; 3];
+        let mut s = Sample {
+            a2: [0.0; 5],
+            b2: [[0.0; 5]; 3],
+            a1: [0.0; 3],
+            b3: [[0.0; 3]; 3],
+            b1: [[0.0; 3]; 3],
+            bad: false,
+        };
+        // one-particle sums for the constraint term: <Sigma c>, <b3 c>, <b1 c>, <c c> per component
+        let (mut sc, mut b3c, mut b1c, mut cc) = ([0.0; 3], [[0.0; 3]; 3], [[0.0; 3]; 3], [0.0; 3]);
+        for i in 0..n {
+            let mut c = [0.0; 3];
+            let mut x = 0.0;
+            for k in 0..D {
+                c[k] = v[k][i];
+                x += c[k] * c[k];
+            }
+            if w.chihat(x) <= 0.0 {
+                s.bad = true;
+            }
+            let ws = w.with_derivatives(x);
+            let dk: [f64; 5] = if D == 3 {
+                [
+                    c[0] * c[1],
+                    c[0] * c[2],
+                    c[1] * c[2],
+                    0.5 * (c[0] * c[0] - c[1] * c[1]),
+                    r3 * (c[0] * c[0] + c[1] * c[1] - 2.0 * c[2] * c[2]),
+                ]
+            } else {
+                [
+                    c[0] * c[1],
+                    0.5 * (c[0] * c[0] - c[1] * c[1]),
+                    0.0,
+                    0.0,
+                    0.0,
+                ]
+            };
+            let mut dd = 0.0;
+            for k in 0..nc {
+                s.a2[k] += dk[k];
+                dd += dk[k] * dk[k];
+            }
+            let fs = x - h;
+            let mut sig = [0.0; 3];
+            for k in 0..D {
+                sig[k] = c[k] * fs;
+                s.a1[k] += sig[k];
+                sc[k] += sig[k] * c[k];
+                cc[k] += c[k] * c[k];
+            }
+            for (vv, &wi) in ws.iter().enumerate() {
+                for k in 0..nc {
+                    s.b2[vv][k] += wi * dk[k];
+                }
+                one[vv][0] += wi * dd;
+                let (f3, f1) = (wi * (x - 1.0), wi * (0.5 - x));
+                for k in 0..D {
+                    let (s3, s1) = (c[k] * f3, c[k] * f1);
+                    s.b3[vv][k] += s3;
+                    s.b1[vv][k] += s1;
+                    one[vv][1] += sig[k] * s3;
+                    one[vv][2] += sig[k] * s1;
+                    b3c[vv][k] += s3 * c[k];
+                    b1c[vv][k] += s1 * c[k];
+                }
+            }
+        }
+        let nf = n as f64;
+        let mut own = [[0.0; 3]; 3];
+        for vv in 0..3 {
+            one[vv][0] /= nf * nc as f64;
+            one[vv][1] /= nf * df;
+            one[vv][2] /= nf * df;
+            own[vv] = one[vv];
+            for k in 0..D {
+                one[vv][1] -= sc[k] * b3c[vv][k] / (cc[k] * nf * df);
+                one[vv][2] -= sc[k] * b1c[vv][k] / (cc[k] * nf * df);
+            }
+        }
+        (s, [own, one])
+    }
+
+    fn fast_sums_equal_direct<const D: usize>(n: usize) {
+        let mut cell = Cell::<D>::new(n, streams(11, 1).remove(0), false);
+        for _ in 0..20 {
+            cell.interval_sequential(n as u64, 0.3, 1.0);
+            cell.snapshot(None, 1.0);
+        }
+        let w = Weight::new(D, 0.08, -0.02);
+        let mut sc = Scratch::default();
+        let fast = observe(&cell.v, &w, &mut sc);
+        let fast_one = one_particle(&cell.v, &mut sc);
+        let (direct, direct_one) = observe_direct(&cell.v, &w);
+        // the AVX2 build of the sums and the baseline build give the same bytes
+        let base = observe_impl(&cell.v, &w, &mut Scratch::default());
+        assert_eq!(format!("{base:?}"), format!("{fast:?}"));
+        let mut sb = Scratch::default();
+        observe_impl(&cell.v, &w, &mut sb);
+        assert_eq!(one_particle_impl(&cell.v, &mut sb), fast_one);
+        // sums of n terms of size O(10): rounding well below 1e-9 absolute
+        let close = |a: f64, b: f64, what: &str| {
+            assert!(
+                (a - b).abs() < 1e-9 * (1.0 + b.abs()),
+                "d = {D}, {what}: {a} vs {b}"
+            );
+        };
+        assert_eq!(fast.bad, direct.bad);
+        for k in 0..5 {
+            close(fast.a2[k], direct.a2[k], "A_D");
+            for q in 0..3 {
+                close(fast.b2[q][k], direct.b2[q][k], "B_D");
+            }
+        }
+        for k in 0..3 {
+            close(fast.a1[k], direct.a1[k], "Sigma");
+            for q in 0..3 {
+                close(fast.b3[q][k], direct.b3[q][k], "b3");
+                close(fast.b1[q][k], direct.b1[q][k], "b1");
+                close(fast_one[0][q][k], direct_one[0][q][k], "self part");
+                close(fast_one[1][q][k], direct_one[1][q][k], "one-particle");
+            }
+        }
+    }
+
+    /// The monomial sums of [`observe`] equal the particle-by-particle sums (n not a multiple of
+    /// the lanes, so the remainder loop is covered), in a state far from the Maxwellian.
+    #[test]
+    fn observe_equals_the_direct_sums() {
+        fast_sums_equal_direct::<3>(1003);
+        fast_sums_equal_direct::<2>(1001);
+    }
 
     /// The weight polynomial equals the recurrence values of the Sonine polynomials and their
     /// derivatives (an independent construction), and w = 2 for a Maxwellian.
