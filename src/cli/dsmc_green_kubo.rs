@@ -23,12 +23,14 @@ pub struct DsmcGreenKuboArgs {
     /// Particles per replica.
     #[arg(long, default_value_t = GreenKuboConfig::default().particles)]
     particles: usize,
-    /// Independent replicas (error bars from their spread; at least 2).
-    #[arg(long, default_value_t = GreenKuboConfig::default().replicas)]
-    replicas: usize,
-    /// Measured collisions per particle in each replica (after the burn-in).
-    #[arg(long, default_value_t = GreenKuboConfig::default().collisions, allow_negative_numbers = true)]
-    time: f64,
+    /// Independent replicas (error bars from their spread; at least 2) [default: 256 at d = 2,
+    /// 128 at d = 3].
+    #[arg(long)]
+    replicas: Option<usize>,
+    /// Measured collisions per particle in each replica (after the burn-in) [default: 8000 at
+    /// d = 2, 6000 at d = 3].
+    #[arg(long, allow_negative_numbers = true)]
+    time: Option<f64>,
     /// Correlation window in collisions per particle (the tail beyond it comes from the
     /// spectral decay rate).
     #[arg(long, default_value_t = GreenKuboConfig::default().window, allow_negative_numbers = true)]
@@ -56,16 +58,16 @@ fn pm(e: &Estimate) -> String {
 
 /// Run `dsmc green-kubo`.
 pub fn run_green_kubo(a: &DsmcGreenKuboArgs) -> Result<String> {
+    let base = GreenKuboConfig::for_dim(a.dim);
     let cfg = GreenKuboConfig {
-        d: a.dim,
         alpha: a.alpha,
         particles: a.particles,
-        replicas: a.replicas,
-        collisions: a.time,
+        replicas: a.replicas.unwrap_or(base.replicas),
+        collisions: a.time.unwrap_or(base.collisions),
         window: a.window,
         burn_in: a.burn_in,
         seed: a.seed,
-        ..Default::default()
+        ..base
     };
     cfg.validate()?;
     let pb = super::common::progress(cfg.replicas, a.quiet, "dsmc green-kubo replicas");

@@ -90,22 +90,40 @@ pub struct GreenKuboConfig {
 }
 
 impl Default for GreenKuboConfig {
+    /// [`GreenKuboConfig::for_dim`] at d = 3.
     fn default() -> Self {
+        GreenKuboConfig::for_dim(3)
+    }
+}
+
+/// Default replicas and measured collisions per particle in dimension d (index d - 2): chosen so
+/// that at alpha >= 0.5 eta* has a bar of at most 1 % and kappa*, mu* of at most 3 % (measured:
+/// docs/dsmc.md, "Accuracy and cost"). mu* is the hardest: its bar is set by the absolute
+/// noise of the heat-flux integrals, which is larger at d = 2.
+pub const DEFAULT_REPLICAS: [usize; 2] = [256, 128];
+/// See [`DEFAULT_REPLICAS`].
+pub const DEFAULT_COLLISIONS: [f64; 2] = [8000.0, 6000.0];
+
+impl GreenKuboConfig {
+    /// The defaults in dimension d (2 or 3; any other d gets those of d = 3 and is refused by
+    /// [`GreenKuboConfig::validate`]): 1000 particles, [`DEFAULT_REPLICAS`] replicas,
+    /// [`DEFAULT_COLLISIONS`] collisions per particle, burn-in 40, window 12, samples every 0.5
+    /// collisions per particle, alpha = 0.8, seed 1.
+    pub fn for_dim(d: usize) -> Self {
+        let k = usize::from(d != 2);
         GreenKuboConfig {
-            d: 3,
+            d,
             alpha: 0.8,
             particles: 1000,
-            replicas: 64,
-            collisions: 4000.0,
+            replicas: DEFAULT_REPLICAS[k],
+            collisions: DEFAULT_COLLISIONS[k],
             burn_in: 40.0,
             window: 12.0,
             sample_every: 0.5,
             seed: 1,
         }
     }
-}
 
-impl GreenKuboConfig {
     /// Check every parameter; typed errors for bad input.
     pub fn validate(&self) -> Result<()> {
         check_dim(self.d)?;
