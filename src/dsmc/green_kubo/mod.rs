@@ -225,6 +225,31 @@ impl Weight {
         ]
     }
 
+    /// Whether P(x) > 0 for every x = c^2 >= 0: P(0) > 0, a leading coefficient that keeps P
+    /// positive at large x, and P > 0 at the real critical points x >= 0 (roots of P').
+    pub fn positive(&self) -> bool {
+        let [q0, q1, q2] = self.q;
+        let lead_ok = self.p[3] > 0.0
+            || (self.p[3] == 0.0 && (self.p[2] > 0.0 || (self.p[2] == 0.0 && self.p[1] >= 0.0)));
+        if !(self.chihat(0.0) > 0.0 && lead_ok) {
+            return false;
+        }
+        let roots: Vec<f64> = if q2 != 0.0 {
+            let disc = q1 * q1 - 4.0 * q2 * q0;
+            if disc < 0.0 {
+                vec![]
+            } else {
+                let r = disc.sqrt();
+                vec![(-q1 - r) / (2.0 * q2), (-q1 + r) / (2.0 * q2)]
+            }
+        } else if q1 != 0.0 {
+            vec![-q0 / q1]
+        } else {
+            vec![]
+        };
+        roots.iter().all(|&x| x < 0.0 || self.chihat(x) > 0.0)
+    }
+
     /// P(x) = chi_S/M at x = c^2.
     #[inline(always)]
     pub fn chihat(&self, x: f64) -> f64 {
@@ -807,9 +832,14 @@ fn run_d<const D: usize>(
         cells.iter().map(|c| c.1).sum::<f64>() / rf,
         cells.iter().map(|c| c.2).sum::<f64>() / rf,
     );
-    // the base weight is taken at the nearest (a2 >= 0, a3 <= 0) state, where
-    // 1 + a2 S2 + a3 S3 > 0 at large c; the derivative curves carry it to the measured a2, a3
-    let (wa2, wa3) = (pa2.max(0.0), pa3.min(0.0));
+    // the base weight is taken at the burn-in's a2, a3 when 1 + a2 S2 + a3 S3 > 0 at every c,
+    // else at the nearest (a2 >= 0, a3 <= 0) state, where it is; the derivative curves carry it
+    // to the measured a2, a3
+    let (wa2, wa3) = if Weight::new(D, pa2, pa3).positive() {
+        (pa2, pa3)
+    } else {
+        (pa2.max(0.0), pa3.min(0.0))
+    };
     let weight = Weight::new(D, wa2, wa3);
     let burn_accepted: u64 = cells.iter().map(|c| c.3).sum();
     let done = std::sync::atomic::AtomicUsize::new(0);
@@ -1102,6 +1132,20 @@ mod tests {
     fn observe_equals_the_direct_sums() {
         fast_sums_equal_direct::<3>(1003);
         fast_sums_equal_direct::<2>(1001);
+    }
+
+    /// `positive` agrees with a fine scan of P over 0 <= x <= 400.
+    #[test]
+    fn weight_positivity_matches_a_scan() {
+        for d in [2usize, 3] {
+            for &a2 in &[-0.1, -0.03, 0.0, 0.05, 0.2] {
+                for &a3 in &[-0.05, -0.0105, 0.0, 0.01, 0.05] {
+                    let w = Weight::new(d, a2, a3);
+                    let scan = (0..=400_000).all(|k| w.chihat(k as f64 * 1e-3) > 0.0);
+                    assert_eq!(w.positive(), scan, "d = {d}, a2 = {a2}, a3 = {a3}");
+                }
+            }
+        }
     }
 
     /// The weight polynomial equals the recurrence values of the Sonine polynomials and their
