@@ -390,6 +390,20 @@ struct Sample {
     bad: bool,
 }
 
+impl Sample {
+    /// All sums zero, with the weight flag `bad`.
+    fn zero(bad: bool) -> Self {
+        Sample {
+            a2: [0.0; 5],
+            b2: [[0.0; 5]; 3],
+            a1: [0.0; 3],
+            b3: [[0.0; 3]; 3],
+            b1: [[0.0; 3]; 3],
+            bad,
+        }
+    }
+}
+
 /// Scratch arrays of [`observe`], one per replica: x = c^2, the three weights and one monomial
 /// per particle.
 #[derive(Default)]
@@ -503,14 +517,7 @@ fn observe_impl<const D: usize>(v: &[Vec<f64>; D], w: &Weight, sc: &mut Scratch)
     let nc = shear_components(D);
     let c: [&[f64]; D] = std::array::from_fn(|k| &v[k][..n]);
     let pmin = weights(&c, w, sc);
-    let mut s = Sample {
-        a2: [0.0; 5],
-        b2: [[0.0; 5]; 3],
-        a1: [0.0; 3],
-        b3: [[0.0; 3]; 3],
-        b1: [[0.0; 3]; 3],
-        bad: pmin <= 0.0,
-    };
+    let mut s = Sample::zero(pmin <= 0.0);
     let mut dsum = [[0.0; 4]; 5];
     if D == 3 {
         let (cx, cy, cz) = (c[0], c[1], c[D - 1]);
@@ -1001,14 +1008,7 @@ mod tests {
         let r3 = 1.0 / (2.0 * 3f64.sqrt());
         let nc = shear_components(D);
         let mut one = [[0.0; 3]; 3];
-        let mut s = Sample {
-            a2: [0.0; 5],
-            b2: [[0.0; 5]; 3],
-            a1: [0.0; 3],
-            b3: [[0.0; 3]; 3],
-            b1: [[0.0; 3]; 3],
-            bad: false,
-        };
+        let mut s = Sample::zero(false);
         // one-particle sums for the constraint term: <Sigma c>, <b3 c>, <b1 c>, <c c> per component
         let (mut sc, mut b3c, mut b1c, mut cc) = ([0.0; 3], [[0.0; 3]; 3], [[0.0; 3]; 3], [0.0; 3]);
         for i in 0..n {
