@@ -112,9 +112,9 @@ def test_bad_input_raises_value_error(call):
 
 
 def test_a_failed_computation_raises_runtime_error():
-    # mu* at d = 2, alpha = 0.35 has no certified value (its study does not settle)
-    with pytest.raises(RuntimeError, match="no certified value"):
-        sonine.profile(dim=2, alpha=0.35, points=3)
+    # the full operator at d = 2, alpha = 0.2 gives mu*/(kappa* - mu*) = 5.5 >= 4: no steady profile
+    with pytest.raises(RuntimeError, match="no steady profile"):
+        sonine.profile(dim=2, alpha=0.2, points=3)
 
 
 def test_results_pickle():

@@ -130,7 +130,8 @@ pub struct Spectral {
     pub zeta0: f64,
     /// Full-operator verdicts (convergence study, [`crate::convergence::auto`]): kappa, mu, eta.
     pub verdicts: Vec<crate::transport::Verdict>,
-    /// Basis size and scale of the kappa/mu curves (the kappa verdict's window end).
+    /// Basis size and scale of the kappa/mu curves and tail rates (the kappa verdict's window
+    /// end, capped at [`RATE_BASIS`], [`RATE_THETA`]).
     pub l1_basis: [f64; 2],
     /// Basis size and scale of the eta curve.
     pub l2_basis: [f64; 2],
@@ -162,6 +163,11 @@ pub struct Comparison {
 }
 
 use crate::model::reference::ReferenceState;
+
+/// Largest basis size of the spectral curves and tail rates (see [`compare`]).
+pub const RATE_BASIS: usize = 16;
+/// Largest basis scale of the spectral curves and tail rates.
+pub const RATE_THETA: f64 = 4.0;
 
 /// Where a verdict's estimate comes from: (N, theta), defaulting to N = 8, theta = 1.
 fn verdict_basis(v: Option<&crate::transport::Verdict>) -> (usize, f64) {
@@ -200,8 +206,33 @@ pub fn compare(run: GreenKuboRun) -> Result<Comparison> {
         mu: false,
         eta: true,
     };
-    let e1 = raw(&refs, n1, t1, &q1, Some(&grid), &engine)?;
-    let e2 = raw(&refs, n2, t2, &q2, Some(&grid), &engine)?;
+    // curves and decay rates from the verdict's basis capped at N = 16, theta = 4: a climbed wide
+    // basis at large N has spurious slow eigenvalues near the plateau bound, and its margins
+    // (the tails' decay rates) fall far below the slowest kinetic rate (d = 2, alpha = 0.1:
+    // 0.02 at theta = 6, N = 32 against 0.99 at theta = 3 with N <= 16 before issue 15's climb);
+    // the first of the capped scale and 3, 2, 1.5, 1 below it with a plateau is taken, else the
+    // verdict's own basis
+    type Capped = (crate::transport::Evaluation, usize, f64);
+    let capped = |q: &Quantities, n: usize, t: f64| -> Result<Capped> {
+        let nc = n.min(RATE_BASIS);
+        let top = t.min(RATE_THETA);
+        let mut scales: Vec<f64> = vec![top];
+        scales.extend([3.0, 2.0, 1.5, 1.0].iter().filter(|&&x| x < top));
+        for tc in scales {
+            let e = raw(&refs, nc, tc, q, Some(&grid), &engine)?;
+            let m = if q.eta {
+                e.margins.eta
+            } else {
+                e.margins.kappa
+            };
+            if m.is_some_and(|m| m > 0.0) {
+                return Ok((e, nc, tc));
+            }
+        }
+        Ok((raw(&refs, n, t, q, Some(&grid), &engine)?, n, t))
+    };
+    let (e1, n1, t1) = capped(&q1, n1, t1)?;
+    let (e2, n2, t2) = capped(&q2, n2, t2)?;
     let z = refs.zeta0;
     let lead1 = e1.diagnostics.leading_l1.map(|v| v[0]).unwrap_or(f64::NAN);
     let rates = TailRates {
