@@ -162,36 +162,27 @@ impl Sweep {
             ));
         }
         let beta = 0.5 * (1.0 + reference.alpha);
-        let blocks = self
-            .tables
-            .iter()
-            .map(|t| {
-                let mats = t.eval(beta);
-                let mut a = Mat::<f64>::zeros(self.basis, self.basis);
-                for (m, &(_, coef)) in mats.iter().zip(&comps) {
-                    a += faer::Scale(coef) * m;
-                }
-                let drift = drift_matrix(self.d, t.spec.l(), self.basis)?;
-                let lambda = combine(&a, &drift, reference.zeta0, t.spec.l())?;
-                Ok(Block {
-                    l: t.spec.l(),
-                    collision: a,
-                    drift,
-                    lambda,
-                    lambda_err: None,
-                    orders: t.orders,
-                })
-            })
-            .collect::<Result<Vec<_>>>()?;
-        Ok(Assembly {
+        // the interpolated components, combined around the reference like any other
+        let ls: Vec<usize> = self.tables.iter().map(|t| t.spec.l()).collect();
+        let comps = Components {
             d: self.d,
             alpha: reference.alpha,
             theta: self.theta,
             basis: self.basis,
-            zeta0: reference.zeta0,
+            chi_theta: self.chi_theta,
             engine: self.engine,
-            blocks,
-        })
+            ks: self
+                .tables
+                .first()
+                .map(|t| t.ks.clone())
+                .unwrap_or_default(),
+            blocks: self
+                .tables
+                .iter()
+                .map(|t| (t.spec.l(), t.eval(beta), t.orders))
+                .collect(),
+        };
+        comps.assemble(reference, &ls, self.basis)
     }
 }
 
