@@ -11,6 +11,10 @@
 //! labelled [`KNOWN_MISSES`]; the coverage of every other verdict is printed (docs/verdicts.md
 //! reports both).
 
+use sonine::collision::gauss::GaussEngine;
+use sonine::convergence::{auto, AutoOptions};
+use sonine::model::reference::ReferenceState;
+use sonine::transport::{Quantities, Quantity};
 use sonine::verdict::{judge, Point, Sequence, Status};
 use std::collections::BTreeMap;
 
@@ -30,7 +34,10 @@ fn opt(s: &str) -> Option<f64> {
 }
 
 fn rows() -> Vec<Row> {
-    let text = include_str!("data/tail_coverage.csv");
+    rows_of(include_str!("data/tail_coverage.csv"))
+}
+
+fn rows_of(text: &str) -> Vec<Row> {
     text.lines()
         .skip(1)
         .filter(|l| !l.trim().is_empty())
@@ -144,4 +151,64 @@ fn extrapolated_bars_from_n24_cover_the_largest_basis() {
         "only {extrapolated} extrapolated verdicts"
     );
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}
+
+/// Issue 15, item 6: the default study's values at alpha = 0.5 (d = 2 and 3) agree within their
+/// bars with the N <= 48 sequences. For each quantity the default verdict is held against the
+/// verdict of every committed theta sequence taken alone up to N = 48 (or its breakdown) whose
+/// window reaches beyond the default's, so that every comparison uses basis sizes the default
+/// did not see: d = 2 from `tail_coverage.csv` (theta = 3, 4, 6), d = 3 from
+/// `alpha_half_d3.csv` (theta = 1.5, 2, 3; `make_tail_coverage.py ... 3 0.5`). The two bars
+/// are independent estimates of two errors, so they combine in quadrature.
+#[test]
+fn default_alpha_half_agrees_with_n48_sequences() {
+    let half = |text: &str, d: usize| -> Vec<Row> {
+        rows_of(text)
+            .into_iter()
+            .filter(|r| r.d == d && r.alpha == 0.5)
+            .collect()
+    };
+    let data = [
+        (2, half(include_str!("data/tail_coverage.csv"), 2)),
+        (3, half(include_str!("data/alpha_half_d3.csv"), 3)),
+    ];
+    let g = GaussEngine::default();
+    let mut compared = 0;
+    let mut bad = Vec::new();
+    for (d, rs) in &data {
+        assert!(rs.iter().any(|r| r.n == 48), "d = {d}: no N = 48 rows");
+        let chi = ReferenceState::first_sonine(*d, 0.5).unwrap();
+        let st = auto(&chi, &Quantities::ALL, &AutoOptions::default(), &g).unwrap();
+        let refs: Vec<&Row> = rs.iter().collect();
+        for (q, quantity) in [Quantity::Kappa, Quantity::Mu, Quantity::Eta]
+            .into_iter()
+            .enumerate()
+        {
+            let v = st.verdict(quantity).unwrap();
+            let (x, e, w) = (v.value.unwrap(), v.error.unwrap(), v.window.unwrap());
+            for seq in sequences(&refs, q, usize::MAX) {
+                let theta = seq.theta;
+                let long = judge(quantity.name(), &[seq]);
+                let (Some(y), Some(f), Some(lw)) = (long.value, long.error, long.window) else {
+                    continue;
+                };
+                if lw[1] <= w[1] {
+                    continue;
+                }
+                compared += 1;
+                let bar = e.hypot(f);
+                eprintln!(
+                    "d = {d} {quantity}: default {x} +- {e} ({}, theta {:?}, N {w:?}) | theta {theta} N <= 48: {y} +- {f} ({}, N {lw:?}): {:.2} bars",
+                    v.status, v.theta, long.status, (x - y).abs() / bar
+                );
+                if (x - y).abs() > bar {
+                    bad.push(format!(
+                        "d = {d} {quantity}: {x} +- {e} vs theta {theta}: {y} +- {f}"
+                    ));
+                }
+            }
+        }
+    }
+    assert!(compared >= 6, "only {compared} comparisons");
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
 }

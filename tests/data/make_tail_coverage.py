@@ -15,7 +15,10 @@ import subprocess
 import sys
 
 ALPHAS = [0.1, 0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9]
-CASES = [(2, 48, "3,4"), (2, 48, "6"), (3, 32, "6")]
+# cases 0-2 make tests/data/tail_coverage.csv; case 3 (d = 3, alpha = 0.5 only, N <= 48 at the
+# scales of the default study) makes tests/data/alpha_half_d3.csv:
+#     python3 tests/data/make_tail_coverage.py ./target/release/sonine 3 0.5 > tests/data/alpha_half_d3.csv
+CASES = [(2, 48, "3,4"), (2, 48, "6"), (3, 32, "6"), (3, 48, "1.5,2,3")]
 
 
 def num(x):
@@ -24,8 +27,8 @@ def num(x):
 
 # optional second argument: comma list of CASES indices to run (the committed file is all of
 # them, in order; they were run as separate processes and concatenated)
-pick = [int(i) for i in sys.argv[2].split(",")] if len(sys.argv) > 2 else range(len(CASES))
-if 0 in pick or len(sys.argv) <= 2:
+pick = [int(i) for i in sys.argv[2].split(",")] if len(sys.argv) > 2 else [0, 1, 2]
+if pick[0] in (0, 3):
     print("d,alpha,theta,n,kappa,mu,eta,margin_kappa,margin_mu,margin_eta,cond_l1,cond_l2")
 # optional third argument: comma list of alphas (default ALPHAS)
 alphas = [float(x) for x in sys.argv[3].split(",")] if len(sys.argv) > 3 else ALPHAS
