@@ -6,10 +6,14 @@
 //!   (section 8: d = 3 kappa* = 1.0252182, eta* = 1.0160339; d = 2 kappa* = 1.029724,
 //!   eta* = 1.021971) and mu* = 0, within three error bars, with bars small enough (eta 3 %,
 //!   kappa 6 %) that the test can fail;
-//! - `equal_time_moments`: at s = 0 the N-particle correlation <A B>/n equals the one-particle
-//!   moment with the momentum-constraint term (molecular chaos plus the exact P = 0 constraint),
-//!   and at alpha = 1 both equal the exact integration-by-parts identities of the Green-Kubo
-//!   sources (F(0) = 1/2, K3(0) = (d+2)(1/2 + a2), K1(0) = -(d+2)(1/2 + 3 a2/4)).
+//! - `equal_time_moments`: at s = 0 and alpha = 1 the N-particle correlation <A B>/n equals the
+//!   one-particle moment with the momentum-constraint term (molecular chaos plus the exact P = 0
+//!   constraint), and both equal the exact integration-by-parts identities of the Green-Kubo
+//!   sources (F(0) = 1/2, K3(0) = (d+2)(1/2 + a2), K1(0) = -(d+2)(1/2 + 3 a2/4));
+//! - `heat_flux_pair_correlation_survives_large_n`: physics, not a pin. At alpha = 0.7 the
+//!   heat-flux K3(0) misses that identity by the same amount at n = 250 and n = 2000 (a pair
+//!   correlation of the cooling state, not a finite-size effect), while its one-particle part
+//!   reaches the identity.
 //!
 //! Exact identity of the statistics: `error_bars_cover` (over 40 seeds the fraction of values
 //! within one bar of the seed mean is that of a t distribution with R - 1 degrees of freedom).
@@ -65,7 +69,10 @@ fn elastic_limit_d2() {
 #[test]
 fn equal_time_moments() {
     // alpha = 1 with 2000 particles: the one-particle moments of a replica carry its finite-n
-    // sphere constraint at O(1/(n d)) (a2 and a3 are corrected for it, the moments are not)
+    // sphere constraint at O(1/(n d)) (a2 and a3 are corrected for it, the moments are not).
+    // Molecular chaos with the exact constraint holds there; at alpha < 1 the heat-flux curves
+    // carry pair correlations beyond it (`heat_flux_pair_correlation_survives_large_n`), the
+    // shear curve only at strong dissipation (docs/dsmc.md).
     for (d, alpha, n) in [
         (3usize, 1.0, 2000),
         (2, 1.0, 2000),
@@ -75,11 +82,13 @@ fn equal_time_moments() {
         let run =
             green_kubo::run(&cfg(d, alpha, n, 16, 600.0 * 500.0 / n as f64), &|_| {}).unwrap();
         for (k, e) in run.equal_time.iter().enumerate() {
-            assert!(
-                e.difference.covers(0.0, 3.0),
-                "d = {d}, alpha = {alpha}, curve {k}: <AB>/n - one-particle = {:?}",
-                e.difference
-            );
+            if alpha == 1.0 || k == 0 {
+                assert!(
+                    e.difference.covers(0.0, 3.0),
+                    "d = {d}, alpha = {alpha}, curve {k}: <AB>/n - one-particle = {:?}",
+                    e.difference
+                );
+            }
             if alpha == 1.0 {
                 let (m, id) = (e.one_particle, e.identity);
                 let bar = m.error.unwrap().hypot(id.error.unwrap());
@@ -90,6 +99,48 @@ fn equal_time_moments() {
             }
         }
     }
+}
+
+/// The reason the simulated kappa* lies below the full operator at weak dissipation (docs/dsmc.md,
+/// "Pair correlations of the heat flux at weak dissipation"): at d = 2, alpha = 0.7 the
+/// N-particle K3(0) lies 3 % below its Boltzmann identity (d+2)(1/2 + a2), at n = 250 and at
+/// n = 2000 alike, while the one-particle part approaches the identity as 1/n. A finite-size
+/// effect would shrink eightfold between the two; this one is a pair correlation of the cooling
+/// state itself (512-replica runs: -3.44, -2.98, -2.86 % +- 0.1 % at n = 250, 1000, 4000).
+/// Bars: 32 replicas x 4000 collisions per particle (about 0.4 %).
+#[test]
+fn heat_flux_pair_correlation_survives_large_n() {
+    let mut deficits = Vec::new();
+    for n in [250, 2000] {
+        let mut c = cfg(2, 0.7, n, 32, 4000.0);
+        c.seed = 3;
+        let run = green_kubo::run(&c, &|_| {}).unwrap();
+        let k3 = run.equal_time[1];
+        let id = k3.identity.value;
+        let corr = k3.correlation;
+        let (x, e) = (corr.value / id - 1.0, corr.error.unwrap() / id);
+        eprintln!(
+            "n = {n}: K3(0)/identity - 1 = {x:+.4} +- {e:.4}, one-particle part {:+.4}",
+            k3.one_particle.value / id - 1.0
+        );
+        assert!(
+            x < -4.0 * e && e < 0.006,
+            "n = {n}: K3(0)/identity - 1 = {x} +- {e}: no clear deficit"
+        );
+        if n == 2000 {
+            let one = k3.one_particle.value / id - 1.0;
+            assert!(
+                one.abs() < x.abs() / 4.0,
+                "n = {n}: one-particle part {one} is not small against the deficit {x}"
+            );
+        }
+        deficits.push((x, e));
+    }
+    let ((a, ea), (b, eb)) = (deficits[0], deficits[1]);
+    assert!(
+        (a - b).abs() < 3.0 * ea.hypot(eb),
+        "K3(0) deficit depends on n: {a} +- {ea} (n = 250) vs {b} +- {eb} (n = 2000)"
+    );
 }
 
 /// Over 40 seeds, the fraction of eta* and F(0) values within one of their own bars of the mean
