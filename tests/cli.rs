@@ -6,32 +6,8 @@
 //! behaviour, not numbers. One labelled regression pin: `transport_default_is_a_deterministic_study`
 //! compares with the values of a larger study made by this code (N = 24, theta = 1..4).
 
-use std::process::Command;
-
-fn run(bin: &str, args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(bin).args(args).output().expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-const SPECTRUM: &str = env!("CARGO_BIN_EXE_spectrum");
-const SONINE: &str = env!("CARGO_BIN_EXE_sonine");
-
-fn assert_one_line_error(bin: &str, args: &[&str]) {
-    let (code, out, err) = run(bin, args);
-    assert_ne!(code, 0, "{args:?} should fail");
-    assert!(out.is_empty(), "{args:?}: stdout {out}");
-    assert_eq!(
-        err.trim_end().lines().count(),
-        1,
-        "{args:?}: stderr {err:?}"
-    );
-    assert!(err.starts_with("error: "), "{args:?}: {err}");
-    assert!(!err.contains("panicked"), "{args:?}: {err}");
-}
+mod common;
+use common::{assert_one_line_error, run, SONINE, SPECTRUM};
 
 #[test]
 fn spectrum_rejects_bad_input() {

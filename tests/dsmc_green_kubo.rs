@@ -23,9 +23,8 @@
 
 use sonine::dsmc::green_kubo::{self, GreenKuboConfig, TailRates};
 use sonine::SonineError;
-use std::process::Command;
 
-const SONINE: &str = env!("CARGO_BIN_EXE_sonine");
+mod common;
 
 fn cfg(d: usize, alpha: f64, particles: usize, replicas: usize, time: f64) -> GreenKuboConfig {
     GreenKuboConfig {
@@ -238,15 +237,7 @@ fn bad_configurations_are_typed_errors() {
 }
 
 fn cli(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(SONINE)
-        .args(args)
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    common::run(common::SONINE, args)
 }
 
 #[test]

@@ -3,19 +3,8 @@
 //! Kind: contract tests of the command line (keys, refusals, agreement of `spectrum --k` with
 //! the library); they judge behaviour, not numbers.
 
-use std::process::Command;
-
-const SONINE: &str = env!("CARGO_BIN_EXE_sonine");
-const SPECTRUM: &str = env!("CARGO_BIN_EXE_spectrum");
-
-fn run(bin: &str, args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(bin).args(args).output().expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::{run, SONINE, SPECTRUM};
 
 #[test]
 fn modes_json_has_the_documented_keys() {

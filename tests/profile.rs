@@ -31,7 +31,6 @@ use sonine::profile::{
     self, compute, solve, solve_with_tolerance, Boundary, Parameters, Request, Status, Verdict,
 };
 use sonine::SonineError;
-use std::process::Command;
 
 // ---------------------------------------------------------------- integrator
 
@@ -811,18 +810,10 @@ fn bad_input_gives_typed_errors() {
 
 // ---------------------------------------------------------------- command line
 
-const SONINE: &str = env!("CARGO_BIN_EXE_sonine");
+mod common;
 
 fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(SONINE)
-        .args(args)
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    common::run(common::SONINE, args)
 }
 
 #[test]

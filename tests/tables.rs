@@ -4,21 +4,12 @@
 //! (cold, warm, disabled, or a corrupt file in it), and every row must agree with the direct
 //! single-alpha run to rounding.
 
-use std::path::PathBuf;
-use std::process::Command;
+use std::path::Path;
 
-fn sonine(args: &[&str], cache: &PathBuf) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_sonine"))
-        .args(args)
-        .env("SONINE_CACHE_DIR", cache)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
+mod common;
+
+fn sonine(args: &[&str], cache: &Path) -> String {
+    common::sonine_ok(args, &[("SONINE_CACHE_DIR", cache.as_os_str())])
 }
 
 #[test]

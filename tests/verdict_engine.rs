@@ -158,17 +158,10 @@ fn labels_describe_accuracy() {
     assert_eq!(k.status, Status::Converged, "{k:?}");
 }
 
+mod common;
+
 fn sonine(args: &[&str]) -> String {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sonine"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
+    common::sonine_ok(args, &[])
 }
 
 /// The command line: a fixed-N JSON row has a `galerkin` object with the raw value at N of every
