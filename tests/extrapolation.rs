@@ -1,6 +1,6 @@
 //! Kind: behaviour (coverage of error bars) on committed raw Galerkin sequences. The tail
 //! models of the verdict engine (docs/verdicts.md, "Extrapolation") are judged by what a larger
-//! basis says: for d = 2 and 3 and ten alphas in [0.1, 0.9], the verdict from N <= 24 must
+//! basis says: for d = 2 and 3 and ten alphas in [0.1, 0.9] each, the verdict from N <= 24 must
 //! contain, within its error bar, the verdict from the whole sequence (N <= 48 for d = 2,
 //! N <= 32 for d = 3, or the largest N before breakdown).
 //!
@@ -139,13 +139,12 @@ fn extrapolated_bars_from_n24_cover_the_largest_basis() {
         "coverage: {covered}/{judged}; extrapolated from N <= 24: {ext_covered}/{extrapolated}\nmisses:\n{}",
         misses.join("\n")
     );
-    // d = 2: ten alphas; d = 3: the alphas whose N = 32 sequences were computed in time
-    // (docs/verdicts.md, "Coverage")
-    for (d, min) in [(2, 10), (3, 4)] {
+    // ten alphas in [0.1, 0.9] for each dimension (docs/verdicts.md, "Coverage")
+    for (d, min) in [(2, 10), (3, 10)] {
         let alphas = cases.keys().filter(|k| k.0 == d).count();
         assert!(alphas >= min, "d = {d}: only {alphas} alphas");
     }
-    assert!(judged >= 40, "only {judged} comparisons");
+    assert!(judged >= 50, "only {judged} comparisons");
     assert!(
         extrapolated >= 10,
         "only {extrapolated} extrapolated verdicts"
