@@ -147,16 +147,12 @@ pub fn reference_share(
             continue;
         };
         let q = v.quantity;
-        let l = if q == Quantity::Eta { 2 } else { 1 };
+        let l = q.block();
         if pool.find(main, l, theta, n).is_none() {
             pool.assembly(main, &[l], n, theta, engine)?;
         }
         let comps = pool.find(main, l, theta, n).expect("just assembled");
-        let only = Quantities {
-            kappa: q == Quantity::Kappa,
-            mu: q == Quantity::Mu,
-            eta: q == Quantity::Eta,
-        };
+        let only = Quantities::only(q);
         let values = set
             .iter()
             .map(|(name, r)| {

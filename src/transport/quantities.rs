@@ -29,6 +29,15 @@ impl Quantity {
         }
     }
 
+    /// The angular block l of the linearized operator it is read from: 1 (heat flux: kappa, mu)
+    /// or 2 (shear stress: eta).
+    pub fn block(&self) -> usize {
+        match self {
+            Quantity::Kappa | Quantity::Mu => 1,
+            Quantity::Eta => 2,
+        }
+    }
+
     /// Smallest basis size with a value: kappa and mu need a heat-flux function in l = 1
     /// (n = 0 is the momentum function), eta has one at N = 1.
     pub fn min_basis(&self) -> usize {
@@ -140,14 +149,18 @@ impl Quantities {
 
     /// Blocks l needed.
     pub fn blocks(&self) -> Vec<usize> {
-        let mut b = Vec::new();
-        if self.kappa || self.mu {
-            b.push(1);
-        }
-        if self.eta {
-            b.push(2);
-        }
+        let mut b: Vec<usize> = self.list().iter().map(Quantity::block).collect();
+        b.dedup();
         b
+    }
+
+    /// The one quantity q.
+    pub fn only(q: Quantity) -> Self {
+        Quantities {
+            kappa: q == Quantity::Kappa,
+            mu: q == Quantity::Mu,
+            eta: q == Quantity::Eta,
+        }
     }
 }
 
