@@ -107,6 +107,43 @@ pub fn evd_left_right(a: &Mat<c64>) -> Result<(Vec<c64>, Mat<c64>, Mat<c64>)> {
     Ok(((0..n).map(|i| s[i]).collect(), ul, ur))
 }
 
+/// The 2-norm condition number sigma_max/sigma_min of a real square matrix (singular values by
+/// `faer::linalg::svd::svd`, sequential, for use inside rayon tasks); infinite when sigma_min is
+/// zero. A linear solve with it loses about log10 of this many digits
+/// (docs/verdicts.md, "Large bases").
+pub fn condition_number(a: &Mat<f64>) -> Result<f64> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::svd;
+    check_finite(a)?;
+    let n = a.nrows().min(a.ncols());
+    if n == 0 {
+        return Ok(1.0);
+    }
+    let par = faer::Par::Seq;
+    let mut s = faer::diag::Diag::<f64>::zeros(n);
+    let scratch = svd::svd_scratch::<f64>(
+        a.nrows(),
+        a.ncols(),
+        svd::ComputeSvdVectors::No,
+        svd::ComputeSvdVectors::No,
+        par,
+        Default::default(),
+    );
+    let mut buf = MemBuffer::new(scratch);
+    svd::svd(
+        a.as_ref(),
+        s.as_mut(),
+        None,
+        None,
+        par,
+        MemStack::new(&mut buf),
+        Default::default(),
+    )
+    .map_err(|e| SonineError::LinearAlgebra(format!("singular values: {e:?}")))?;
+    let (hi, lo) = (s[0], s[n - 1]);
+    Ok(if lo > 0.0 { hi / lo } else { f64::INFINITY })
+}
+
 /// Full decomposition with left and right eigenvectors from one call
 /// (`faer::linalg::evd::evd_cplx`), so left and right vectors are paired by construction.
 pub fn eigen(a: &Mat<f64>) -> Result<Eigen> {

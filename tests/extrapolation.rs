@@ -66,6 +66,8 @@ fn sequences(rs: &[&Row], q: usize, nmax: usize) -> Vec<Sequence> {
             value: r.vals[q],
             margin: r.margins[q],
             condition: r.cond[usize::from(q == 2)],
+            // the committed sequences carry no solve condition numbers: no rounding floor
+            rounding: None,
         });
     }
     by_theta

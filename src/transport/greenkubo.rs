@@ -10,7 +10,7 @@ use crate::model::basis::{radial_norm, sphere_area, RecurrenceTable};
 use crate::model::reference::ReferenceState;
 use crate::references::{eta_tilde_0, kappa_tilde_0};
 use crate::spectrum::{self, Eigen};
-use crate::verdict::Point;
+use crate::verdict::{Point, ROUNDING_PER_CONDITION};
 use faer::prelude::Solve;
 use faer::{c64, Mat};
 use std::f64::consts::PI;
@@ -86,13 +86,23 @@ impl Evaluation {
         }
     }
 
-    /// What this basis size says about `q`, for the verdict rules.
+    /// The 2-norm condition number of the Green-Kubo solve(s) of `q`'s block.
+    pub fn solve_condition(&self, q: Quantity) -> Option<f64> {
+        match q {
+            Quantity::Kappa | Quantity::Mu => self.diagnostics.solve_condition_l1,
+            Quantity::Eta => self.diagnostics.solve_condition_l2,
+        }
+    }
+
+    /// What this basis size says about `q`, for the verdict rules; its rounding floor is the
+    /// solve's condition number times [`ROUNDING_PER_CONDITION`].
     pub fn point(&self, q: Quantity) -> Point {
         Point {
             n: self.basis,
             value: self.coefficient(q).and_then(Coefficient::value),
             margin: self.margin(q),
             condition: self.condition(q),
+            rounding: self.solve_condition(q).map(|c| c * ROUNDING_PER_CONDITION),
         }
     }
 }
@@ -192,6 +202,13 @@ fn solve_dot(a: &Mat<f64>, shift: f64, b: &[f64], y: &[f64]) -> Result<f64> {
         ));
     }
     Ok(v)
+}
+
+/// The 2-norm condition number of A + shift, the matrix [`solve_dot`] inverts.
+fn shifted_condition(a: &Mat<f64>, shift: f64) -> Result<f64> {
+    let n = a.nrows();
+    let m = Mat::from_fn(n, n, |i, j| a[(i, j)] + if i == j { shift } else { 0.0 });
+    spectrum::condition_number(&m)
 }
 
 /// Index of the momentum mode (closest to +zeta0/2) in the l = 1 spectrum.
@@ -303,6 +320,11 @@ pub fn evaluate(
         // deflate the momentum mode so the solves stay regular at alpha = 1
         let lam = deflate(&b1.lambda, &e, m, -(1.0 + z));
         let kt = -0.5 * solve_dot(&lam, 0.5 * z, &x3, &v.y_sigma)?;
+        let mut c1 = shifted_condition(&lam, 0.5 * z)?;
+        if q.mu {
+            c1 = c1.max(shifted_condition(&lam, 0.0)?);
+        }
+        diag.solve_condition_l1 = Some(c1);
         let no_plateau = |bound: f64, what: &str| {
             let v = lead.unwrap_or(c64::new(f64::NAN, f64::NAN));
             Coefficient::NoPlateau {
@@ -352,6 +374,7 @@ pub fn evaluate(
         diag.worst_condition_l2 = worst(&e2, None);
         let me = lead.map(|v| 0.5 * z - v.re).unwrap_or(f64::INFINITY);
         margins.eta = Some(me);
+        diag.solve_condition_l2 = Some(shifted_condition(&b2.lambda, -0.5 * z)?);
         eta = Some(if me > 0.0 {
             let et = -pre * solve_dot(&b2.lambda, -0.5 * z, &v.x2, &v.y_d)?;
             Coefficient::Value { value: et / e0 }

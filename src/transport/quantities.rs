@@ -219,6 +219,11 @@ pub struct Diagnostics {
     pub worst_condition_l1: Option<f64>,
     /// Worst eigenvalue condition number of the l = 2 block.
     pub worst_condition_l2: Option<f64>,
+    /// 2-norm condition number of the matrices the l = 1 Green-Kubo solves invert (the larger
+    /// of the kappa and mu solves'; [`crate::spectrum::condition_number`]).
+    pub solve_condition_l1: Option<f64>,
+    /// 2-norm condition number of the l = 2 (eta) solve's matrix.
+    pub solve_condition_l2: Option<f64>,
 }
 
 impl std::str::FromStr for Quantities {

@@ -20,6 +20,8 @@ pub(super) struct Estimate {
     /// A genuine plateau: the end window, or an inner window that every later clean value stays
     /// within (its spread is not widened by them).
     pub(super) plateau: bool,
+    /// The relative rounding floor that raised the error bar, if it did ([`Estimate::floor`]).
+    pub(super) floored: Option<f64>,
 }
 
 impl Estimate {
@@ -42,6 +44,18 @@ impl Estimate {
             tail: None,
             last: window[1],
             plateau: true,
+            floored: None,
+        }
+    }
+
+    /// Raise the error bar to `rel_floor` |value| (the solves' rounding floor) when it is
+    /// smaller; `scale` as in [`Estimate::new`].
+    pub(super) fn floor(&mut self, rel_floor: f64, scale: f64) {
+        let f = rel_floor * self.value.abs();
+        if f > self.error {
+            self.error = f;
+            self.rel = f / self.value.abs().max(scale).max(SCALE_FLOOR);
+            self.floored = Some(rel_floor);
         }
     }
 
@@ -72,6 +86,17 @@ impl Estimate {
 
     /// How the error bar was made, for reasons.
     pub(super) fn describe(&self, index: &str, theta: f64) -> String {
+        let how = self.describe_model(index, theta);
+        match self.floored {
+            Some(f) => format!(
+                "{how} (raised to the solves' rounding floor {}: condition number x {ROUNDING_PER_CONDITION:.0e})",
+                fmt_rel(f)
+            ),
+            None => how,
+        }
+    }
+
+    fn describe_model(&self, index: &str, theta: f64) -> String {
         let [w0, w1] = self.window;
         match self.model {
             Model::EndTail => format!(

@@ -103,6 +103,13 @@ pub const TAIL_FIT: usize = 3;
 /// fraction of the latest one; when neither model fits there is no extrapolation.
 pub const TAIL_FIT_TOL: f64 = 0.5;
 
+/// Relative rounding error of a Green-Kubo solve per unit of its 2-norm condition number: the
+/// measured shift of a heat-flux response under element errors at the assemblies' level is
+/// cond x (4e-15 to 1.2e-14) from N = 16 to 48 (docs/verdicts.md, "Large bases"). A point's
+/// [`Point::rounding`] is this times its solve's condition number, and no estimate's error bar
+/// is smaller than the largest rounding floor in its window.
+pub const ROUNDING_PER_CONDITION: f64 = 1e-14;
+
 /// How far a value can be trusted. Serialised in snake_case (`converged`, ...). The labels with
 /// a value are a function of the relative error bar alone ([`grade`]); the others name a failure.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]

@@ -15,6 +15,9 @@ pub struct Point {
     pub margin: Option<f64>,
     /// Worst eigenvalue condition number of the block, where there is one.
     pub condition: Option<f64>,
+    /// Relative rounding floor of the value (the solve's condition number times
+    /// [`ROUNDING_PER_CONDITION`]), where it is known.
+    pub rounding: Option<f64>,
 }
 
 impl Point {
@@ -25,6 +28,7 @@ impl Point {
             value,
             margin: None,
             condition: None,
+            rounding: None,
         }
     }
 }
@@ -170,6 +174,16 @@ impl Sequence {
         out.push(end);
         if self.extrapolate {
             out.extend(estimate_tail(&valid, self.scale));
+        }
+        for e in &mut out {
+            let [a, b] = e.window;
+            let floor = self
+                .points
+                .iter()
+                .filter(|p| (a..=b).contains(&p.n))
+                .filter_map(|p| p.rounding)
+                .fold(0.0, f64::max);
+            e.floor(floor, self.scale);
         }
         out
     }

@@ -10,6 +10,7 @@ fn seq(vals: &[f64]) -> Sequence {
             value: Some(v),
             margin: Some(1.0),
             condition: Some(1.0),
+            rounding: None,
         })
         .collect();
     Sequence::new(1.0, pts)
@@ -152,5 +153,28 @@ fn statuses_serialise_as_before() {
     assert_eq!(
         Status::weakest([Status::Converged, Status::Unconverged, Status::Asymptotic]),
         Some(Status::Unconverged)
+    );
+}
+
+/// The solves' rounding floor: a sequence converged to 1e-12 whose points carry a rounding floor
+/// of 1e-6 (a condition number of 1e8) gets a bar of 1e-6 |x|, not of its spread, and says why;
+/// without the floor the same sequence keeps its small bar.
+#[test]
+fn rounding_floor_raises_small_bars() {
+    let vals: Vec<f64> = (0..12).map(|i| 1.0 + 1e-12 * 0.5f64.powi(i)).collect();
+    let plain = judge("x", &[seq(&vals)]);
+    assert!(plain.error.unwrap() < 1e-10, "{plain:?}");
+    let mut s = seq(&vals);
+    for p in &mut s.points {
+        p.rounding = Some(1e-6);
+    }
+    let floored = judge("x", &[s]);
+    let (x, e) = (floored.value.unwrap(), floored.error.unwrap());
+    assert!((e - 1e-6 * x).abs() <= 1e-18, "{floored:?}");
+    assert_eq!(floored.status, Status::Converged);
+    assert!(
+        floored.reason.contains("rounding floor"),
+        "{}",
+        floored.reason
     );
 }
