@@ -34,7 +34,18 @@ fn components_combine_to_the_direct_block_of_every_reference() {
             ReferenceState::first_sonine(d, alpha).unwrap(),
             sonine::hcs::reference_state(&ReferenceSpec::Hcs { terms: 4 }, d, alpha).unwrap(),
         ];
-        let c = Components::new(d, alpha, &[1, 2], 10, theta, 1.0, &[0, 2, 3, 4], &engine).unwrap();
+        let c = Components::new(
+            None,
+            d,
+            alpha,
+            &[1, 2],
+            10,
+            theta,
+            1.0,
+            &[0, 2, 3, 4],
+            &engine,
+        )
+        .unwrap();
         for r in &refs {
             for n in [6usize, 10] {
                 let direct = assemble(

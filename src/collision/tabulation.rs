@@ -207,25 +207,11 @@ pub struct Components {
 
 impl Components {
     /// The components `ks` of blocks `blocks` at (d, alpha), basis size N and scale theta, for
-    /// reference states of chi scale `chi_theta` (1 for every state the library builds).
+    /// reference states of chi scale `chi_theta` (1 for every state the library builds): from a
+    /// quadrature at alpha (`store` None) or interpolated from the tables in beta of `store`
+    /// (exact polynomials in beta, see [`BetaTable`]).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
-        d: usize,
-        alpha: f64,
-        blocks: &[usize],
-        basis: usize,
-        theta: f64,
-        chi_theta: f64,
-        ks: &[usize],
-        engine: &dyn CollisionEngine,
-    ) -> Result<Self> {
-        Self::build(None, d, alpha, blocks, basis, theta, chi_theta, ks, engine)
-    }
-
-    /// The components from a quadrature at alpha (`store` None) or interpolated from the
-    /// tables in beta of `store`.
-    #[allow(clippy::too_many_arguments)]
-    fn build(
         store: Option<&TableStore>,
         d: usize,
         alpha: f64,
@@ -395,7 +381,7 @@ impl ComponentPool {
             .iter()
             .all(|&l| self.find(reference, l, theta, basis).is_some());
         if !have {
-            let c = Components::build(
+            let c = Components::new(
                 self.tables.as_deref(),
                 reference.d,
                 reference.alpha,
@@ -617,34 +603,5 @@ impl TableStore {
             Ok(std::sync::Arc::new(t))
         });
         got.clone().map_err(SonineError::InvalidParameter)
-    }
-}
-
-impl Components {
-    /// The components at `alpha` of blocks `ls` interpolated from the tables of `store` (exact
-    /// polynomials in beta, see [`BetaTable`]), all at basis size N and scale theta.
-    #[allow(clippy::too_many_arguments)]
-    pub fn from_tables(
-        store: &TableStore,
-        d: usize,
-        alpha: f64,
-        ls: &[usize],
-        basis: usize,
-        theta: f64,
-        chi_theta: f64,
-        ks: &[usize],
-        engine: &dyn CollisionEngine,
-    ) -> Result<Self> {
-        Self::build(
-            Some(store),
-            d,
-            alpha,
-            ls,
-            basis,
-            theta,
-            chi_theta,
-            ks,
-            engine,
-        )
     }
 }

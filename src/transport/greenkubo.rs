@@ -190,10 +190,15 @@ fn col(v: &[f64]) -> Mat<f64> {
     Mat::from_fn(v.len(), 1, |i, _| v[i])
 }
 
-/// Solve (A + shift) z = b for real A, b and return y^T z.
-fn solve_dot(a: &Mat<f64>, shift: f64, b: &[f64], y: &[f64]) -> Result<f64> {
+/// A + shift (the matrix a Green-Kubo solve inverts).
+fn shifted(a: &Mat<f64>, shift: f64) -> Mat<f64> {
     let n = a.nrows();
-    let m = Mat::from_fn(n, n, |i, j| a[(i, j)] + if i == j { shift } else { 0.0 });
+    Mat::from_fn(n, n, |i, j| a[(i, j)] + if i == j { shift } else { 0.0 })
+}
+
+/// Solve m z = b for real m, b and return y^T z.
+fn solve_dot(m: &Mat<f64>, b: &[f64], y: &[f64]) -> Result<f64> {
+    let n = m.nrows();
     let z = m.partial_piv_lu().solve(col(b));
     let v: f64 = (0..n).map(|i| y[i] * z[(i, 0)]).sum();
     if !v.is_finite() {
@@ -202,13 +207,6 @@ fn solve_dot(a: &Mat<f64>, shift: f64, b: &[f64], y: &[f64]) -> Result<f64> {
         ));
     }
     Ok(v)
-}
-
-/// The 2-norm condition number of A + shift, the matrix [`solve_dot`] inverts.
-fn shifted_condition(a: &Mat<f64>, shift: f64) -> Result<f64> {
-    let n = a.nrows();
-    let m = Mat::from_fn(n, n, |i, j| a[(i, j)] + if i == j { shift } else { 0.0 });
-    spectrum::condition_number(&m)
 }
 
 /// Index of the momentum mode (closest to +zeta0/2) in the l = 1 spectrum.
@@ -319,10 +317,11 @@ pub fn evaluate(
         let x1 = project(&e, m, &v.x1);
         // deflate the momentum mode so the solves stay regular at alpha = 1
         let lam = deflate(&b1.lambda, &e, m, -(1.0 + z));
-        let kt = -0.5 * solve_dot(&lam, 0.5 * z, &x3, &v.y_sigma)?;
-        let mut c1 = shifted_condition(&lam, 0.5 * z)?;
+        let m3 = shifted(&lam, 0.5 * z);
+        let kt = -0.5 * solve_dot(&m3, &x3, &v.y_sigma)?;
+        let mut c1 = spectrum::condition_number(&m3)?;
         if q.mu {
-            c1 = c1.max(shifted_condition(&lam, 0.0)?);
+            c1 = c1.max(spectrum::condition_number(&lam)?);
         }
         diag.solve_condition_l1 = Some(c1);
         let no_plateau = |bound: f64, what: &str| {
@@ -346,7 +345,7 @@ pub fn evaluate(
         }
         if q.mu {
             mu = Some(if mm > 0.0 {
-                let mt = -solve_dot(&lam, 0.0, &x1, &v.y_sigma)? + 2.0 * kt;
+                let mt = -solve_dot(&lam, &x1, &v.y_sigma)? + 2.0 * kt;
                 Coefficient::Value { value: mt / k0 }
             } else {
                 no_plateau(if mk <= 0.0 { -0.5 * z } else { 0.0 }, "mu")
@@ -374,9 +373,10 @@ pub fn evaluate(
         diag.worst_condition_l2 = worst(&e2, None);
         let me = lead.map(|v| 0.5 * z - v.re).unwrap_or(f64::INFINITY);
         margins.eta = Some(me);
-        diag.solve_condition_l2 = Some(shifted_condition(&b2.lambda, -0.5 * z)?);
+        let m2 = shifted(&b2.lambda, -0.5 * z);
+        diag.solve_condition_l2 = Some(spectrum::condition_number(&m2)?);
         eta = Some(if me > 0.0 {
-            let et = -pre * solve_dot(&b2.lambda, -0.5 * z, &v.x2, &v.y_d)?;
+            let et = -pre * solve_dot(&m2, &v.x2, &v.y_d)?;
             Coefficient::Value { value: et / e0 }
         } else {
             let v = lead.unwrap_or(c64::new(f64::NAN, f64::NAN));
