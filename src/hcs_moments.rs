@@ -30,8 +30,8 @@
 //! data are noisy (a5, a6 at strong dissipation).
 
 use crate::error::{Result, SonineError};
-use crate::estimate::Estimate;
 use crate::model::check_dim;
+use crate::uncertainty::Statistic;
 use std::sync::OnceLock;
 
 /// The command that regenerates the table (run from the repository root after
@@ -64,11 +64,11 @@ pub struct MeasuredMoments {
 }
 
 impl MeasuredMoments {
-    /// a_k (k = 2..=6) as an [`Estimate`] with its standard error; None for other k.
-    pub fn coefficient(&self, k: usize) -> Option<Estimate> {
+    /// a_k (k = 2..=6) as an [`Statistic`] with its standard error; None for other k.
+    pub fn coefficient(&self, k: usize) -> Option<Statistic> {
         (2..2 + MOMENT_COUNT)
             .contains(&k)
-            .then(|| Estimate::new(self.a[k - 2], self.err[k - 2]))
+            .then(|| Statistic::new(self.a[k - 2], self.err[k - 2]))
     }
 }
 

@@ -7,9 +7,9 @@
 //! refer to the seed paper, J. J. Brey and M. J. Ruiz-Montero, "Heat flux in a granular gas".
 //!
 //! Layers, each depending only on the ones above it in this list:
-//! - numerics and the model: [`error`] (typed errors), [`estimate`] (a statistical mean with
-//!   its standard error), [`uncertainty`] (the parts of a reported value's error by kind and
-//!   the rule that makes the printed bar), [`quadrature`] (Gauss rules),
+//! - numerics and the model: [`error`] (typed errors), [`uncertainty`] (bounds, standard
+//!   errors, statistical means, the parts of a reported value's error by kind and the rule that
+//!   makes the printed bar), [`quadrature`] (Gauss rules),
 //!   [`model`] (dimension, restitution, the reference state chi, the Laguerre-Burnett basis with
 //!   its constants, zonal harmonics and drift matrix);
 //! - collision engines: [`collision`] (block assembly: exact Gauss, Monte Carlo, beta tabulation);
@@ -43,7 +43,6 @@ pub mod collision;
 pub mod convergence;
 pub mod dsmc;
 pub mod error;
-pub mod estimate;
 pub mod hcs;
 pub mod hcs_moments;
 pub mod model;

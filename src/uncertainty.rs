@@ -141,6 +141,56 @@ impl Uncertainty {
     }
 }
 
+/// A statistical estimate: a mean over independent samples (replicas, blocks) with one standard
+/// error. `error: None` says there is no bar (fewer than two independent samples), never "zero
+/// error". It is the one statistical value type of the crate (simulations, measured tables); a
+/// deterministic bar is a [`Bound`], and the two meet only in [`Uncertainty`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Statistic {
+    /// The value.
+    pub value: f64,
+    /// One standard error (same units as the value); None when there is none.
+    pub error: Option<StdError>,
+}
+
+impl Statistic {
+    /// A value with a standard error `e`; the bar is None unless e is finite and >= 0.
+    pub fn new(value: f64, e: f64) -> Self {
+        Self {
+            value,
+            error: StdError::new(e),
+        }
+    }
+
+    /// A value without a bar (a single sample).
+    pub fn without_bar(value: f64) -> Self {
+        Self { value, error: None }
+    }
+
+    /// The standard error as a number (None without a bar).
+    pub fn stderr(&self) -> Option<f64> {
+        self.error.map(StdError::get)
+    }
+
+    /// |value - x| <= k standard errors (false without a bar).
+    pub fn covers(&self, x: f64, k: f64) -> bool {
+        self.error
+            .is_some_and(|e| (self.value - x).abs() <= k * e.get())
+    }
+
+    /// Relative standard error error/|value| (None without a bar or at value 0).
+    pub fn relative(&self) -> Option<f64> {
+        self.stderr()
+            .filter(|_| self.value != 0.0)
+            .map(|e| e / self.value.abs())
+    }
+
+    /// As an [`Uncertainty`] with only its statistical part (None without a bar).
+    pub fn uncertainty(&self) -> Option<Uncertainty> {
+        self.error.map(Uncertainty::statistical)
+    }
+}
+
 /// A reported value with its uncertainty and the total bar ([`Uncertainty::total`]).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Measured {
@@ -173,6 +223,16 @@ impl Measured {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_statistic_covers_only_with_a_bar() {
+        assert!(Statistic::new(1.0, 0.1).covers(1.05, 1.0));
+        assert!(!Statistic::new(1.0, 0.1).covers(1.2, 1.0));
+        assert!(!Statistic::without_bar(1.0).covers(1.0, 1.0));
+        assert!(Statistic::new(1.0, f64::NAN).error.is_none());
+        assert_eq!(Statistic::new(-2.0, 0.1).relative(), Some(0.05));
+        assert_eq!(Statistic::new(0.0, 0.1).relative(), None);
+    }
 
     #[test]
     fn total_adds_bounds_and_two_standard_errors() {

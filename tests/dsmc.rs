@@ -23,7 +23,7 @@
 
 use sonine::dsmc::hcs::{self, HcsConfig, HcsRun, Scheme};
 use sonine::dsmc::vibrated::{self, VibratedConfig, Wall};
-use sonine::estimate::Estimate;
+use sonine::uncertainty::Statistic;
 use sonine::SonineError;
 
 fn hcs_run(d: usize, alpha: f64, particles: usize, collisions: f64) -> HcsConfig {
@@ -37,16 +37,16 @@ fn hcs_run(d: usize, alpha: f64, particles: usize, collisions: f64) -> HcsConfig
     }
 }
 
-fn err(e: &Estimate) -> f64 {
-    e.error.expect("error bar")
+fn err(e: &Statistic) -> f64 {
+    e.stderr().expect("error bar")
 }
 
 /// |a - b| within k combined standard errors of two independent estimates.
-fn agree(a: &Estimate, b: &Estimate, k: f64) -> bool {
+fn agree(a: &Statistic, b: &Statistic, k: f64) -> bool {
     (a.value - b.value).abs() <= k * (err(a).powi(2) + err(b).powi(2)).sqrt()
 }
 
-fn within(a: &Estimate, want: f64, k: f64) -> bool {
+fn within(a: &Statistic, want: f64, k: f64) -> bool {
     (a.value - want).abs() <= k * err(a)
 }
 

@@ -43,7 +43,7 @@ fn elastic(d: usize, kappa: f64, eta: f64) {
     let c = green_kubo::compare(run).unwrap();
     for (name, m, want, rel) in [("eta", &c.eta, eta, 0.03), ("kappa", &c.kappa, kappa, 0.06)] {
         let e = m.estimate;
-        let err = e.error.expect("bar");
+        let err = e.stderr().expect("bar");
         assert!(err < rel * want, "d = {d}: {name} bar {err} too large");
         assert!(
             e.covers(want, 3.0),
@@ -90,7 +90,7 @@ fn equal_time_moments() {
             }
             if alpha == 1.0 {
                 let (m, id) = (e.one_particle, e.identity);
-                let bar = m.error.unwrap().hypot(id.error.unwrap());
+                let bar = m.stderr().unwrap().hypot(id.stderr().unwrap());
                 assert!(
                     (m.value - id.value).abs() < 3.0 * bar,
                     "d = {d}, curve {k}: one-particle {m:?} vs identity {id:?}"
@@ -117,7 +117,7 @@ fn heat_flux_pair_correlation_survives_large_n() {
         let k3 = run.equal_time[1];
         let id = k3.identity.value;
         let corr = k3.correlation;
-        let (x, e) = (corr.value / id - 1.0, corr.error.unwrap() / id);
+        let (x, e) = (corr.value / id - 1.0, corr.stderr().unwrap() / id);
         eprintln!(
             "n = {n}: K3(0)/identity - 1 = {x:+.4} +- {e:.4}, one-particle part {:+.4}",
             k3.one_particle.value / id - 1.0

@@ -18,15 +18,15 @@ use sonine::dsmc::vibrated::{
     self, knudsen, mfp_constant, CellProfile, MinimumPlan, VibratedConfig, Wall, ESTIMATORS,
     MAIN_WINDOW, MAX_DZ_OVER_MFP,
 };
-use sonine::estimate::Estimate;
 use sonine::profile::{solve, Boundary, Parameters};
+use sonine::uncertainty::Statistic;
 
 /// Full operator at d = 2, alpha = 0.9 (physics notes section 10).
 const KAPPA: f64 = 1.0701633;
 const MU: f64 = 0.1795397;
 
-fn err(e: &Estimate) -> f64 {
-    e.error.expect("an error bar")
+fn err(e: &Statistic) -> f64 {
+    e.stderr().expect("an error bar")
 }
 
 /// The Navier-Stokes profile of the notes' example in simulation units with T0 = 1 (scale
@@ -215,7 +215,7 @@ fn fixed(dz: f64, dt: f64) -> VibratedConfig {
 fn wall_temperature_scale_does_not_move_with_the_grid() {
     let a = vibrated::run(&fixed(0.02, 0.004)).unwrap();
     let b = vibrated::run(&fixed(0.01, 0.004)).unwrap();
-    let diff = |x: &Estimate, y: &Estimate| (x.value - y.value, err(x).hypot(err(y)));
+    let diff = |x: &Statistic, y: &Statistic| (x.value - y.value, err(x).hypot(err(y)));
     let (d0, e0) = diff(&a.t_m_over_t0, &b.t_m_over_t0);
     let (dw, ew) = diff(&a.t_m_scaled, &b.t_m_scaled);
     eprintln!("T_m/T0: {d0:+.5} +- {e0:.5}; T_m/T_wall: {dw:+.5} +- {ew:.5}");

@@ -102,8 +102,8 @@ fn table_agrees_with_the_physics_anchors() {
         ..Default::default()
     })
     .unwrap();
-    let bar = |e: &sonine::estimate::Estimate, c: &sonine::estimate::Estimate| {
-        e.error.unwrap().max(c.error.unwrap())
+    let bar = |e: &sonine::uncertainty::Statistic, c: &sonine::uncertainty::Statistic| {
+        e.stderr().unwrap().max(c.stderr().unwrap())
     };
     let (s2, e2) = (small.a2.value, bar(&small.a2, &small.a2_cells));
     let (s3, e3) = (small.a3.value, bar(&small.a3, &small.a3_cells));

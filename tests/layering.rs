@@ -112,7 +112,7 @@ fn bottom_layers_use_only_what_is_below_them() {
             "collision" => vec!["error", "quadrature", "model"],
             // quadrature: the mu average of the IMM moment rates (references::maxwell)
             "references" => vec!["error", "quadrature", "model"],
-            "hcs_moments" => vec!["error", "model", "estimate"],
+            "hcs_moments" => vec!["error", "model", "uncertainty"],
             _ => unreachable!(),
         }
     };

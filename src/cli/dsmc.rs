@@ -16,8 +16,8 @@ use sonine::dsmc::vibrated::{
     interior_start, LocalPoint, MuStarReferences, ProfilePoint, VibratedConfig, Wall,
 };
 use sonine::error::{Result, SonineError};
-use sonine::estimate::Estimate;
 use sonine::profile::{solve, Boundary, Parameters, Point};
+use sonine::uncertainty::Statistic;
 use std::fmt::Write;
 
 /// `sonine dsmc` subcommands.
@@ -129,13 +129,13 @@ pub struct DsmcVibratedArgs {
     quiet: bool,
 }
 
-fn est_err(e: &Estimate) -> Option<f64> {
-    e.error
+fn est_err(e: &Statistic) -> Option<f64> {
+    e.stderr()
 }
 
-fn pm(e: &Estimate) -> String {
+fn pm(e: &Statistic) -> String {
     match e.error {
-        Some(x) => with_err(e.value, x),
+        Some(x) => with_err(e.value, x.get()),
         None => num(e.value, 6),
     }
 }
@@ -201,7 +201,7 @@ struct DsmcHcsOut {
     zeta0_err_cells: Option<f64>,
     /// a_2..a_6 = <S_k(c^2)>/N_k (same blocks as a2; the first two equal a2, a3).
     sonine: Vec<SonineOut>,
-    a2_halves: [Estimate; 2],
+    a2_halves: [Statistic; 2],
     block_collisions: f64,
     tau_int_collisions: f64,
     blocks: usize,
@@ -264,15 +264,15 @@ fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
         zeta0_minus_sonine_err: est_err(&r.zeta0_minus_sonine),
         zeta0_pairs: r.zeta0_pairs.value,
         zeta0_pairs_err: est_err(&r.zeta0_pairs),
-        a2_err_cells: r.a2_cells.error,
-        a3_err_cells: r.a3_cells.error,
-        zeta0_err_cells: r.zeta0_cells.error,
+        a2_err_cells: r.a2_cells.stderr(),
+        a3_err_cells: r.a3_cells.stderr(),
+        zeta0_err_cells: r.zeta0_cells.stderr(),
         sonine: (0..r.sonine.len())
             .map(|i| SonineOut {
                 k: i + 2,
                 a: r.sonine[i].value,
-                a_err: r.sonine[i].error,
-                a_err_cells: r.sonine_cells[i].error,
+                a_err: r.sonine[i].stderr(),
+                a_err_cells: r.sonine_cells[i].stderr(),
                 tau_int_collisions: r.sonine_tau_int[i],
                 burn_in: r.burn_in_sonine[i].clone(),
             })
@@ -349,9 +349,9 @@ fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
         "k", "a_k", "err(cells)", "tau_int"
     );
     for c in &out.sonine {
-        let e = Estimate {
+        let e = Statistic {
             value: c.a,
-            error: c.a_err,
+            error: c.a_err.and_then(crate::uncertainty::StdError::new),
         };
         let _ = writeln!(
             s,
@@ -497,10 +497,10 @@ struct DsmcVibratedOut {
     t_wall: f64,
     t_wall_err: Option<f64>,
     /// q_z extrapolated to the wall and its relative difference from the injected power.
-    q_wall: Estimate,
-    q_wall_balance: Estimate,
+    q_wall: Statistic,
+    q_wall_balance: Statistic,
     /// T_m/T0 with T0 of the lowest cell (grid dependent; a diagnostic).
-    t_m_over_t0: Estimate,
+    t_m_over_t0: Statistic,
     z_m: f64,
     z_m_err: Option<f64>,
     t_m: f64,
@@ -511,10 +511,10 @@ struct DsmcVibratedOut {
     t_m_scaled_err: Option<f64>,
     mu_star: f64,
     mu_star_err: Option<f64>,
-    mu_star_windows: Vec<(String, usize, Estimate)>,
+    mu_star_windows: Vec<(String, usize, Statistic)>,
     mu_star_estimates: sonine::dsmc::vibrated::MuStarEstimates,
-    mu_star_regression: Estimate,
-    kappa_star_regression: Estimate,
+    mu_star_regression: Statistic,
+    kappa_star_regression: Statistic,
     /// Local Knudsen numbers, anisotropy and a2 at z_m and along the profile (heights in
     /// simulation units, as `profile_raw`).
     local_m: LocalPoint,
@@ -595,22 +595,22 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
         t0_definition: "T0 = gas temperature in the lowest cell (grid dependent, a diagnostic); the scaled profile uses T_wall = T extrapolated to the wall (quadratic over one mean free path)",
         grid: r.grid,
         t0: r.t0.value,
-        t0_err: r.t0.error,
+        t0_err: r.t0.stderr(),
         t_wall: r.t_wall.value,
-        t_wall_err: r.t_wall.error,
+        t_wall_err: r.t_wall.stderr(),
         q_wall: r.q_wall,
         q_wall_balance: r.q_wall_balance,
         t_m_over_t0: r.t_m_over_t0,
         z_m: r.z_m.value,
-        z_m_err: r.z_m.error,
+        z_m_err: r.z_m.stderr(),
         t_m: r.t_m.value,
-        t_m_err: r.t_m.error,
+        t_m_err: r.t_m.stderr(),
         z_m_scaled: r.z_m_scaled.value,
-        z_m_scaled_err: r.z_m_scaled.error,
+        z_m_scaled_err: r.z_m_scaled.stderr(),
         t_m_scaled: r.t_m_scaled.value,
-        t_m_scaled_err: r.t_m_scaled.error,
+        t_m_scaled_err: r.t_m_scaled.stderr(),
         mu_star: r.mu_star.value,
-        mu_star_err: r.mu_star.error,
+        mu_star_err: r.mu_star.stderr(),
         mu_star_windows: r.mu_star_windows.clone(),
         mu_star_estimates: r.mu_star_estimates.clone(),
         local_m: r.local_m,
@@ -620,11 +620,11 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
         references: refs,
         energy: EnergyOut {
             injected: r.power_injected.value,
-            injected_err: r.power_injected.error,
+            injected_err: r.power_injected.stderr(),
             dissipated: r.power_dissipated.value,
-            dissipated_err: r.power_dissipated.error,
+            dissipated_err: r.power_dissipated.stderr(),
             imbalance: r.imbalance.value,
-            imbalance_err: r.imbalance.error,
+            imbalance_err: r.imbalance.stderr(),
             bookkeeping_residual: r.bookkeeping_residual,
         },
         dz_over_mfp: r.dz_over_mfp,
@@ -632,7 +632,7 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
         fraction_above_top: r.fraction_above_top,
         collisions_per_particle: r.collisions_per_particle,
         collision_frequency: r.collision_frequency.value,
-        collision_frequency_err: r.collision_frequency.error,
+        collision_frequency_err: r.collision_frequency.stderr(),
         blocking: r.blocking,
         steps: r.steps,
         profile: r.scaled.clone(),

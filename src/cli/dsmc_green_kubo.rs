@@ -7,8 +7,8 @@ use super::format::{num, with_err, NO_VALUE};
 use clap::Args;
 use sonine::dsmc::green_kubo::{compare, run, Comparison, GreenKuboConfig};
 use sonine::error::Result;
-use sonine::estimate::Estimate;
 use sonine::transport::Quantity;
+use sonine::uncertainty::Statistic;
 use std::fmt::Write;
 
 /// Arguments of `dsmc green-kubo`.
@@ -49,9 +49,9 @@ pub struct DsmcGreenKuboArgs {
     quiet: bool,
 }
 
-fn pm(e: &Estimate) -> String {
+fn pm(e: &Statistic) -> String {
     match e.error {
-        Some(err) => with_err(e.value, err),
+        Some(err) => with_err(e.value, err.get()),
         None => num(e.value, 6),
     }
 }
@@ -150,7 +150,9 @@ fn table(c: &Comparison) -> String {
             s,
             "{:<6} {:>22} {:>10} {:>10} {:>22} {:>12} {:>12}",
             name,
-            pm(&m.estimate),
+            m.reported
+                .as_ref()
+                .map_or_else(|| pm(&m.estimate), |r| with_err(r.value, r.total)),
             num(m.tail.value, 3),
             num(m.tail_bound, 2),
             full(q),
@@ -158,6 +160,10 @@ fn table(c: &Comparison) -> String {
             num(ms, 6)
         );
     }
+    let _ = writeln!(
+        s,
+        "DSMC +- is the total: the tail bound plus 2 standard errors of the replica mean; the tail beyond the window decays at the spectral operator's rate"
+    );
     let _ = writeln!(
         s,
         "s = 0: correlation <A B>/n, one-particle moment, exact identity of the source"

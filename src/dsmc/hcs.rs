@@ -48,9 +48,9 @@ use super::pair::{pick, try_collide};
 use super::stats::{mean_err, tau_int, Blocking, SimulationCheck};
 use super::{b3_d, check_particles, check_positive, streams, Stream};
 use crate::error::{Result, SonineError};
-use crate::estimate::Estimate;
 use crate::model::basis::kernel_hemisphere;
 use crate::model::{check_alpha, check_dim};
+use crate::uncertainty::Statistic;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -239,38 +239,38 @@ pub struct HcsRun {
     /// Smallest number of particles in a cell.
     pub particles_per_cell: usize,
     /// Kurtosis coefficient a2.
-    pub a2: Estimate,
+    pub a2: Statistic,
     /// Sixth-moment coefficient a3.
-    pub a3: Estimate,
+    pub a3: Statistic,
     /// Cooling rate zeta0 (units v0/l) from the collision frequency and the energy loss.
-    pub zeta0: Estimate,
+    pub zeta0: Statistic,
     /// Collision frequency per particle nu = b_d <|c1 - c2|> (units v0/l).
-    pub nu: Estimate,
+    pub nu: Statistic,
     /// zeta0 of chi = M (1 + a2 S2 + a3 S3) with the measured a2, a3 (exact collision integral).
-    pub zeta0_sonine: Estimate,
+    pub zeta0_sonine: Statistic,
     /// zeta0 - zeta0_sonine, block by block.
-    pub zeta0_minus_sonine: Estimate,
+    pub zeta0_minus_sonine: Statistic,
     /// zeta0 = (1 - alpha^2) B3_d <|c1 - c2|^3>/(2d) from random pairs of the snapshots.
-    pub zeta0_pairs: Estimate,
+    pub zeta0_pairs: Statistic,
     /// a2 with the error from the spread of independent cells.
-    pub a2_cells: Estimate,
+    pub a2_cells: Statistic,
     /// a3 with the error from the spread of independent cells.
-    pub a3_cells: Estimate,
+    pub a3_cells: Statistic,
     /// a2 of the first and second half of the measured series (same block length).
-    pub a2_halves: [Estimate; 2],
+    pub a2_halves: [Statistic; 2],
     /// Sonine coefficients a_2..a_[`MAX_SONINE`] (index k - 2) by the generic formula
     /// a_k = <S_k(c^2)>/N_k (module docs), block averages with the same blocks as a2.
     /// `sonine[0]`, `sonine[1]` equal `a2`, `a3` to rounding.
-    pub sonine: Vec<Estimate>,
+    pub sonine: Vec<Statistic>,
     /// [`Self::sonine`] with the error from the spread of independent cells.
-    pub sonine_cells: Vec<Estimate>,
+    pub sonine_cells: Vec<Statistic>,
     /// Integrated autocorrelation time of each a_k series, collisions per particle (the blocks
     /// are chosen from a2, a3, zeta0; a block of `block_collisions` should exceed ten of these).
     pub sonine_tau_int: Vec<f64>,
     /// a_2..a_[`MAX_SONINE`] (cell average) after each burn-in interval, `[k - 2][interval]`.
     pub burn_in_sonine: Vec<Vec<f64>>,
     /// zeta0 with the error from the spread of independent cells.
-    pub zeta0_cells: Estimate,
+    pub zeta0_cells: Statistic,
     /// How the series of measurements was blocked.
     pub blocking: Blocking,
     /// Block length in collisions per particle.
@@ -757,7 +757,7 @@ pub fn run(cfg: &HcsConfig) -> Result<HcsRun> {
                 c_lo: lo,
                 c_hi: hi,
                 chi: e.value / vol,
-                chi_err: e.error.map(|x| x / vol),
+                chi_err: e.stderr().map(|x| x / vol),
                 fraction: e.value,
             }
         })
@@ -785,8 +785,8 @@ pub fn run(cfg: &HcsConfig) -> Result<HcsRun> {
     } else {
         vec![Vec::new(); SONINE_COUNT]
     };
-    let sonine: Vec<Estimate> = aks.iter().map(|s| mean_err(&blocking.means(s))).collect();
-    let sonine_cells: Vec<Estimate> = (0..SONINE_COUNT)
+    let sonine: Vec<Statistic> = aks.iter().map(|s| mean_err(&blocking.means(s))).collect();
+    let sonine_cells: Vec<Statistic> = (0..SONINE_COUNT)
         .map(|k| cell_mean(&|o| &o.sonine[k]))
         .collect();
     let pf = cfg.particles as f64;
@@ -981,7 +981,7 @@ mod tests {
         assert!(rel(r.sonine[0].value, r.a2.value) < 1e-12);
         assert!(rel(r.sonine[1].value, r.a3.value) < 1e-12);
         assert!(rel(r.sonine_cells[0].value, r.a2_cells.value) < 1e-12);
-        assert!(rel(r.sonine[0].error.unwrap(), r.a2.error.unwrap()) < 1e-6);
+        assert!(rel(r.sonine[0].stderr().unwrap(), r.a2.stderr().unwrap()) < 1e-6);
         assert_eq!(r.burn_in_sonine[0].len(), r.burn_in_a2.len());
         for (x, y) in r.burn_in_sonine[0].iter().zip(&r.burn_in_a2) {
             assert!(rel(*x, *y) < 1e-10);
@@ -995,7 +995,7 @@ mod tests {
             for (k, (e, c)) in r.sonine.iter().zip(&r.sonine_cells).enumerate() {
                 assert!(e.covers(0.0, 4.0), "d = {d}, a{}: {e:?}", k + 2);
                 assert!(c.covers(0.0, 4.0), "d = {d}, a{} (cells): {c:?}", k + 2);
-                assert!(e.error.unwrap() < 0.01);
+                assert!(e.stderr().unwrap() < 0.01);
             }
         }
     }

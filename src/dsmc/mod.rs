@@ -24,7 +24,7 @@
 //!
 //! Error bars ([`stats`]): block averages of the time series with the block length set to ten
 //! integrated autocorrelation times, and, as an independent check, the spread between
-//! independent cells or replicas. Every value with a bar is a [`crate::estimate::Estimate`]
+//! independent cells or replicas. Every value with a bar is a [`crate::uncertainty::Statistic`]
 //! (one standard error); each run carries a [`stats::Verdict`] that lists any statistic
 //! reported without its bar.
 

@@ -8,10 +8,10 @@
 //! about tau_int / B <= 0.1, so the naive standard error of the block means,
 //! sqrt(var(block means) / n_blocks), is the error bar of the mean. At least [`MIN_BLOCKS`]
 //! blocks are kept; a run too short for that is flagged. Results are
-//! [`crate::estimate::Estimate`]s (value and one standard error), and a run's [`SimulationCheck`] lists
+//! [`crate::uncertainty::Statistic`]s (value and one standard error), and a run's [`SimulationCheck`] lists
 //! whatever it reports without a bar.
 
-use crate::estimate::Estimate;
+use crate::uncertainty::Statistic;
 use serde::Serialize;
 
 /// Fewest blocks an error bar is computed from.
@@ -88,7 +88,7 @@ impl Blocking {
 
 /// Mean and standard error sqrt(var / n) of independent samples (block means, runs); no error
 /// bar (`error: None`) with fewer than two samples or a non-finite spread.
-pub fn mean_err(x: &[f64]) -> Estimate {
+pub fn mean_err(x: &[f64]) -> Statistic {
     let n = x.len();
     let m = x.iter().sum::<f64>() / n.max(1) as f64;
     let err = if n >= 2 {
@@ -97,9 +97,9 @@ pub fn mean_err(x: &[f64]) -> Estimate {
     } else {
         None
     };
-    Estimate {
+    Statistic {
         value: m,
-        error: err,
+        error: err.and_then(crate::uncertainty::StdError::new),
     }
 }
 
@@ -137,7 +137,7 @@ impl SimulationCheck {
     }
 
     /// Flag `name` when its value is not finite or it has no error bar.
-    pub fn require_bar(&mut self, name: &str, e: &Estimate) {
+    pub fn require_bar(&mut self, name: &str, e: &Statistic) {
         if !e.value.is_finite() {
             self.flag(format!("{name} could not be measured (not a number)"));
         } else if e.error.is_none() {
@@ -155,11 +155,11 @@ pub fn jackknife<T: Clone>(
     blocks: &[T],
     sub: &dyn Fn(&T, &T) -> T,
     f: &dyn Fn(&T) -> Vec<f64>,
-) -> Vec<Estimate> {
+) -> Vec<Statistic> {
     let full = f(total);
     let nb = blocks.len();
     if nb < 2 {
-        return full.into_iter().map(Estimate::exact).collect();
+        return full.into_iter().map(Statistic::without_bar).collect();
     }
     let loo: Vec<Vec<f64>> = blocks.iter().map(|b| f(&sub(total, b))).collect();
     (0..full.len())
@@ -168,9 +168,9 @@ pub fn jackknife<T: Clone>(
             let m = vals.iter().sum::<f64>() / nb as f64;
             let s = vals.iter().map(|v| (v - m) * (v - m)).sum::<f64>();
             let err = ((nb - 1) as f64 / nb as f64 * s).sqrt();
-            Estimate {
+            Statistic {
                 value: full[k],
-                error: Some(err).filter(|e| e.is_finite()),
+                error: crate::uncertainty::StdError::new(err),
             }
         })
         .collect()
@@ -202,7 +202,7 @@ mod tests {
         let e = mean_err(&b.means(&x));
         let var = 1.0 / (1.0 - r * r);
         let exact = (var * 2.0 * exact_tau / n as f64).sqrt();
-        let got = e.error.unwrap();
+        let got = e.stderr().unwrap();
         assert!((got - exact).abs() < 0.15 * exact, "{got} vs {exact}");
     }
 
@@ -217,6 +217,6 @@ mod tests {
         });
         let e = mean_err(&xs);
         assert!((j[0].value - e.value).abs() < 1e-14);
-        assert!((j[0].error.unwrap() - e.error.unwrap()).abs() < 1e-14);
+        assert!((j[0].stderr().unwrap() - e.stderr().unwrap()).abs() < 1e-14);
     }
 }

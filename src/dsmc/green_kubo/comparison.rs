@@ -5,6 +5,7 @@
 //! module, [`super`].
 
 use super::*;
+use crate::uncertainty::{Bound, StdError, Uncertainty};
 /// Decay rates (units v0/l, > 0) of the reduced integrands beyond the window, from the spectral
 /// operator: eta e^((lambda_2 - zeta0/2) s), kappa e^((lambda_1 + zeta0/2) s), the K1 part of mu
 /// e^(lambda_1 s), lambda_l the leading kinetic eigenvalue of block l (the plateau margins).
@@ -19,15 +20,19 @@ pub struct TailRates {
 }
 
 /// A coefficient from the simulation: window integral plus tail, with its statistical error
-/// (replicas) and the tail's systematic bound; `estimate.error` is both in quadrature.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct Measured {
-    /// Value and total error bar (one standard error and the tail bound in quadrature).
-    pub estimate: Estimate,
+/// (replicas) and the tail's systematic bound, kept apart: `estimate` carries one standard error
+/// only, `reported` the printed total of both ([`crate::uncertainty`]: the tail bound as the
+/// truncation part of the time integral, plus two standard errors).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GreenKuboValue {
+    /// Value with one standard error (replicas; nu's and a2, a3's errors propagated).
+    pub estimate: Statistic,
+    /// Value with the printed total bar and its parts (statistical; truncation = the tail bound).
+    pub reported: Option<crate::uncertainty::Measured>,
     /// Integral over the window (no tail), with its replica error.
-    pub window: Estimate,
+    pub window: Statistic,
     /// Tail beyond the window, with its replica error.
-    pub tail: Estimate,
+    pub tail: Statistic,
     /// Systematic bound of the tail (spectral curve's single-exponential tail against its
     /// plateau), or 0 when no spectral curve is given.
     pub tail_bound: f64,
@@ -41,7 +46,7 @@ pub fn coefficients(
     run: &GreenKuboRun,
     rates: &TailRates,
     bounds: [f64; 3],
-) -> Result<[Measured; 3]> {
+) -> Result<[GreenKuboValue; 3]> {
     for (name, r) in [
         ("eta", rates.eta),
         ("kappa", rates.kappa),
@@ -91,7 +96,10 @@ pub fn coefficients(
         .iter()
         .map(|r| std::array::from_fn(|v| functional(&r[v])))
         .collect();
-    let (e2, e3) = (run.a2.error.unwrap_or(0.0), run.a3.error.unwrap_or(0.0));
+    let (e2, e3) = (
+        run.a2.stderr().unwrap_or(0.0),
+        run.a3.stderr().unwrap_or(0.0),
+    );
     Ok(std::array::from_fn(|q| {
         let pick = |v: usize, part: &dyn Fn(&[f64; 2]) -> f64| {
             mean_err(&vals.iter().map(|x| part(&x[v][q])).collect::<Vec<_>>())
@@ -103,14 +111,21 @@ pub fn coefficients(
             pick(1, &|x| x[0] + x[1]).value,
             pick(2, &|x| x[0] + x[1]).value,
         );
-        let stat = tot.error.map(|e| {
+        let stat = tot.stderr().map(|e| {
             (e * e + (nu_rel * tot.value).powi(2) + (s2 * e2).powi(2) + (s3 * e3).powi(2)).sqrt()
         });
-        Measured {
-            estimate: Estimate {
-                value: tot.value,
-                error: stat.map(|e| e.hypot(bounds[q])),
-            },
+        let estimate = Statistic {
+            value: tot.value,
+            error: stat.and_then(StdError::new),
+        };
+        let parts = Uncertainty {
+            statistical: estimate.error,
+            truncation: Bound::new(bounds[q]),
+            ..Default::default()
+        };
+        GreenKuboValue {
+            reported: crate::uncertainty::Measured::new(tot.value, parts),
+            estimate,
             window: win,
             tail,
             tail_bound: bounds[q],
@@ -149,11 +164,11 @@ pub struct Comparison {
     /// The simulation.
     pub run: GreenKuboRun,
     /// kappa*, mu*, eta* from the simulation (window integral, spectral tail, error bars).
-    pub kappa: Measured,
+    pub kappa: GreenKuboValue,
     /// mu* from the simulation.
-    pub mu: Measured,
+    pub mu: GreenKuboValue,
     /// eta* from the simulation.
-    pub eta: Measured,
+    pub eta: GreenKuboValue,
     /// The spectral side.
     pub spectral: Spectral,
     /// Standard first Sonine (a2 from (2.6)).

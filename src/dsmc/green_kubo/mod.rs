@@ -56,9 +56,9 @@ use super::hcs::Cell;
 use super::stats::mean_err;
 use super::{check_particles, check_positive, streams};
 use crate::error::{Result, SonineError};
-use crate::estimate::Estimate;
 use crate::model::{check_alpha, check_dim};
 use crate::references::{eta_tilde_0, kappa_tilde_0};
+use crate::uncertainty::Statistic;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -66,7 +66,7 @@ mod comparison;
 mod sums;
 mod weight;
 pub use comparison::{
-    coefficients, compare, Comparison, Measured, Spectral, TailRates, RATE_BASIS, RATE_THETA,
+    coefficients, compare, Comparison, GreenKuboValue, Spectral, TailRates, RATE_BASIS, RATE_THETA,
 };
 use sums::{observe, one_particle, shear_components, Scratch, ONE_PARTICLE_EVERY};
 pub use weight::Weight;
@@ -188,19 +188,19 @@ impl GreenKuboConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct EqualTime {
     /// `C(0) = <A B>/n`.
-    pub correlation: Estimate,
+    pub correlation: Statistic,
     /// One-particle moment `<a b> - <a c_z><c_z b>/<c_z^2>`.
-    pub one_particle: Estimate,
+    pub one_particle: Statistic,
     /// correlation - one_particle, replica by replica.
-    pub difference: Estimate,
+    pub difference: Statistic,
     /// Self part `(1/n) sum_i <a(c_i) b(c_i)> = <a b>`.
-    pub self_part: Estimate,
+    pub self_part: Statistic,
     /// Distinct part `(1/n) sum_(i != j) <a(c_i) b(c_j)>` = correlation - self_part, replica by
     /// replica.
-    pub distinct: Estimate,
+    pub distinct: Statistic,
     /// The exact value int a (source) dc of the true Green-Kubo source (1/2,
     /// (d+2)(1/2 + a2), -(d+2)(1/2 + 3 a2/4)); its error is that of the measured a2.
-    pub identity: Estimate,
+    pub identity: Statistic,
 }
 
 /// Per-replica data kept for the coefficients.
@@ -219,17 +219,17 @@ pub struct GreenKuboRun {
     /// The parameters.
     pub config: GreenKuboConfig,
     /// Kurtosis a2 of the measured phase, Boltzmann limit ([`boltzmann_limit`]).
-    pub a2: Estimate,
+    pub a2: Statistic,
     /// Sixth-moment coefficient a3 of the measured phase, Boltzmann limit.
-    pub a3: Estimate,
+    pub a3: Statistic,
     /// a2 as measured in the n-particle replicas (energy and momentum fixed).
-    pub a2_raw: Estimate,
+    pub a2_raw: Statistic,
     /// a3 as measured in the n-particle replicas.
-    pub a3_raw: Estimate,
+    pub a3_raw: Statistic,
     /// Cooling rate zeta0 (units v0/l).
-    pub zeta0: Estimate,
+    pub zeta0: Statistic,
     /// Collision frequency per particle nu (units v0/l).
-    pub nu: Estimate,
+    pub nu: Statistic,
     /// a2 of the base weight (burn-in's second half, Boltzmann limit, at least 0).
     pub weight_a2: f64,
     /// a3 of the base weight (burn-in's second half, Boltzmann limit, at most 0).
@@ -239,17 +239,17 @@ pub struct GreenKuboRun {
     /// Lags s = C/nu (units l/v0).
     pub s: Vec<f64>,
     /// `F(s) = <A_D(s) B_D(0)>/n` (shear, averaged over the traceless components).
-    pub shear: Vec<Estimate>,
+    pub shear: Vec<Statistic>,
     /// `K3(s) = <Sigma(s) B_3(0)>/n` (heat flux, kappa source).
-    pub heat: Vec<Estimate>,
+    pub heat: Vec<Statistic>,
     /// `K1(s) = <Sigma(s) B_1(0)>/n` (heat flux, mu source).
-    pub heat_mu: Vec<Estimate>,
+    pub heat_mu: Vec<Statistic>,
     /// Reduced running integral eta~(s)/eta~0 = int_0^s e^(-zeta0 s'/2) F ds'/eta~0.
-    pub eta_curve: Vec<Estimate>,
+    pub eta_curve: Vec<Statistic>,
     /// kappa~(s)/kappa~0 = (1/2) int_0^s e^(zeta0 s'/2) K3 ds'/kappa~0.
-    pub kappa_curve: Vec<Estimate>,
+    pub kappa_curve: Vec<Statistic>,
     /// mu~(s)/kappa~0 = int_0^s (K1 + e^(zeta0 s'/2) K3) ds'/kappa~0.
-    pub mu_curve: Vec<Estimate>,
+    pub mu_curve: Vec<Statistic>,
     /// s = 0 checks of F, K3, K1.
     pub equal_time: [EqualTime; 3],
     /// Accepted collisions (all replicas, burn-in included).
@@ -438,7 +438,7 @@ fn column(rows: &[Vec<f64>], k: usize) -> Vec<f64> {
     rows.iter().map(|r| r[k]).collect()
 }
 
-fn per_point(rows: &[Vec<f64>]) -> Vec<Estimate> {
+fn per_point(rows: &[Vec<f64>]) -> Vec<Statistic> {
     (0..rows[0].len())
         .map(|k| mean_err(&column(rows, k)))
         .collect()
@@ -580,7 +580,7 @@ fn run_d<const D: usize>(
         im.push(running_integral(&m, h));
     }
     let df = D as f64;
-    let equal = |c: &dyn Fn(&ReplicaCurves) -> f64, j: usize, identity: Estimate| {
+    let equal = |c: &dyn Fn(&ReplicaCurves) -> f64, j: usize, identity: Statistic| {
         let corr: Vec<f64> = reps.iter().map(|r| c(&r[0])).collect();
         let one: Vec<f64> = one.iter().map(|o| o[j]).collect();
         let own: Vec<f64> = own.iter().map(|o| o[j]).collect();
@@ -595,18 +595,18 @@ fn run_d<const D: usize>(
             distinct: minus(&own),
         }
     };
-    let a2e = a2.error.unwrap_or(0.0);
+    let a2e = a2.stderr().unwrap_or(0.0);
     let equal_time = [
-        equal(&|r| r.f[0], 0, Estimate::new(0.5, 0.0)),
+        equal(&|r| r.f[0], 0, Statistic::new(0.5, 0.0)),
         equal(
             &|r| r.k3[0],
             1,
-            Estimate::new((df + 2.0) * (0.5 + a2.value), (df + 2.0) * a2e),
+            Statistic::new((df + 2.0) * (0.5 + a2.value), (df + 2.0) * a2e),
         ),
         equal(
             &|r| r.k1[0],
             2,
-            Estimate::new(
+            Statistic::new(
                 -(df + 2.0) * (0.5 + 0.75 * a2.value),
                 0.75 * (df + 2.0) * a2e,
             ),

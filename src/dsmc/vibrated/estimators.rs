@@ -27,7 +27,7 @@ use super::local::{
 use super::minimum::MinimumIssue;
 use super::{Grid, VibratedBlocking};
 use crate::dsmc::stats::{jackknife, tau_int, SimulationCheck, BLOCK_TAUS, MIN_BLOCKS};
-use crate::estimate::Estimate;
+use crate::uncertainty::Statistic;
 
 /// Sums of one cell over the recorded steps.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -173,7 +173,7 @@ impl Sums {
     }
 }
 
-/// Every estimate of a run, named: `X = f64` for the values of one set of sums, `X = Estimate`
+/// Every estimate of a run, named: `X = f64` for the values of one set of sums, `X = Statistic`
 /// for the jackknife estimates.
 #[derive(Clone, Debug, PartialEq)]
 pub(super) struct Observables<X> {
@@ -300,7 +300,7 @@ pub const MAX_WALL_FLUX_MISS: f64 = 0.01;
 /// Fewest cells per local scale height at the minimum for the fits there to resolve it.
 pub const MIN_CELLS_PER_SCALE: f64 = 4.0;
 
-impl Observables<Estimate> {
+impl Observables<Statistic> {
     /// Flags for the run: no interior minimum (`minimum`), an estimate without a value or an
     /// error bar, profile bins with gas but without bars, too few blocks, a grid that does not
     /// resolve the mean free path (`dz_over_mfp` > [`MAX_DZ_OVER_MFP`]) or the layer at the
@@ -346,7 +346,7 @@ impl Observables<Estimate> {
         ] {
             verdict.require_bar(name, e);
         }
-        if let Some(e) = self.q_wall_balance.error {
+        if let Some(e) = self.q_wall_balance.stderr() {
             let v = self.q_wall_balance.value;
             if v.abs() > 3.0 * e && v.abs() > MAX_WALL_FLUX_MISS {
                 verdict.flag(format!(
@@ -557,7 +557,7 @@ impl Analysis {
     }
 
     /// Every estimate with its jackknife error over the blocks (`total` is their sum).
-    pub fn jackknife(&self, total: &Sums, blocks: &[Sums]) -> Observables<Estimate> {
+    pub fn jackknife(&self, total: &Sums, blocks: &[Sums]) -> Observables<Statistic> {
         let flat = jackknife(total, blocks, &|a, b| a.minus(b), &|s| {
             self.measure(s).flat()
         });

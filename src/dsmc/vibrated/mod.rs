@@ -68,9 +68,9 @@ pub use minimum::MinimumIssue;
 use super::stats::SimulationCheck;
 use super::{check_particles, check_positive, streams};
 use crate::error::{Result, SonineError};
-use crate::estimate::Estimate;
 use crate::model::basis::kernel_hemisphere;
 use crate::model::{check_alpha, check_dim};
+use crate::uncertainty::Statistic;
 use estimators::{Analysis, ReplicaOut, Sums};
 use gas::{Gas, Params};
 use rayon::prelude::*;
@@ -245,17 +245,17 @@ pub struct LocalPoint {
     /// Height (simulation units).
     pub z: f64,
     /// Kn_p = l/(T/(m g)) = 1/(c_d n T) (m = g = sigma = 1).
-    pub kn: Estimate,
+    pub kn: Statistic,
     /// l/h_n = l |n'|/n.
-    pub kn_n: Estimate,
+    pub kn_n: Statistic,
     /// l/h_T = l |T'|/T (at the minimum: l sqrt(|T''|/T)).
-    pub kn_t: Estimate,
+    pub kn_t: Statistic,
     /// l/h_q = l |q'|/|q|.
-    pub kn_q: Estimate,
+    pub kn_q: Statistic,
     /// T_zz/T_xx - 1.
-    pub anisotropy: Estimate,
+    pub anisotropy: Statistic,
     /// a2 = <V^4>/(d(d+2) T^2) - 1 (the cooling-state a2 is the Navier-Stokes expectation).
-    pub a2: Estimate,
+    pub a2: Statistic,
 }
 
 /// The mu* estimators at the minimum with their windows and the systematic spread.
@@ -269,13 +269,13 @@ pub struct MuStarEstimates {
     /// Cells per local scale height.
     pub cells_per_scale: f64,
     /// Local estimator (cubic fits at z_m), per window.
-    pub local: Vec<Estimate>,
+    pub local: Vec<Statistic>,
     /// Band estimator (5.2), per window.
-    pub band: Vec<Estimate>,
+    pub band: Vec<Statistic>,
     /// Gradient estimator (slope against n' at fixed T'), per window.
-    pub gradients: Vec<Estimate>,
+    pub gradients: Vec<Statistic>,
     /// kappa* of the gradient fit at the main window.
-    pub kappa_gradients: Estimate,
+    pub kappa_gradients: Statistic,
     /// (max - min)/2 over every estimator and window: the systematic error of the extraction.
     pub systematic: f64,
 }
@@ -312,39 +312,39 @@ pub struct VibratedRun {
     /// The same at z_m.
     pub local_m: LocalPoint,
     /// T0: gas temperature in the lowest cell (a diagnostic; it depends on dz).
-    pub t0: Estimate,
+    pub t0: Statistic,
     /// T_wall: T extrapolated to z = 0 (quadratic over one mean free path), the unit of the
     /// scaled profiles.
-    pub t_wall: Estimate,
+    pub t_wall: Statistic,
     /// q_z extrapolated to the wall the same way.
-    pub q_wall: Estimate,
+    pub q_wall: Statistic,
     /// q_wall/(injected power per area) - 1: zero in the steady state.
-    pub q_wall_balance: Estimate,
+    pub q_wall_balance: Statistic,
     /// Height of the temperature minimum (simulation units).
-    pub z_m: Estimate,
+    pub z_m: Statistic,
     /// Temperature minimum (simulation units).
-    pub t_m: Estimate,
+    pub t_m: Statistic,
     /// z~_m = z_m m g/T_wall.
-    pub z_m_scaled: Estimate,
+    pub z_m_scaled: Statistic,
     /// T~_m = T_m/T_wall.
-    pub t_m_scaled: Estimate,
+    pub t_m_scaled: Statistic,
     /// T_m/T0 (the old, grid-dependent scale).
-    pub t_m_over_t0: Estimate,
+    pub t_m_over_t0: Statistic,
     /// Heat flux at z_m (simulation units).
-    pub q_m: Estimate,
+    pub q_m: Statistic,
     /// mu* = q(z_m) sigma^(d-1)/(kappa~0 v0(T_m) m g), local estimator over the main window.
-    pub mu_star: Estimate,
+    pub mu_star: Statistic,
     /// Every estimator over every window ((estimator, half-width, estimate), estimators
     /// local, band, gradients).
-    pub mu_star_windows: Vec<(String, usize, Estimate)>,
+    pub mu_star_windows: Vec<(String, usize, Statistic)>,
     /// The estimators, windows and systematic spread.
     pub mu_star_estimates: MuStarEstimates,
     /// mu* as the intercept at T' = 0 of the straight line
     /// q/(kappa0(T) m g) = mu* - (kappa* - mu*) T'/(m g) (Navier-Stokes) fitted over the window.
-    pub mu_star_regression: Estimate,
+    pub mu_star_regression: Statistic,
     /// kappa* from the slope of that line (Navier-Stokes check: differs from the transport
     /// kappa* where the profile is not Navier-Stokes-like).
-    pub kappa_star_regression: Estimate,
+    pub kappa_star_regression: Statistic,
     /// Heights of the lowest and highest cell used in the fit at the minimum (None without an
     /// interior minimum).
     pub fit_window: Option<[f64; 2]>,
@@ -354,11 +354,11 @@ pub struct VibratedRun {
     /// Flags: a statistic without an error bar, no interior minimum, too few blocks.
     pub verdict: SimulationCheck,
     /// Injected power per unit transverse area sigma^(d-1) (simulation units).
-    pub power_injected: Estimate,
+    pub power_injected: Statistic,
     /// Collisional loss per unit transverse area.
-    pub power_dissipated: Estimate,
+    pub power_dissipated: Statistic,
     /// (injected - dissipated)/injected.
-    pub imbalance: Estimate,
+    pub imbalance: Statistic,
     /// |E(end) - E(start) - (injected - dissipated)| / injected over the measurement: rounding
     /// of the exact energy bookkeeping.
     pub bookkeeping_residual: f64,
@@ -372,7 +372,7 @@ pub struct VibratedRun {
     pub collisions_per_particle: f64,
     /// Mean collision frequency per particle, collisions per particle and unit time (2 times
     /// the collisions per simulated particle-time).
-    pub collision_frequency: Estimate,
+    pub collision_frequency: Statistic,
     /// Error analysis.
     pub blocking: VibratedBlocking,
     /// Steps per replica (burn-in included).
@@ -427,16 +427,16 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
     let bookkeeping =
         results.iter().map(|r| r.bookkeeping.abs()).sum::<f64>() / inj_total.abs().max(1e-300);
     let bins = &analysis.bins;
-    let point = |b: usize, v: &[Estimate; 3], zscale: f64| ProfilePoint {
+    let point = |b: usize, v: &[Statistic; 3], zscale: f64| ProfilePoint {
         z: 0.5 * (bins[b].0 + bins[b].1) as f64 * grid.dz * zscale,
         z_lo: bins[b].0 as f64 * grid.dz * zscale,
         z_hi: bins[b].1 as f64 * grid.dz * zscale,
         n: v[0].value,
-        n_err: v[0].error,
+        n_err: v[0].stderr(),
         t: v[1].value,
-        t_err: v[1].error,
+        t_err: v[1].stderr(),
         q: v[2].value,
-        q_err: v[2].error,
+        q_err: v[2].stderr(),
     };
     let t_wall = est.t_wall;
     let profile: Vec<ProfilePoint> = est
@@ -451,7 +451,7 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
         .enumerate()
         .map(|(b, v)| point(b, v, 1.0 / t_wall.value))
         .collect();
-    let local_point = |z: f64, v: &[Estimate; 6]| LocalPoint {
+    let local_point = |z: f64, v: &[Statistic; 6]| LocalPoint {
         z,
         kn: v[0],
         kn_n: v[1],
@@ -488,7 +488,7 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
     let halves: Vec<usize> = plan.map(|p| p.halves.clone()).unwrap_or_default();
     let nw = WINDOW_FRACTIONS.len();
     let per = |k: usize| est.mu_star_windows[k * nw..(k + 1) * nw].to_vec();
-    let mu_star_windows: Vec<(String, usize, Estimate)> = ESTIMATORS
+    let mu_star_windows: Vec<(String, usize, Statistic)> = ESTIMATORS
         .iter()
         .enumerate()
         .flat_map(|(k, name)| {
@@ -550,9 +550,12 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
         fraction_above_top: est.fraction_above_top.value,
         collisions_per_particle: est.collisions_per_particle_step.value * total.steps
             / cfg.replicas as f64,
-        collision_frequency: Estimate {
+        collision_frequency: Statistic {
             value: est.collisions_per_particle_step.value / grid.dt,
-            error: est.collisions_per_particle_step.error.map(|e| e / grid.dt),
+            error: est
+                .collisions_per_particle_step
+                .stderr()
+                .and_then(|e| crate::uncertainty::StdError::new(e / grid.dt)),
         },
         blocking,
         steps,
