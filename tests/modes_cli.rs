@@ -58,7 +58,7 @@ fn modes_json_has_the_documented_keys() {
     assert!(k2.get("kinetic").is_some() && k2.get("ns").is_some());
     // the shear threshold from the JSON equals the NS closed form sqrt(zeta0/(2 eta~))
     let z = v["zeta0"].as_f64().unwrap();
-    let eta = v["transport"]["eta"].as_f64().unwrap();
+    let eta = v["ns_input"]["eta"].as_f64().unwrap();
     let ns = v["critical"]["shear"]["ns"].as_f64().unwrap();
     assert!((ns - (z / (2.0 * eta)).sqrt()).abs() < 1e-14);
 }

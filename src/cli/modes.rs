@@ -76,7 +76,7 @@ struct ModesOut {
     theta: f64,
     reference: String,
     zeta0: f64,
-    transport: Option<Transport>,
+    ns_input: Option<Transport>,
     branches: Vec<BranchReport>,
     critical: Critical,
     k2_coefficients: Vec<K2Coefficient>,
@@ -139,7 +139,7 @@ pub fn run_modes(a: &ModesArgs, engine: &dyn CollisionEngine) -> Result<String> 
         theta: r.theta,
         reference: c.reference.clone(),
         zeta0: r.zeta0,
-        transport: r.transport.map(|t| Transport {
+        ns_input: r.ns_input.map(|t| Transport {
             kappa: t.kappa,
             mu: t.mu,
             eta: t.eta,
@@ -230,11 +230,12 @@ fn table(r: &ModesOut) -> String {
         r.reference,
         num(r.zeta0, 10)
     );
-    match &r.transport {
+    match &r.ns_input {
         Some(t) => {
             let _ = writeln!(
                 s,
-                "# Green-Kubo kappa~ = {}, mu~ = {}, eta~ = {}",
+                "# NS pencil input (Green-Kubo of this operator at N = {}, no bar; certified values: sonine transport): kappa~ = {}, mu~ = {}, eta~ = {}",
+                r.basis,
                 num(t.kappa, 8),
                 num(t.mu, 8),
                 num(t.eta, 8)

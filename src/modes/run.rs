@@ -113,8 +113,13 @@ pub struct ModesResult {
     pub theta: f64,
     /// zeta0 of the reference state.
     pub zeta0: f64,
-    /// Green-Kubo kappa~, mu~, eta~ of the same operator (None when a plateau is missing).
-    pub transport: Option<NsCoefficients>,
+    /// The Navier-Stokes pencil's input: the Green-Kubo kappa~, mu~, eta~ of this same operator
+    /// at this N, L and reference (None when a plateau is missing). They carry no bar on
+    /// purpose: the NS branches are compared with the kinetic ones of the same truncation, so
+    /// their difference is the Burnett-order physics, not the basis; the modes study
+    /// ([`super::study`]) judges the NS thresholds in N and L. The coefficients themselves with
+    /// their total bar are [`crate::coefficients::full_operator`] (`sonine transport`).
+    pub ns_input: Option<NsCoefficients>,
     /// Followed branches.
     pub branches: Vec<BranchReport>,
     /// Critical wavenumbers.
@@ -340,7 +345,7 @@ pub fn from_assembly(
         lmax,
         theta: asm.theta,
         zeta0: asm.zeta0,
-        transport: t,
+        ns_input: t,
         branches,
         critical,
         k2_coefficients: k2,

@@ -223,9 +223,23 @@ fn solve_dot(m: &Mat<f64>, b: &[f64], y: &[f64]) -> Result<f64> {
     Ok(v)
 }
 
-/// Index of the momentum mode (closest to +zeta0/2) in the l = 1 spectrum.
-fn momentum_index(e: &Eigen, zeta0: f64) -> usize {
-    spectrum::hydrodynamic_modes(1, &e.values, zeta0)[0].index
+/// Index of the momentum mode (closest to +zeta0/2) in the l = 1 spectrum. Momentum
+/// conservation puts it at +zeta0/2 to rounding for every engine; an l = 1 block whose closest
+/// eigenvalue is farther than the identification tolerance ([`spectrum::HydroMode::suspect`])
+/// does not conserve momentum, and projecting out the wrong mode would give a wrong kappa*,
+/// mu* that looks fine, so it is an error.
+fn momentum_index(e: &Eigen, zeta0: f64) -> Result<usize> {
+    let h = spectrum::hydrodynamic_modes(1, &e.values, zeta0)
+        .into_iter()
+        .next()
+        .ok_or_else(|| SonineError::LinearAlgebra("the l = 1 block has no eigenvalues".into()))?;
+    if h.suspect {
+        return Err(SonineError::LinearAlgebra(format!(
+            "the l = 1 block has no momentum mode: its closest eigenvalue to +zeta0/2 = {:.6e} is {:.6e}{:+.6e}i, {:.1e} away (the block does not conserve momentum)",
+            h.expected, h.found[0], h.found[1], h.deviation
+        )));
+    }
+    Ok(h.index)
 }
 
 /// Remove the component of b along the right eigenvector r_m (oblique projector with l_m);
@@ -319,7 +333,7 @@ pub fn evaluate(
             .block(1)
             .ok_or_else(|| SonineError::InvalidParameter("kappa/mu need the l = 1 block".into()))?;
         let e = spectrum::eigen(&b1.lambda)?;
-        let m = momentum_index(&e, z);
+        let m = momentum_index(&e, z)?;
         mom = Some([e.values[m].re, e.values[m].im]);
         let lead = leading(&e.values, Some(m));
         diag.leading_l1 = lead.map(|v| [v.re, v.im]);
@@ -452,7 +466,7 @@ pub fn solves(asm: &Assembly, refs: &ReferenceState, q: &Quantities) -> Result<[
             .block(1)
             .ok_or_else(|| SonineError::InvalidParameter("kappa/mu need the l = 1 block".into()))?;
         let e = spectrum::eigen(&b1.lambda)?;
-        let m = momentum_index(&e, z);
+        let m = momentum_index(&e, z)?;
         let x3 = project(&e, m, &v.x3);
         let x1 = project(&e, m, &v.x1);
         let lam = deflate(&b1.lambda, &e, m, -(1.0 + z));
@@ -497,4 +511,29 @@ fn deflate(a: &Mat<f64>, e: &Eigen, m: usize, target: f64) -> Mat<f64> {
     Mat::from_fn(n, n, |i, j| {
         a[(i, j)] - (shift * r[(i, m)] * l[(j, m)].conj() / lr).re
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The momentum mode is identified only within the tolerance of
+    /// [`spectrum::hydrodynamic_modes`]: an l = 1 block without an eigenvalue near +zeta0/2 (a
+    /// block that does not conserve momentum) is an error naming the closest eigenvalue, not a
+    /// silent projection of whichever mode is closest. Exact input: a diagonal matrix's
+    /// eigenvalues are its diagonal.
+    #[test]
+    fn a_block_without_a_momentum_mode_is_an_error() {
+        let zeta0 = 0.2;
+        let with = Mat::from_fn(3, 3, |i, j| if i == j { [-1.0, 0.1, -2.0][i] } else { 0.0 });
+        let e = spectrum::eigen(&with).unwrap();
+        let m = momentum_index(&e, zeta0).unwrap();
+        assert!((e.values[m].re - 0.1).abs() < 1e-14);
+        // closest eigenvalue 0.05 away from +zeta0/2, beyond zeta0/8 = 0.025
+        let without = Mat::from_fn(3, 3, |i, j| if i == j { [-1.0, 0.15, -2.0][i] } else { 0.0 });
+        let e = spectrum::eigen(&without).unwrap();
+        let msg = momentum_index(&e, zeta0).unwrap_err().to_string();
+        assert!(msg.contains("no momentum mode") && msg.contains("1.5"), "{msg}");
+        assert!(!msg.contains('\n'));
+    }
 }
