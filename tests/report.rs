@@ -267,3 +267,53 @@ fn request_refuses_an_unsupported_climb_basis() {
     let e = r.validate().unwrap_err().to_string();
     assert!(e.contains("--auto-climb-basis") && e.contains("48"), "{e}");
 }
+
+/// mu*'s rounding floor is absolute (docs/verdicts.md, "Rounding"): mu* is a difference of two
+/// O(kappa*) terms, so its rounding error is set by the terms, not by |mu*|. At a hand-chosen
+/// large basis (d = 3, alpha = 0.95, N = 40, theta = 1, around sonine1; mu* = 0.057) the
+/// truncation bar of the end window has fallen below the floor, so the floor binds: the verdict
+/// says so, the floor is the solve's condition number x ROUNDING_PER_CONDITION x the larger term
+/// (read from the raw evaluation of the same operator, an independent call), and that is more
+/// than five times what a floor relative to |mu*| would give.
+#[test]
+fn absolute_rounding_floor_binds_for_mu_at_a_large_basis() {
+    use sonine::model::reference::ReferenceState;
+    use sonine::transport::{raw, Quantities};
+    use sonine::verdict::ROUNDING_PER_CONDITION;
+    let (d, alpha, n, theta) = (3, 0.95, 40, 1.0);
+    // the reference part is not what this test is about (and costs more assemblies)
+    let mut req = request(d, alpha, "sonine1", Some((n, theta)));
+    req.reference_part = false;
+    let rep = transport_report(&req, &|| {}).unwrap();
+    let v = &rep.rows[0].verdict[&Quantity::Mu];
+    let (x, tr, rnd) = (v.value.unwrap(), v.error.unwrap(), v.rounding.unwrap());
+    assert!(
+        rnd > tr,
+        "floor {rnd} does not bind over the truncation bar {tr}"
+    );
+    assert!(v.reason.contains("rounding floor"), "{}", v.reason);
+    let refs = ReferenceState::first_sonine(d, alpha).unwrap();
+    let ev = raw(
+        &refs,
+        n,
+        theta,
+        &Quantities::ALL,
+        None,
+        &sonine::collision::gauss::GaussEngine::default(),
+    )
+    .unwrap();
+    let cond = ev.diagnostics.solve_condition_l1.unwrap();
+    let terms = ev.mu_terms.unwrap();
+    let floor = cond * ROUNDING_PER_CONDITION * terms;
+    assert!(
+        (rnd - floor).abs() <= 1e-9 * floor,
+        "floor {rnd} against cond {cond:.3e} x {ROUNDING_PER_CONDITION:e} x terms {terms}"
+    );
+    let relative = cond * ROUNDING_PER_CONDITION * x.abs();
+    assert!(
+        rnd > 5.0 * relative,
+        "floor {rnd}, relative floor {relative}"
+    );
+    let c = rep.rows[0].coefficient(Quantity::Mu).unwrap();
+    assert!(c.error.unwrap() >= rnd);
+}

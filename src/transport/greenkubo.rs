@@ -530,10 +530,17 @@ mod tests {
         let m = momentum_index(&e, zeta0).unwrap();
         assert!((e.values[m].re - 0.1).abs() < 1e-14);
         // closest eigenvalue 0.05 away from +zeta0/2, beyond zeta0/8 = 0.025
-        let without = Mat::from_fn(3, 3, |i, j| if i == j { [-1.0, 0.15, -2.0][i] } else { 0.0 });
+        let without = Mat::from_fn(
+            3,
+            3,
+            |i, j| if i == j { [-1.0, 0.15, -2.0][i] } else { 0.0 },
+        );
         let e = spectrum::eigen(&without).unwrap();
         let msg = momentum_index(&e, zeta0).unwrap_err().to_string();
-        assert!(msg.contains("no momentum mode") && msg.contains("1.5"), "{msg}");
+        assert!(
+            msg.contains("no momentum mode") && msg.contains("1.5"),
+            "{msg}"
+        );
         assert!(!msg.contains('\n'));
     }
 }
