@@ -97,6 +97,28 @@ pub struct Coefficients {
     pub zeta0: f64,
 }
 
+/// The transport report's row at (d, alpha) for `quantities` around the reference of `choice`
+/// ([`crate::report::transport_report`] with the default study and an in-memory cache): every
+/// coefficient with its total bar, its parts, verdict and reason. For consumers that need more
+/// than kappa*, mu* or want "no value" as a status rather than an error (the simulations'
+/// comparisons).
+///
+/// Errors: invalid d, alpha or reference; assembly errors.
+pub fn full_operator_row(
+    d: usize,
+    alpha: f64,
+    choice: &ReferenceChoice,
+    quantities: crate::transport::Quantities,
+) -> Result<crate::report::TransportRow> {
+    use crate::report::{transport_report, Cache, TransportRequest};
+    let mut req = TransportRequest::new(d, vec![alpha]);
+    req.quantities = quantities;
+    req.reference = *choice;
+    req.cache = Cache::Memory;
+    let mut rep = transport_report(&req, &|| {})?;
+    Ok(rep.rows.remove(0))
+}
+
 /// The full-operator kappa* and mu* at (d, alpha) around the reference of `choice`, each with the
 /// total bar of the transport report ([`crate::report::transport_report`]: truncation, reference
 /// and rounding parts; the default study, l = 1 block only). The one place that asks the
@@ -109,17 +131,16 @@ pub fn full_operator(
     alpha: f64,
     choice: &ReferenceChoice,
 ) -> Result<(CoefficientValue, CoefficientValue, Chosen)> {
-    use crate::report::{transport_report, Cache, TransportRequest};
-    let mut req = TransportRequest::new(d, vec![alpha]);
-    req.quantities = crate::transport::Quantities {
-        kappa: true,
-        mu: true,
-        eta: false,
-    };
-    req.reference = *choice;
-    req.cache = Cache::Memory;
-    let mut rep = transport_report(&req, &|| {})?;
-    let row = rep.rows.remove(0);
+    let row = full_operator_row(
+        d,
+        alpha,
+        choice,
+        crate::transport::Quantities {
+            kappa: true,
+            mu: true,
+            eta: false,
+        },
+    )?;
     let get = |q: Quantity| -> Result<CoefficientValue> {
         let c = row
             .coefficient(q)

@@ -277,6 +277,30 @@ fn cli_json_keys() {
         "--json",
     ]);
     assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // so short a run measures a2 < 0 here: the full operator at those moments is refused (chi
+    // negative somewhere) and says so, instead of a number
+    assert!(v["spectral"]["full_error"]
+        .as_str()
+        .unwrap()
+        .contains("not a distribution"));
+    let (code, out, err) = cli(&[
+        "dsmc",
+        "green-kubo",
+        "--dim",
+        "2",
+        "--alpha",
+        "0.7",
+        "--particles",
+        "400",
+        "--replicas",
+        "4",
+        "--time",
+        "120",
+        "--quiet",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
     assert!(err.is_empty(), "--quiet: {err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     for q in ["eta", "kappa", "mu"] {
@@ -288,6 +312,32 @@ fn cli_json_keys() {
         assert!(v["modified_sonine"][format!("{q}_star")].is_f64(), "{q}");
     }
     assert!(v["spectral"]["verdicts"].is_array());
+    // issue 25: the full operator the simulation is held against carries its total bar, whose
+    // reference part propagates the simulation's own a2, a3 errors (so it is not the truncation
+    // verdict's bar alone), and the DSMC value its printed total (tail bound + 2 standard errors)
+    for q in ["eta", "kappa", "mu"] {
+        let f = &v["spectral"]["full"][q];
+        let verdict = v["spectral"]["verdicts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|x| x["quantity"] == q)
+            .unwrap();
+        let (total, trunc) = (f["error"].as_f64(), verdict["error"].as_f64());
+        assert!(f["uncertainty"]["reference"].is_f64(), "{q}: {f}");
+        if let (Some(t), Some(tr)) = (total, trunc) {
+            assert!(t > tr, "{q}: total {t} against the truncation bar {tr}");
+        }
+        let r = &v[q]["reported"];
+        let (e, tail) = (
+            v[q]["estimate"]["error"].as_f64().unwrap(),
+            v[q]["tail_bound"].as_f64().unwrap(),
+        );
+        assert!(
+            (r["total"].as_f64().unwrap() - (tail + 2.0 * e)).abs() <= 1e-12 * (tail + 2.0 * e),
+            "{q}: {r}"
+        );
+    }
     for k in ["s", "shear", "heat", "heat_mu", "a2", "a3", "equal_time"] {
         assert!(!v["run"][k].is_null(), "{k}");
     }

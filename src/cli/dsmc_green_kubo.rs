@@ -114,15 +114,20 @@ fn table(c: &Comparison) -> String {
     );
     let full = |q: Quantity| {
         c.spectral
-            .verdicts
-            .iter()
-            .find(|v| v.quantity == q)
+            .full
+            .get(&q)
             .map(|v| match (v.value, v.error) {
                 (Some(x), Some(e)) => format!("{} {}", with_err(x, e), v.status.as_str()),
                 _ => format!("{NO_VALUE} ({})", v.status.as_str()),
             })
             .unwrap_or_else(|| NO_VALUE.to_string())
     };
+    if let Some(e) = &c.spectral.full_error {
+        let _ = writeln!(
+            s,
+            "full operator around the measured moments: {NO_VALUE} ({e})"
+        );
+    }
     for (name, m, q, fs, ms) in [
         (
             "eta*",
@@ -162,7 +167,7 @@ fn table(c: &Comparison) -> String {
     }
     let _ = writeln!(
         s,
-        "DSMC +- is the total: the tail bound plus 2 standard errors of the replica mean; the tail beyond the window decays at the spectral operator's rate"
+        "DSMC +- is the total: the tail bound plus 2 standard errors of the replica mean; the tail beyond the window decays at the spectral operator's rate. Full operator: around the measured a2, a3, +- its total (truncation, reference with their errors propagated, rounding)"
     );
     let _ = writeln!(
         s,

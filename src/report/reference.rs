@@ -54,6 +54,17 @@ pub enum ReferenceChoice {
     Best,
     /// The given specification (`sonine1`, `hcs:K`, `moments:a2,...`).
     Given(ReferenceSpec),
+    /// Measured Sonine moments a_2, ..., a_(len+1) with their standard errors (a simulation's
+    /// own cooling state): the state `moments:a2,...`, whose reference part propagates the
+    /// errors (module docs) as for the default's table moments.
+    Measured {
+        /// a_2, a_3, ... in the first `len` entries.
+        a: [f64; MAX_MOMENTS],
+        /// Their standard errors.
+        err: [f64; MAX_MOMENTS],
+        /// Number of moments (1..=[`MAX_MOMENTS`]).
+        len: usize,
+    },
 }
 
 impl std::str::FromStr for ReferenceChoice {
@@ -72,6 +83,7 @@ impl std::fmt::Display for ReferenceChoice {
         match self {
             ReferenceChoice::Best => f.write_str("best"),
             ReferenceChoice::Given(s) => write!(f, "{s}"),
+            ReferenceChoice::Measured { a, len, .. } => write!(f, "{}", moments_spec(&a[..*len])),
         }
     }
 }
@@ -178,6 +190,25 @@ pub fn choose(choice: &ReferenceChoice, d: usize, alpha: f64) -> Result<Chosen> 
                 default: false,
                 why: format!("given: {spec}"),
                 moments_err: None,
+            })
+        }
+        ReferenceChoice::Measured { a, err, len } => {
+            if !(1..=MAX_MOMENTS).contains(len)
+                || err[..*len].iter().any(|e| !(e.is_finite() && *e >= 0.0))
+            {
+                return Err(SonineError::InvalidParameter(format!(
+                    "measured reference: give 1..={MAX_MOMENTS} moments with finite non-negative standard errors"
+                )));
+            }
+            let spec = moments_spec(&a[..*len]);
+            spec.validate(d)?;
+            let state = crate::hcs::reference_state(&spec, d, alpha)?;
+            Ok(Chosen {
+                spec,
+                state,
+                default: false,
+                why: format!("measured moments {spec} with their standard errors"),
+                moments_err: Some(err[..*len].to_vec()),
             })
         }
     }

@@ -143,8 +143,18 @@ pub struct Spectral {
     pub a3: f64,
     /// zeta0 of the reference state.
     pub zeta0: f64,
-    /// Full-operator verdicts (convergence study, [`crate::convergence::auto`]): kappa, mu, eta.
+    /// Full-operator truncation verdicts around the measured a2, a3 and zeta0 (convergence
+    /// study, [`crate::convergence::auto`]): kappa, mu, eta; they choose the basis of the curves
+    /// and of the tail rates. Their bars are the truncation part only: compare with `full`.
     pub verdicts: Vec<crate::transport::Verdict>,
+    /// The full operator's kappa*, mu*, eta* with their total bars (truncation, reference with
+    /// the measured moments' standard errors propagated, rounding), around moments:a2,a3 (zeta0
+    /// exact for that chi) ([`crate::coefficients::full_operator_row`]): the values the
+    /// simulation is held against.
+    pub full: std::collections::BTreeMap<crate::transport::Quantity, crate::report::Reported>,
+    /// Why `full` is empty (for example measured moments whose chi is negative somewhere, as a
+    /// short noisy run can give); None when it is there.
+    pub full_error: Option<String>,
     /// Basis size and scale of the kappa/mu curves and tail rates (the kappa verdict's window
     /// end, capped at [`RATE_BASIS`], [`RATE_THETA`]).
     pub l1_basis: [f64; 2],
@@ -184,6 +194,12 @@ pub const RATE_BASIS: usize = 16;
 /// Largest basis scale of the spectral curves and tail rates.
 pub const RATE_THETA: f64 = 4.0;
 
+fn moments_array(a: &[f64]) -> [f64; crate::model::reference::MAX_MOMENTS] {
+    let mut v = [0.0; crate::model::reference::MAX_MOMENTS];
+    v[..a.len()].copy_from_slice(a);
+    v
+}
+
 /// Where a verdict's estimate comes from: (N, theta), defaulting to N = 8, theta = 1.
 fn verdict_basis(v: Option<&crate::transport::Verdict>) -> (usize, f64) {
     match v {
@@ -204,6 +220,19 @@ pub fn compare(run: GreenKuboRun) -> Result<Comparison> {
     let refs = ReferenceState::custom(d, alpha, vec![run.a2.value, run.a3.value], run.zeta0.value)?;
     let engine = GaussEngine::default();
     let study = auto(&refs, &Quantities::ALL, &AutoOptions::default(), &engine)?;
+    let measured = crate::report::reference::ReferenceChoice::Measured {
+        a: moments_array(&[run.a2.value, run.a3.value]),
+        err: moments_array(&[
+            run.a2.stderr().unwrap_or(0.0),
+            run.a3.stderr().unwrap_or(0.0),
+        ]),
+        len: 2,
+    };
+    let (full, full_error) =
+        match crate::coefficients::full_operator_row(d, alpha, &measured, Quantities::ALL) {
+            Ok(row) => (row.coefficients, None),
+            Err(e) => (Default::default(), Some(e.to_string())),
+        };
     let sw = *run.s.last().expect("lags");
     let delta = 1e-3;
     let mut grid = run.s.clone();
@@ -302,6 +331,8 @@ pub fn compare(run: GreenKuboRun) -> Result<Comparison> {
             a3: run.a3.value,
             zeta0: z,
             verdicts: study.verdicts.clone(),
+            full,
+            full_error,
             l1_basis: [n1 as f64, t1],
             l2_basis: [n2 as f64, t2],
             curves,
