@@ -68,3 +68,20 @@ pub enum SonineError {
 
 /// Shorthand result type.
 pub type Result<T> = std::result::Result<T, SonineError>;
+
+impl SonineError {
+    /// Whether the error is the caller's (bad input: an invalid parameter, basis, block, theta,
+    /// reference specification) rather than a computation that failed on valid input (linear
+    /// algebra, no convergence, no certified value, no steady profile, a table store). The
+    /// command line and the Python package map the two to different exit codes and exceptions.
+    pub fn is_input(&self) -> bool {
+        !matches!(
+            self,
+            SonineError::LinearAlgebra(_)
+                | SonineError::NoConvergence(_)
+                | SonineError::NoCertifiedValue(_)
+                | SonineError::NoSteadyProfile(_)
+                | SonineError::TableStore(_)
+        )
+    }
+}

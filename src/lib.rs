@@ -22,7 +22,9 @@
 //!   verdict), [`convergence`] (studies in N and theta, the deterministic `--basis auto`),
 //!   [`report`] (the transport report: the reference state used, its part of the error, the
 //!   printed bar; what `sonine transport` prints), [`coefficients`] (the one home of certified
-//!   kappa*, mu* for (d, alpha, reference), which profile and dsmc take),
+//!   kappa*, mu* for (d, alpha, reference), which profile and dsmc take), [`operator`] (the
+//!   Galerkin blocks, their eigenvectors, the Green-Kubo vectors and the basis handed out whole,
+//!   for programs that build on them: the Python package's `sonine.operator`),
 //!   [`modes`] (hydrodynamic modes at finite
 //!   wavenumber: the spectrum of Lambda - i k c_z, critical wavenumbers, Navier-Stokes
 //!   comparison);
@@ -48,6 +50,7 @@ pub mod hcs_moments;
 pub mod model;
 pub mod modes;
 pub mod ode;
+pub mod operator;
 pub mod profile;
 pub mod quadrature;
 pub mod references;

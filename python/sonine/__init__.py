@@ -3,6 +3,8 @@ homogeneous cooling state, solved by a spectral Sonine (Laguerre) Galerkin metho
 
 Scenes (keyword options as in the ``sonine`` command line, same defaults and verdicts):
 ``transport``, ``spectrum``, ``hcs``, ``profile``, ``modes``, ``dsmc_hcs``, ``dsmc_vibrated``.
+The operator itself as numpy arrays (blocks, eigenvectors, Green-Kubo vectors, basis):
+``operator``, ``radial_functions`` (module ``sonine.operator``).
 Sweeps through dask.distributed: ``sweep``, ``dsmc_replicas`` (module ``sonine.sweep``).
 Bad input raises ``ValueError``, a failed computation ``RuntimeError``, with the library's
 message. Units: docs/theory.md of the repository (reduced coefficients kappa*, mu*, eta*; rates
@@ -31,6 +33,7 @@ from .scenes import (
     spectrum,
     transport,
 )
+from .operator import GreenKuboVectors, Operator, OperatorBlock, operator, radial_functions
 from .sweep import Combined, Replicas, Sweep, combine, dsmc_replicas, sweep
 
 __all__ = [
@@ -38,5 +41,6 @@ __all__ = [
     "Block", "Branch", "Coefficient", "DsmcHcs", "DsmcVibrated", "Hcs", "Modes", "Profile",
     "Spectrum", "Transport", "TransportPoint",
     "dsmc_hcs", "dsmc_vibrated", "hcs", "modes", "profile", "spectrum", "transport",
+    "GreenKuboVectors", "Operator", "OperatorBlock", "operator", "radial_functions",
     "Combined", "Replicas", "Sweep", "combine", "dsmc_replicas", "sweep",
 ]

@@ -187,15 +187,11 @@ where
         .and_then(|m| <Cli as clap::FromArgMatches>::from_arg_matches(&m))
         .map_err(|e| RunError::Input(one_line(e.to_string().trim_start_matches("error: "))))?;
     dispatch(&cli).map_err(|e| {
-        use sonine::error::SonineError as E;
         let msg = one_line(&e.to_string());
-        match e {
-            E::LinearAlgebra(_)
-            | E::NoConvergence(_)
-            | E::NoCertifiedValue(_)
-            | E::NoSteadyProfile(_)
-            | E::TableStore(_) => RunError::Computation(msg),
-            _ => RunError::Input(msg),
+        if e.is_input() {
+            RunError::Input(msg)
+        } else {
+            RunError::Computation(msg)
         }
     })
 }

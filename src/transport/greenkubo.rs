@@ -154,6 +154,51 @@ struct Vectors {
     x2: Vec<f64>,
 }
 
+/// The Green-Kubo source and observable vectors of the basis (N = `nb`, scale `theta`) around
+/// `refs` (docs/theory.md section 6): `y_sigma`, `x3`, `x1` in block l = 1 (the heat-flux
+/// observable Sigma_z; the trial coefficients of the sources c xi3 and c xi1 of (2.17)) and
+/// `y_d`, `x2` in block l = 2 (the shear observable c^2 Y_2 and the source c c xi2). With the
+/// block Lambda^(l), the momentum mode r_m, l_m removed from x (oblique projection) and
+/// kappa~0, eta~0 of [`crate::references`], the solves [`evaluate`] does are (alpha < 1;
+/// dimensionless)
+///
+///   kappa* = -(1/2) y_sigma . (Lambda^(1) + zeta0/2)^(-1) P x3 / kappa~0,
+///   mu*    = [-y_sigma . (Lambda^(1))^(-1) P x1 + 2 kappa* kappa~0] / kappa~0,
+///   eta*   = -|S_d|/(d(d+2)) y_d . (Lambda^(2) - zeta0/2)^(-1) x2 / eta~0.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GreenKuboVectors {
+    /// l = 1 observable of the heat flux.
+    pub y_sigma: Vec<f64>,
+    /// l = 1 source of kappa.
+    pub x3: Vec<f64>,
+    /// l = 1 source of mu.
+    pub x1: Vec<f64>,
+    /// l = 2 observable of the pressure tensor.
+    pub y_d: Vec<f64>,
+    /// l = 2 source of eta.
+    pub x2: Vec<f64>,
+}
+
+/// The Green-Kubo vectors of every quantity ([`GreenKuboVectors`]).
+///
+/// Errors: invalid basis size or scale.
+pub fn green_kubo_vectors(
+    refs: &ReferenceState,
+    nb: usize,
+    theta: f64,
+) -> Result<GreenKuboVectors> {
+    crate::model::basis::check_basis_size(nb)?;
+    crate::model::basis::check_theta(theta)?;
+    let v = vectors(refs, nb, theta, &Quantities::ALL)?;
+    Ok(GreenKuboVectors {
+        y_sigma: v.y_sigma,
+        x3: v.x3,
+        x1: v.x1,
+        y_d: v.y_d,
+        x2: v.x2,
+    })
+}
+
 fn vectors(refs: &ReferenceState, nb: usize, theta: f64, q: &Quantities) -> Result<Vectors> {
     let d = refs.d;
     let df = d as f64;

@@ -39,7 +39,7 @@ pub use crate::model::reference::ReferenceSpec;
 pub use crate::verdict::Status;
 pub use batches::{transport_batches, BatchEstimate};
 pub use certify::{certify, check_basis, raw, transport, Transport};
-pub use greenkubo::{evaluate, solves, Curves, Evaluation};
+pub use greenkubo::{evaluate, green_kubo_vectors, solves, Curves, Evaluation, GreenKuboVectors};
 pub use quantities::{Coefficient, Diagnostics, Margins, Quantities, Quantity};
 
 /// The verdict on one transport coefficient (docs/verdicts.md).
