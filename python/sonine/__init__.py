@@ -2,13 +2,15 @@
 homogeneous cooling state, solved by a spectral Sonine (Laguerre) Galerkin method, in-process.
 
 Scenes (keyword options as in the ``sonine`` command line, same defaults and verdicts):
-``transport``, ``spectrum``, ``hcs``, ``profile``, ``modes``, ``dsmc_hcs``, ``dsmc_vibrated``.
+``transport``, ``converge``, ``spectrum``, ``hcs``, ``profile``, ``modes``, ``dsmc_hcs``,
+``dsmc_green_kubo``, ``dsmc_vibrated``.
 The operator itself as numpy arrays (blocks, eigenvectors, Green-Kubo vectors, basis):
 ``operator``, ``radial_functions`` (module ``sonine.operator``).
 Sweeps through dask.distributed: ``sweep``, ``dsmc_replicas`` (module ``sonine.sweep``).
 Bad input raises ``ValueError``, a failed computation ``RuntimeError``, with the library's
 message. Units: docs/theory.md of the repository (reduced coefficients kappa*, mu*, eta*; rates
-in units of nu0; scaled vibrated-gas variables).
+in units of v0/l, v0 = sqrt(2T/m) and l the mean free path of the seed's (2.7), which is
+4.01 times 1/nu0 at d = 3; scaled vibrated-gas variables).
 """
 
 from ._core import Estimate, build_args, run_text
@@ -17,6 +19,8 @@ from .scenes import (
     Block,
     Branch,
     Coefficient,
+    Converge,
+    DsmcGreenKubo,
     DsmcHcs,
     DsmcVibrated,
     Hcs,
@@ -25,6 +29,8 @@ from .scenes import (
     Spectrum,
     Transport,
     TransportPoint,
+    converge,
+    dsmc_green_kubo,
     dsmc_hcs,
     dsmc_vibrated,
     hcs,
@@ -38,9 +44,9 @@ from .sweep import Combined, Replicas, Sweep, combine, dsmc_replicas, sweep
 
 __all__ = [
     "__version__", "Estimate", "build_args", "run_text",
-    "Block", "Branch", "Coefficient", "DsmcHcs", "DsmcVibrated", "Hcs", "Modes", "Profile",
+    "Block", "Branch", "Coefficient", "Converge", "DsmcGreenKubo", "DsmcHcs", "DsmcVibrated", "Hcs", "Modes", "Profile",
     "Spectrum", "Transport", "TransportPoint",
-    "dsmc_hcs", "dsmc_vibrated", "hcs", "modes", "profile", "spectrum", "transport",
+    "converge", "dsmc_green_kubo", "dsmc_hcs", "dsmc_vibrated", "hcs", "modes", "profile", "spectrum", "transport",
     "GreenKuboVectors", "Operator", "OperatorBlock", "operator", "radial_functions",
     "Combined", "Replicas", "Sweep", "combine", "dsmc_replicas", "sweep",
 ]

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from dataclasses import dataclass
 from typing import Any, Dict, Iterable, List, Optional, Sequence, Union
 
@@ -56,6 +57,36 @@ def build_args(command: Sequence[str], options: Dict[str, Any]) -> List[str]:
     return args
 
 
+def _optional(module: str, extra: str):
+    """Import an optional dependency, or raise ImportError naming the extra that installs it."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError as e:
+        raise ImportError(
+            f"this needs {module}, an optional dependency: pip install 'sonine[{extra}]' (or pip install {module})"
+        ) from e
+
+
+_FLAG = re.compile(r"--([a-z][a-z0-9-]*)")
+
+
+def _keywords(message: str) -> str:
+    """The library's message with command-line flags named as keyword arguments
+    (``--auto-climb-basis`` -> ``auto_climb_basis=``)."""
+    return _FLAG.sub(lambda m: m.group(1).replace("-", "_") + "=", message)
+
+
+def _run(args: List[str]) -> str:
+    try:
+        return _sonine.run(args)
+    except ValueError as e:
+        raise ValueError(_keywords(str(e))) from None
+    except RuntimeError as e:
+        raise RuntimeError(_keywords(str(e))) from None
+
+
 def run_json(command: Sequence[str], options: Dict[str, Any], quiet: bool = True) -> Any:
     """Run ``sonine COMMAND --json [options]`` in-process and parse its JSON.
 
@@ -66,7 +97,7 @@ def run_json(command: Sequence[str], options: Dict[str, Any], quiet: bool = True
     opts["json"] = True
     if quiet:
         opts.setdefault("quiet", True)
-    return json.loads(_sonine.run(build_args(command, opts)))
+    return json.loads(_run(build_args(command, opts)))
 
 
 def run_text(args: Iterable[str]) -> str:

@@ -4,7 +4,8 @@ Each function takes the command line's options as keyword arguments (``auto_max=
 ``--auto-max 16``; ``True`` for a flag), runs the library in-process with the CLI's defaults
 (alpha = 0.8, the default study theta = 1, 1.5, 2, ...) and returns a typed result. Units are
 the library's: reduced transport coefficients kappa* = kappa/kappa0, mu* = n mu/(T kappa0),
-eta* = eta/eta0 (docs/theory.md); rates in units of the collision frequency nu0; profiles in
+eta* = eta/eta0 (docs/theory.md); rates in units of v0/l (v0 = sqrt(2T/m), l the mean free path of the seed's (2.7); not the
+collision frequency nu0); profiles in
 the scaled variables z~ = z m g/T0, T~ = T/T0, n~ = n sigma^(d-1) T0/(m g), q~ = q/(kappa0 m g).
 """
 
@@ -15,7 +16,7 @@ from typing import Any, Dict, List, Optional, Sequence, Union
 
 import numpy as np
 
-from ._core import Estimate, estimate, nan, run_json
+from ._core import _optional, Estimate, estimate, nan, run_json
 
 QUANTITIES = ("kappa", "mu", "eta")
 
@@ -128,7 +129,7 @@ class Transport:
 
     def to_pandas(self):
         """The column table as a pandas DataFrame (needs pandas)."""
-        import pandas as pd
+        pd = _optional("pandas", "table")
 
         return pd.DataFrame(self.columns())
 
@@ -157,7 +158,7 @@ def transport(dim: int = 3, alpha: Union[float, Sequence[float], str] = 0.8, **o
 
 @dataclass(frozen=True)
 class Block:
-    """One Galerkin block: eigenvalues (complex, units of nu0), their condition numbers, and the
+    """One Galerkin block: eigenvalues (complex, units of v0/l), their condition numbers, and the
     hydrodynamic modes found in it."""
 
     l: Any
@@ -201,7 +202,7 @@ def spectrum(dim: int = 3, alpha: float = 0.8, **options: Any) -> Spectrum:
 @dataclass(frozen=True)
 class Hcs:
     """Self-consistent homogeneous cooling state: Sonine coefficients a_2.. (``a``), zeta0 (units
-    of nu0), the K-sequence and its verdict."""
+    of v0/l), the K-sequence and its verdict."""
 
     dim: int
     alpha: float
@@ -268,7 +269,7 @@ def profile(dim: int = 2, alpha: float = 0.8, **options: Any) -> Profile:
 
 @dataclass(frozen=True)
 class Branch:
-    """One hydrodynamic branch lambda(k) (units of nu0; k in units of 1/l): eigenvalues complex,
+    """One hydrodynamic branch lambda(k) (units of v0/l; k in units of 1/l): eigenvalues complex,
     NaN where the branch is not followed; ``ns`` the Navier-Stokes prediction."""
 
     name: str
@@ -301,7 +302,7 @@ def modes(dim: int = 3, alpha: float = 0.8, **options: Any) -> Modes:
 
 @dataclass(frozen=True)
 class DsmcHcs:
-    """DSMC of the homogeneous cooling state: a2, a3, zeta0 (units of nu0) with error bars, the
+    """DSMC of the homogeneous cooling state: a2, a3, zeta0 (units of v0/l) with error bars, the
     speed distribution chi(c) (``histogram``), the verdict; ``seed`` and ``particles`` of the run."""
 
     dim: int
@@ -358,4 +359,71 @@ def dsmc_vibrated(dim: int = 2, alpha: float = 0.8, **options: Any) -> DsmcVibra
     return DsmcVibrated(
         doc["dim"], doc["alpha"], doc.get("seed", options.get("seed", 1)), prof, estimate(doc, "mu_star"),
         doc.get("verdict") or {}, doc,
+    )
+
+
+@dataclass(frozen=True)
+class Converge:
+    """A convergence study in the basis size (``sonine converge``): the ``rows`` of Galerkin
+    values per (theta, N), the ``verdicts`` per quantity (value, error: the truncation bar,
+    status, reason, theta, window) and the ``note`` saying how it relates to the default study of
+    ``transport``."""
+
+    dim: int
+    alpha: float
+    reference: str
+    note: str
+    verdicts: Dict[str, Dict[str, Any]]
+    rows: List[Dict[str, Any]]
+    raw: Dict[str, Any] = field(repr=False, compare=False)
+
+
+def converge(dim: int = 3, alpha: float = 0.8, **options: Any) -> Converge:
+    """Convergence study (``sonine converge``); options as in ``sonine converge --help``."""
+    doc = run_json(["converge"], {"dim": dim, "alpha": alpha, **options})
+    return Converge(
+        doc["dim"], doc["alpha"], doc.get("reference", ""), doc.get("note", ""),
+        {v["quantity"]: v for v in doc.get("verdicts") or []}, doc.get("rows") or [], doc,
+    )
+
+
+@dataclass(frozen=True)
+class DsmcGreenKubo:
+    """n-particle Green-Kubo DSMC (``sonine dsmc green-kubo``): ``eta``, ``kappa``, ``mu`` as
+    Estimates with the printed total bar (tail bound + 2 standard errors) and ``stderr`` with
+    one standard error; ``full`` the full operator's values with their total bars around the
+    run's measured a2, a3; the measured ``a2``, ``a3``, ``zeta0``."""
+
+    dim: int
+    alpha: float
+    eta: Estimate
+    kappa: Estimate
+    mu: Estimate
+    stderr: Dict[str, Estimate]
+    full: Dict[str, Estimate]
+    a2: Estimate
+    a3: Estimate
+    zeta0: Estimate
+    raw: Dict[str, Any] = field(repr=False, compare=False)
+
+
+def dsmc_green_kubo(dim: int = 3, alpha: float = 0.8, **options: Any) -> DsmcGreenKubo:
+    """Green-Kubo DSMC (``sonine dsmc green-kubo``); options as in its ``--help``."""
+    doc = run_json(["dsmc", "green-kubo"], {"dim": dim, "alpha": alpha, **options})
+    run = doc["run"]
+
+    def total(q: str) -> Estimate:
+        r = doc[q].get("reported") or {}
+        return Estimate(r.get("value", doc[q]["estimate"]["value"]), r.get("total"))
+
+    full = {q: Estimate(v.get("value"), v.get("error")) for q, v in (doc["spectral"].get("full") or {}).items()}
+    return DsmcGreenKubo(
+        run["config"]["d"] if "config" in run else dim, alpha,
+        total("eta"), total("kappa"), total("mu"),
+        {q: Estimate(doc[q]["estimate"]["value"], doc[q]["estimate"]["error"]) for q in ("eta", "kappa", "mu")},
+        full,
+        Estimate(run["a2"]["value"], run["a2"]["error"]),
+        Estimate(run["a3"]["value"], run["a3"]["error"]),
+        Estimate(run["zeta0"]["value"], run["zeta0"]["error"]),
+        doc,
     )

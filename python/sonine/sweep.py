@@ -23,10 +23,12 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Unio
 import numpy as np
 
 from . import scenes
-from ._core import Estimate
+from ._core import _optional, Estimate
 
 SCENES: Dict[str, Callable[..., Any]] = {
     "transport": scenes.transport,
+    "converge": scenes.converge,
+    "dsmc_green_kubo": scenes.dsmc_green_kubo,
     "spectrum": scenes.spectrum,
     "hcs": scenes.hcs,
     "profile": scenes.profile,
@@ -45,7 +47,8 @@ def _client(client: Any, n_workers: int):
     if client is not None:
         yield client
         return
-    from dask.distributed import Client, LocalCluster
+    distributed = _optional("dask.distributed", "sweep")
+    Client, LocalCluster = distributed.Client, distributed.LocalCluster
 
     with LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True) as cluster:
         with Client(cluster) as c:
@@ -96,7 +99,7 @@ class Sweep:
 
     def to_pandas(self):
         """All rows in one pandas DataFrame (needs pandas)."""
-        import pandas as pd
+        pd = _optional("pandas", "table")
 
         return pd.DataFrame(self.rows())
 

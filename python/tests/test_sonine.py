@@ -202,3 +202,49 @@ def test_dsmc_replicas_combine_independent_seeds(client):
     assert r.combined["a2"] == want
     # independent seeds: the runs differ
     assert len({x.a2.value for x in serial}) == 3
+
+
+def test_errors_name_keyword_arguments_not_flags():
+    # the library refuses --auto-climb-basis 49; the Python message names the keyword argument
+    with pytest.raises(ValueError) as e:
+        sonine.transport(dim=3, alpha=0.8, auto_climb_basis=49)
+    msg = str(e.value)
+    assert "auto_climb_basis=" in msg and "--" not in msg, msg
+
+
+def test_a_missing_optional_dependency_names_its_extra(monkeypatch):
+    import builtins
+
+    real = builtins.__import__
+
+    def no_pandas(name, *a, **k):
+        if name == "pandas" or name.startswith("pandas."):
+            raise ImportError("no pandas here")
+        return real(name, *a, **k)
+
+    monkeypatch.setattr(builtins, "__import__", no_pandas)
+    monkeypatch.delitem(__import__("sys").modules, "pandas", raising=False)
+    t = sonine.transport(dim=3, alpha=1.0, basis=4, reference="sonine1", no_reference_part=True)
+    with pytest.raises(ImportError) as e:
+        t.to_pandas()
+    assert "sonine[table]" in str(e.value)
+
+
+@pytest.mark.skipif(not pathlib.Path(BIN).exists(), reason="release binary not built")
+def test_converge_and_green_kubo_scenes_equal_the_binary():
+    for scene, cmd, options in (
+        (sonine.converge, ["converge"], {"dim": 3, "alpha": 0.8}),
+        (sonine.dsmc_green_kubo, ["dsmc", "green-kubo"],
+         {"dim": 2, "alpha": 0.7, "particles": 400, "replicas": 4, "time": 120.0}),
+    ):
+        r = scene(**options)
+        args = sonine.build_args(cmd, dict(options, json=True, quiet=True))
+        out = subprocess.run([BIN, *args], capture_output=True, check=True).stdout
+        assert r.raw == json.loads(out)
+    g = sonine.dsmc_green_kubo(dim=2, alpha=0.7, particles=400, replicas=4, time=120.0)
+    for q in ("eta", "kappa", "mu"):
+        # the printed bar is the total: tail bound + 2 standard errors
+        assert getattr(g, q).error == pytest.approx(g.raw[q]["tail_bound"] + 2 * g.stderr[q].error, rel=1e-12)
+        assert g.full[q].error is not None
+    c = sonine.converge(dim=3, alpha=0.8)
+    assert set(c.verdicts) == {"kappa", "mu", "eta"} and c.note
