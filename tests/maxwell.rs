@@ -192,3 +192,73 @@ fn the_maxwell_blocks_are_lower_triangular() {
         }
     }
 }
+
+/// `sonine transport --model maxwell` (the library's report with `Kernel::Maxwell`): the default
+/// study around the exact a2, zeta0 gives the closed forms within its total bar, that bar is at
+/// the solves' rounding level (at most 1e-8 relative: condition numbers up to about 1e5, measured
+/// 3e-9 for mu* at d = 3, alpha = 0.7; the reference part is exactly zero, since only a2 enters),
+/// and the row carries
+/// the closed forms it must equal. Where the closed form has no kappa*, mu* (alpha <= (4-d)/(3d))
+/// the report gives none. Bad input: an unknown model is a one-line error naming the models, and
+/// the Maxwell model refuses another reference.
+#[test]
+fn report_with_the_maxwell_kernel_gives_the_closed_forms() {
+    use sonine::collision::Kernel;
+    use sonine::report::{transport_report, Cache, TransportRequest};
+    use sonine::transport::Quantity;
+    for (d, alphas) in [(3usize, vec![0.5, 0.7, 0.9, 1.0]), (2, vec![0.7, 0.9])] {
+        let mut req = TransportRequest::new(d, alphas);
+        req.kernel = Kernel::Maxwell;
+        req.cache = Cache::Memory;
+        let rep = transport_report(&req, &|| {}).unwrap();
+        for row in &rep.rows {
+            let cf = row.maxwell.as_ref().expect("closed forms in the row");
+            assert_eq!(cf.a2, row.a2);
+            for (q, want) in [
+                (Quantity::Kappa, cf.kappa_star.unwrap()),
+                (Quantity::Mu, cf.mu_star.unwrap()),
+                (Quantity::Eta, cf.eta_star),
+            ] {
+                let c = row.coefficient(q).unwrap();
+                let (x, e) = (c.value.unwrap(), c.error.unwrap());
+                assert!(
+                    (x - want).abs() <= e.max(1e-12 * want.abs()),
+                    "d = {d}, alpha = {}: {q:?} {x} +- {e} against {want}",
+                    row.alpha
+                );
+                assert!(
+                    e <= 1e-8 * want.abs().max(1.0),
+                    "d = {d}, alpha = {}: {q:?} bar {e}",
+                    row.alpha
+                );
+                assert_eq!(
+                    c.uncertainty.as_ref().unwrap().reference.unwrap().get(),
+                    0.0
+                );
+            }
+        }
+    }
+    let mut req = TransportRequest::new(3, vec![0.05]);
+    req.kernel = Kernel::Maxwell;
+    req.cache = Cache::Memory;
+    let rep = transport_report(&req, &|| {}).unwrap();
+    assert!(rep.rows[0].maxwell.as_ref().unwrap().kappa_star.is_none());
+    assert!(rep.rows[0]
+        .coefficient(Quantity::Kappa)
+        .unwrap()
+        .value
+        .is_none());
+    let e = "nope".parse::<Kernel>().unwrap_err().to_string();
+    assert!(
+        e.contains("hard-spheres") && e.contains("maxwell") && !e.contains('\n'),
+        "{e}"
+    );
+    let mut req = TransportRequest::new(3, vec![0.5]);
+    req.kernel = Kernel::Maxwell;
+    req.reference = "sonine1".parse().unwrap();
+    assert!(req
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("--model maxwell"));
+}

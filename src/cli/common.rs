@@ -266,6 +266,11 @@ pub fn reference_choice(s: &str) -> Result<sonine::report::reference::ReferenceC
     s.parse()
 }
 
+/// A collision model name (`hard-spheres`, `maxwell`).
+pub fn kernel(s: &str) -> Result<sonine::collision::Kernel> {
+    s.parse()
+}
+
 /// A basis choice: a convergence study (`auto`) or a fixed number of radial functions N.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BasisChoice {

@@ -57,6 +57,11 @@ pub struct TransportArgs {
     /// `moments:a2,a3,...`.
     #[arg(long, default_value = "best", value_parser = reference_choice)]
     reference: ReferenceChoice,
+    /// Collision model: `hard-spheres` (smooth inelastic hard spheres or disks) or `maxwell`
+    /// (the inelastic Maxwell model, linearised around its exact a2 and zeta0; its closed forms
+    /// are printed beside: an exact test of the pipeline, docs/theory.md section 13).
+    #[arg(long, default_value = "hard-spheres", value_parser = kernel)]
+    model: sonine::collision::Kernel,
     /// With a fixed --basis N and an exact engine: finite-time Green-Kubo curves on
     /// s = 0..s_max with n points, `s_max:n`.
     #[arg(long)]
@@ -126,6 +131,7 @@ fn request(a: &TransportArgs) -> Result<TransportRequest> {
         basis,
         quantities: a.quantities,
         reference: a.reference,
+        kernel: a.model,
         curves: a.curves.as_deref().map(parse_curves).transpose()?,
         reference_part: !a.no_reference_part,
         cache: if a.no_cache {
@@ -445,53 +451,57 @@ fn transport_table(a: &TransportArgs, rows: &[TransportRow]) -> String {
             );
         }
     }
-    // closed forms, only for the requested quantities
-    let f = |x: f64| format!("{:>8}", format::num(x, 5));
-    let mut head = format!("\n{:>6} ", "alpha");
-    if q.kappa {
-        head += &format!("|{:>8} {:>8} {:>8} {:>8} ", "kappa S1", "mS", "SE", "MFP");
-    }
-    if q.mu {
-        head += &format!("|{:>8} {:>8} {:>8} {:>8} ", "mu S1", "mS", "SE", "MFP");
-    }
-    if q.eta {
-        head += &format!("|{:>8} {:>8}", "eta S1", "mS");
-    }
-    let _ = writeln!(
-        s,
-        "\n# closed forms: S1 = first Sonine, mS = modified Sonine, SE = single eigenvalue \
-         (4.12)-(4.13),\n# MFP = mean free path (3.24)\n{}",
-        head.trim_end().trim_start_matches('\n')
-    );
-    for r in rows {
-        let ap = &r.approximations;
-        let mut line = format!("{:>6} ", format::csv_num(r.alpha));
+    if rows.iter().any(|r| r.maxwell.is_some()) {
+        maxwell_table(&mut s, rows);
+    } else {
+        // closed forms, only for the requested quantities
+        let f = |x: f64| format!("{:>8}", format::num(x, 5));
+        let mut head = format!("\n{:>6} ", "alpha");
         if q.kappa {
-            line += &format!(
-                "|{} {} {} {} ",
-                f(ap.first_sonine.kappa_star),
-                f(ap.modified_sonine.kappa_star),
-                f(ap.single_eigenvalue.kappa_star),
-                f(ap.mean_free_path.kappa_star)
-            );
+            head += &format!("|{:>8} {:>8} {:>8} {:>8} ", "kappa S1", "mS", "SE", "MFP");
         }
         if q.mu {
-            line += &format!(
-                "|{} {} {} {} ",
-                f(ap.first_sonine.mu_star),
-                f(ap.modified_sonine.mu_star),
-                f(ap.single_eigenvalue.mu_star),
-                f(ap.mean_free_path.mu_star)
-            );
+            head += &format!("|{:>8} {:>8} {:>8} {:>8} ", "mu S1", "mS", "SE", "MFP");
         }
         if q.eta {
-            line += &format!(
-                "|{} {}",
-                f(ap.first_sonine.eta_star),
-                f(ap.modified_sonine.eta_star)
-            );
+            head += &format!("|{:>8} {:>8}", "eta S1", "mS");
         }
-        let _ = writeln!(s, "{}", line.trim_end());
+        let _ = writeln!(
+            s,
+            "\n# closed forms: S1 = first Sonine, mS = modified Sonine, SE = single eigenvalue \
+             (4.12)-(4.13),\n# MFP = mean free path (3.24)\n{}",
+            head.trim_end().trim_start_matches('\n')
+        );
+        for r in rows {
+            let ap = &r.approximations;
+            let mut line = format!("{:>6} ", format::csv_num(r.alpha));
+            if q.kappa {
+                line += &format!(
+                    "|{} {} {} {} ",
+                    f(ap.first_sonine.kappa_star),
+                    f(ap.modified_sonine.kappa_star),
+                    f(ap.single_eigenvalue.kappa_star),
+                    f(ap.mean_free_path.kappa_star)
+                );
+            }
+            if q.mu {
+                line += &format!(
+                    "|{} {} {} {} ",
+                    f(ap.first_sonine.mu_star),
+                    f(ap.modified_sonine.mu_star),
+                    f(ap.single_eigenvalue.mu_star),
+                    f(ap.mean_free_path.mu_star)
+                );
+            }
+            if q.eta {
+                line += &format!(
+                    "|{} {}",
+                    f(ap.first_sonine.eta_star),
+                    f(ap.modified_sonine.eta_star)
+                );
+            }
+            let _ = writeln!(s, "{}", line.trim_end());
+        }
     }
     let notes: Vec<String> = rows
         .iter()
@@ -544,4 +554,35 @@ fn transport_table(a: &TransportArgs, rows: &[TransportRow]) -> String {
         }
     }
     s.trim_end().to_string()
+}
+
+/// The inelastic Maxwell model's closed forms (docs/theory.md section 13) under the table.
+fn maxwell_table(s: &mut String, rows: &[TransportRow]) {
+    use std::fmt::Write;
+    let f = |x: Option<f64>| match x {
+        Some(x) => format!("{:>13}", format::num(x, 10)),
+        None => format!("{:>13}", NO_VALUE),
+    };
+    let _ = writeln!(
+        s,
+        "\n# inelastic Maxwell model, exact closed forms (docs/theory.md section 13): the values above must equal them\n{:>6} {:>13} {:>13} {:>13} {:>13} {:>13}",
+        "alpha", "kappa*", "mu*", "eta*", "zeta0", "a2"
+    );
+    for r in rows {
+        if let Some(m) = &r.maxwell {
+            let _ = writeln!(
+                s,
+                "{:>6} {} {} {} {} {}",
+                format::csv_num(r.alpha),
+                f(m.kappa_star),
+                f(m.mu_star),
+                f(Some(m.eta_star)),
+                f(Some(m.zeta0)),
+                f(Some(m.a2))
+            );
+            if let Some(why) = &m.no_value_reason {
+                let _ = writeln!(s, "#   alpha = {}: {why}", format::csv_num(r.alpha));
+            }
+        }
+    }
 }

@@ -113,6 +113,58 @@ impl Interaction {
     }
 }
 
+/// The collision model a request names (`--model`): the kernel without its dimension-dependent
+/// constants ([`Kernel::interaction`] supplies them). A new kernel is one more variant here and
+/// in [`Interaction`] (docs/theory.md section 13).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Kernel {
+    /// Smooth inelastic hard spheres (disks), the default.
+    #[default]
+    HardSpheres,
+    /// The inelastic Maxwell model (collision rate independent of the relative speed).
+    Maxwell,
+}
+
+impl Kernel {
+    /// Every kernel, in the order the error message lists them.
+    pub const ALL: [Kernel; 2] = [Kernel::HardSpheres, Kernel::Maxwell];
+
+    /// Name on the command line (`hard-spheres`, `maxwell`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Kernel::HardSpheres => "hard-spheres",
+            Kernel::Maxwell => "maxwell",
+        }
+    }
+
+    /// The interaction in dimension d ([`Interaction::maxwell`] for the Maxwell model).
+    ///
+    /// Errors: invalid d.
+    pub fn interaction(&self, d: usize) -> Result<Interaction> {
+        match self {
+            Kernel::HardSpheres => Ok(Interaction::HardSpheres),
+            Kernel::Maxwell => Interaction::maxwell(d),
+        }
+    }
+}
+
+impl std::str::FromStr for Kernel {
+    type Err = SonineError;
+    fn from_str(s: &str) -> Result<Self> {
+        Kernel::ALL
+            .into_iter()
+            .find(|k| k.name() == s.trim())
+            .ok_or_else(|| {
+                let names: Vec<&str> = Kernel::ALL.iter().map(Kernel::name).collect();
+                SonineError::InvalidParameter(format!(
+                    "unknown model `{s}` (models: {})",
+                    names.join(", ")
+                ))
+            })
+    }
+}
+
 /// Highest Sonine index of chi the engines accept.
 pub const MAX_CHI_INDEX: usize = 16;
 

@@ -112,6 +112,9 @@ pub struct TransportRequest {
     pub cache: Cache,
     /// The engine.
     pub engine: EngineSpec,
+    /// The collision model (hard spheres by default; the inelastic Maxwell model is an exact
+    /// test of the pipeline: docs/theory.md section 13).
+    pub kernel: crate::collision::Kernel,
 }
 
 impl TransportRequest {
@@ -128,6 +131,7 @@ impl TransportRequest {
             reference_part: true,
             cache: default_cache(),
             engine: EngineSpec::Gauss,
+            kernel: crate::collision::Kernel::HardSpheres,
         }
     }
 
@@ -143,6 +147,14 @@ impl TransportRequest {
         }
         if self.quantities.is_empty() {
             return bad("no quantity requested");
+        }
+        if self.kernel == crate::collision::Kernel::Maxwell {
+            if matches!(self.engine, EngineSpec::MonteCarlo { .. }) {
+                return bad("--model maxwell needs the exact Gauss engine");
+            }
+            if self.reference != ReferenceChoice::Best {
+                return bad("--model maxwell linearises around its exact a2 and zeta0 (docs/theory.md section 13): leave --reference at its default");
+            }
         }
         match (&self.basis, self.engine) {
             (Basis::Auto(_), EngineSpec::MonteCarlo { .. }) => {
@@ -294,6 +306,10 @@ pub struct TransportRow {
     pub galerkin: Option<BTreeMap<Quantity, Option<f64>>>,
     /// The truncation verdicts (docs/verdicts.md): the study's bars alone.
     pub verdict: BTreeMap<Quantity, Verdict>,
+    /// With the inelastic Maxwell model: its exact closed forms (docs/theory.md section 13),
+    /// which the spectral values must equal; absent for hard spheres.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub maxwell: Option<crate::references::maxwell::MaxwellClosedForms>,
     /// The weakest label.
     pub status: Status,
     /// The reasons of the labels that are not `converged`.
@@ -470,6 +486,7 @@ fn row(c: Computed) -> Result<TransportRow> {
                 .collect()
         }),
         verdict: c.verdicts.iter().map(|v| (v.quantity, v.clone())).collect(),
+        maxwell: None,
         status,
         reason: (status != Status::Converged).then(|| reasons.join("; ")),
         studied: c.study.as_ref().map(|st| {
@@ -497,6 +514,14 @@ fn reference_checks(
     pool: &mut ComponentPool,
     engine: &dyn CollisionEngine,
 ) -> Result<(Option<Vec<ReferencePart>>, Option<TemperatureCheck>)> {
+    if req.kernel == crate::collision::Kernel::Maxwell {
+        // exact reference, and the l = 0 block lacks the T^(1/2) term of nu (docs/theory.md
+        // section 13), so the temperature check does not apply
+        let parts = req
+            .reference_part
+            .then(|| reference::exact_parts(verdicts, reference::MAXWELL_EXACT));
+        return Ok((parts, None));
+    }
     let parts = if req.reference_part {
         Some(reference::reference_parts(
             chosen, vars, verdicts, pool, engine,
@@ -510,6 +535,9 @@ fn reference_checks(
 
 /// The reference and the variants its part needs, at one alpha (validated before any assembly).
 fn references_at(req: &TransportRequest, alpha: f64) -> Result<(Chosen, Vec<Variant>)> {
+    if req.kernel == crate::collision::Kernel::Maxwell {
+        return Ok((reference::maxwell(req.d, alpha)?, Vec::new()));
+    }
     let chosen = reference::choose(&req.reference, req.d, alpha)?;
     if !req.reference_part {
         return Ok((chosen, Vec::new()));
@@ -539,7 +567,8 @@ pub fn transport_report(
         .par_iter()
         .map(|&a| references_at(req, a))
         .collect::<Result<_>>()?;
-    let gauss = crate::collision::gauss::GaussEngine::default();
+    let gauss =
+        crate::collision::gauss::GaussEngine::with_interaction(req.kernel.interaction(req.d)?);
     let q = req.quantities;
     let failures = |v: &[Variant]| -> Vec<Variant> {
         v.iter().filter(|x| x.state.is_none()).cloned().collect()
@@ -690,5 +719,11 @@ pub fn transport_report(
                 .collect::<Result<_>>()?
         }
     };
+    let mut rows = rows;
+    if req.kernel == crate::collision::Kernel::Maxwell {
+        for r in &mut rows {
+            r.maxwell = Some(crate::references::maxwell::maxwell(r.dim, r.alpha)?);
+        }
+    }
     Ok(TransportReport { rows })
 }

@@ -214,6 +214,47 @@ pub fn choose(choice: &ReferenceChoice, d: usize, alpha: f64) -> Result<Chosen> 
     }
 }
 
+/// Why the inelastic Maxwell model's reference part is zero.
+pub const MAXWELL_EXACT: &str = "exact: the inelastic Maxwell model's blocks are triangular in the Sonine basis, so kappa*, mu*, eta* see the reference only through a2, which is exact (docs/theory.md section 13)";
+
+/// The inelastic Maxwell model's reference at (d, alpha): chi = M (1 + a2 S2) with its exact a2
+/// and zeta0 ([`crate::references::maxwell::maxwell`]), shown as `moments:a2`.
+///
+/// Errors: invalid d or alpha.
+pub fn maxwell(d: usize, alpha: f64) -> Result<Chosen> {
+    let cf = crate::references::maxwell::maxwell(d, alpha)?;
+    Ok(Chosen {
+        spec: moments_spec(&[cf.a2]),
+        state: ReferenceState::custom(d, alpha, vec![cf.a2], cf.zeta0)?,
+        default: true,
+        why: "inelastic Maxwell model: the exact a2 and zeta0".to_string(),
+        moments_err: None,
+    })
+}
+
+/// A reference part that is exactly zero (an exact reference), for every verdict with a value.
+pub fn exact_parts(verdicts: &[Verdict], note: &str) -> Vec<ReferencePart> {
+    verdicts
+        .iter()
+        .filter_map(|v| {
+            let (Some(x), Some(theta), Some([_, n])) = (v.value, v.theta, v.window) else {
+                return None;
+            };
+            Some(ReferencePart {
+                quantity: v.quantity,
+                theta,
+                basis: n,
+                value: Some(x),
+                values: Vec::new(),
+                bound: Some(0.0),
+                statistical: None,
+                missing: None,
+                note: note.to_string(),
+            })
+        })
+        .collect()
+}
+
 /// What a variant reference state is for in the reference part.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
