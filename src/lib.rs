@@ -45,6 +45,7 @@ pub mod dsmc;
 pub mod error;
 pub mod estimate;
 pub mod hcs;
+pub mod hcs_radial;
 pub mod hcs_moments;
 pub mod model;
 pub mod modes;
