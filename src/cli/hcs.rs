@@ -24,6 +24,132 @@ pub struct HcsArgs {
     /// JSON output.
     #[arg(long)]
     json: bool,
+    /// Method: `sonine` (the K-term Galerkin HCS and its study in K) or `radial` (the cooling
+    /// state without Sonine truncation, docs/theory.md section 2.1: zeta0, a_2..a_K for
+    /// K = --terms <= 20, the tail, with grid-convergence bars).
+    #[arg(long, default_value = "sonine", value_parser = ["sonine", "radial"])]
+    method: String,
+    /// radial: basis size N of the fine grid (the bars come from N - 4).
+    #[arg(long, default_value_t = sonine::hcs_radial::RadialGrid::DEFAULT.basis)]
+    radial_basis: usize,
+    /// radial: quadrature order n of the pair integral on the fine grid (the bars from n - 8).
+    #[arg(long, default_value_t = sonine::hcs_radial::RadialGrid::DEFAULT.nodes)]
+    radial_nodes: usize,
+    /// radial: relative tolerance of the bars; a bar above it flags the verdict.
+    #[arg(long, default_value_t = sonine::hcs_radial::DEFAULT_TOLERANCE)]
+    tolerance: f64,
+    /// radial: print chi(c) at c = 0, step, 2 step, ... up to --chi-max (this step).
+    #[arg(long)]
+    chi: Option<f64>,
+    /// radial: largest c of the --chi table.
+    #[arg(long, default_value_t = 8.0)]
+    chi_max: f64,
+}
+
+#[derive(Serialize)]
+struct RadialOut {
+    #[serde(flatten)]
+    study: sonine::hcs_radial::RadialStudy,
+    /// (c, chi(c)) when --chi is given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    chi: Option<Vec<(f64, f64)>>,
+}
+
+fn run_radial(a: &HcsArgs) -> Result<String> {
+    let grid = sonine::hcs_radial::RadialGrid {
+        basis: a.radial_basis,
+        nodes: a.radial_nodes,
+    };
+    let st = sonine::hcs_radial::study(a.dim, a.alpha, a.terms, grid, a.tolerance)?;
+    let chi = match a.chi {
+        None => None,
+        Some(h) => {
+            if !(h.is_finite() && h > 0.0 && a.chi_max.is_finite() && a.chi_max >= 0.0) {
+                return Err(sonine::SonineError::InvalidParameter(format!(
+                    "--chi needs a positive step and a finite --chi-max >= 0, got {h}, {}",
+                    a.chi_max
+                )));
+            }
+            let n = (a.chi_max / h + 1e-9).floor() as usize;
+            Some(
+                (0..=n.min(100_000))
+                    .map(|i| {
+                        let c = i as f64 * h;
+                        (c, st.state.chi(c))
+                    })
+                    .collect(),
+            )
+        }
+    };
+    let out = RadialOut { study: st, chi };
+    if a.json {
+        return to_json(&out);
+    }
+    use std::fmt::Write;
+    let st = &out.study;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# radial HCS: d = {}, alpha = {}, grid N = {}, n = {} (bars from N = {}, n = {}), envelope slope {}",
+        st.d,
+        st.alpha,
+        st.grid.basis,
+        st.grid.nodes,
+        st.coarse.basis,
+        st.coarse.nodes,
+        st.envelope_slope
+            .map_or("infinite (Maxwellian)".to_string(), |x| format::num(x, 6))
+    );
+    let row = |s: &mut String, name: &str, v: &sonine::hcs_radial::RadialValue| {
+        let _ = writeln!(
+            s,
+            "{name:<6} = {:>16} +- {}",
+            format::num(v.value, 10),
+            format::num(v.error, 2)
+        );
+    };
+    row(&mut s, "zeta0", &st.zeta0);
+    for (i, v) in st.a.iter().enumerate() {
+        row(&mut s, &format!("a_{}", i + 2), v);
+    }
+    match st.tail.asymptotic {
+        Some(x) => {
+            let _ = writeln!(s, "tail: chi ~ exp(-A c), A = 2 b_d/zeta0 = {}", format::num(x, 6));
+        }
+        None => {
+            let _ = writeln!(s, "tail: Gaussian (alpha = 1)");
+        }
+    }
+    for (c, v) in &st.tail.local {
+        let _ = writeln!(
+            s,
+            "  local slope -d ln chi/dc at c = {c}: {} +- {}",
+            format::num(v.value, 6),
+            format::num(v.error, 2)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "verdict: {} (relative tolerance {}{})",
+        st.verdict.status,
+        format::num(st.verdict.tolerance, 2),
+        if st.verdict.flagged.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; bars above it: {}: refine the grid (--radial-basis, --radial-nodes)",
+                st.verdict.flagged.join(", ")
+            )
+        }
+    );
+    if let Some(chi) = &out.chi {
+        let _ = writeln!(s, "
+{:>8}  {:>22}", "c", "chi(c)");
+        for (c, x) in chi {
+            let _ = writeln!(s, "{:>8}  {:>22}", format::num(*c, 6), format!("{x:.12e}"));
+        }
+    }
+    Ok(s.trim_end().to_string())
 }
 
 #[derive(Serialize)]
@@ -47,6 +173,9 @@ struct FirstSonineOut {
 }
 
 pub fn run_hcs(a: &HcsArgs) -> Result<String> {
+    if a.method == "radial" {
+        return run_radial(a);
+    }
     let st = sonine::hcs::study(a.dim, a.alpha, a.terms, a.theta)?;
     let fs = FirstSonineOut {
         a2: sonine::model::reference::a2_first_sonine(a.dim, a.alpha)?,
