@@ -399,6 +399,23 @@ fn moments_reference(d: usize, alpha: f64, a: &[f64]) -> Result<ReferenceState> 
     ReferenceState::custom(d, alpha, a.to_vec(), zeta0)
 }
 
+/// The reference state radial:K: the exact a_2..a_K and zeta0 of the radial cooling state on
+/// the default grid ([`crate::hcs_radial::cached`]).
+fn radial_reference(d: usize, alpha: f64, terms: usize) -> Result<ReferenceState> {
+    let st = crate::hcs_radial::cached(d, alpha)?;
+    let a = (2..=terms)
+        .map(|k| st.sonine(k))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(ReferenceState {
+        d,
+        alpha,
+        a,
+        zeta0: st.zeta0,
+        theta: 1.0,
+        kind: ReferenceKind::Radial { terms },
+    })
+}
+
 /// The reference state a [`ReferenceSpec`] names at (d, alpha): the seed's first-Sonine chi, the
 /// self-consistent HCS with K Sonine terms at theta = 1 ([`self_consistent_reference`]), or the
 /// state of given Sonine coefficients with its exact cooling rate (`moments:`; validated by
@@ -412,5 +429,6 @@ pub fn reference_state(spec: &ReferenceSpec, d: usize, alpha: f64) -> Result<Ref
         ReferenceSpec::FirstSonine => ReferenceState::first_sonine(d, alpha),
         ReferenceSpec::Hcs { terms } => self_consistent_reference(d, alpha, terms, 1.0),
         ReferenceSpec::Moments { a, len } => moments_reference(d, alpha, &a[..len]),
+        ReferenceSpec::Radial { terms } => radial_reference(d, alpha, terms),
     }
 }

@@ -57,7 +57,7 @@ use faer::{Accum, Mat, Par};
 /// Largest basis size N of the radial expansion.
 pub const MAX_BASIS: usize = 40;
 /// Largest Sonine index K whose coefficient a_K is reported.
-pub const MAX_SONINE: usize = 20;
+pub const MAX_SONINE: usize = crate::model::reference::MAX_RADIAL_TERMS;
 /// Smallest basis size N (b_0, b_1 are fixed by the normalisation; N = 3 has one unknown).
 pub const MIN_BASIS: usize = 4;
 
@@ -301,7 +301,9 @@ impl Problem {
         // 1D rule: polynomials up to degree N + MAX_SONINE in x
         let deg1 = 2.0 * (n + MAX_SONINE + 2) as f64 + df - 1.0;
         let cmax = cutoff(env, deg1);
-        let (c1d, w1d) = composite(cmax, 0.5, |c| sphere * c.powi(d as i32 - 1) * (-env.h(c)).exp())?;
+        let (c1d, w1d) = composite(cmax, 0.5, |c| {
+            sphere * c.powi(d as i32 - 1) * (-env.h(c)).exp()
+        })?;
         let x1d: Vec<f64> = c1d.iter().map(|c| c * c).collect();
         let (a, b) = stieltjes(&x1d, &w1d, n)?;
         let poly = Orthonormal::new(a, &b);
@@ -671,9 +673,7 @@ pub fn solve_with_envelope(
     let a2 = crate::model::reference::a2_first_sonine(d, alpha)?;
     let mut b = pb.project_first_sonine(a2);
     // the normalisation fixes b_0, b_1 (q_0, q_1 span 1 and c^2)
-    let m0: Vec<f64> = (0..n)
-        .map(|k| pb.integrate(&unit(n, k), |_| 1.0))
-        .collect();
+    let m0: Vec<f64> = (0..n).map(|k| pb.integrate(&unit(n, k), |_| 1.0)).collect();
     let m1: Vec<f64> = (0..n)
         .map(|k| pb.integrate(&unit(n, k), |c| c * c))
         .collect();
@@ -703,8 +703,7 @@ pub fn solve_with_envelope(
         for i in 2..n {
             for mm in 2..n {
                 let dz = 2.0 * jf[(1, mm)] / g1 + 2.0 * f[1] * pb.drift[1][mm] / (g1 * g1);
-                jac[(i - 2, mm - 2)] =
-                    0.5 * dz * g[i] - 0.5 * z * pb.drift[i][mm] - jf[(i, mm)];
+                jac[(i - 2, mm - 2)] = 0.5 * dz * g[i] - 0.5 * z * pb.drift[i][mm] - jf[(i, mm)];
             }
         }
         let rhs = Mat::<f64>::from_fn(m, 1, |i, _| -r[i]);
@@ -752,7 +751,14 @@ pub fn solve_with_envelope(
         residual: res,
         iterations: it,
         poly: pb.poly.clone(),
-        rule: (pb.c1d.clone(), pb.w1d.iter().zip(&pb.c1d).map(|(w, c)| w * pb.env.h(*c).exp()).collect()),
+        rule: (
+            pb.c1d.clone(),
+            pb.w1d
+                .iter()
+                .zip(&pb.c1d)
+                .map(|(w, c)| w * pb.env.h(*c).exp())
+                .collect(),
+        ),
     })
 }
 
@@ -904,69 +910,31 @@ pub fn study(
     })
 }
 
+/// The radial state on [`RadialGrid::DEFAULT`] at (d, alpha), solved once per process and kept
+/// (the `radial:K` references of every K and their neighbours share it).
+///
+/// Errors: as [`solve`].
+pub fn cached(d: usize, alpha: f64) -> Result<std::sync::Arc<RadialState>> {
+    use std::collections::HashMap;
+    use std::sync::{Arc, Mutex, OnceLock};
+    type Cache = Mutex<HashMap<(usize, u64), Arc<RadialState>>>;
+    static CACHE: OnceLock<Cache> = OnceLock::new();
+    let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
+    let key = (d, alpha.to_bits());
+    if let Some(s) = cache.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
+        return Ok(s.clone());
+    }
+    let s = Arc::new(solve(d, alpha, RadialGrid::DEFAULT)?);
+    let mut map = cache.lock().unwrap_or_else(|e| e.into_inner());
+    if map.len() > 256 {
+        map.clear();
+    }
+    map.insert(key, s.clone());
+    Ok(s)
+}
+
 fn unit(n: usize, k: usize) -> Vec<f64> {
     let mut v = vec![0.0; n];
     v[k] = 1.0;
     v
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn hcs_radial_probe() {
-        let cases: Vec<(usize, f64)> = std::env::var("PROBE")
-            .unwrap_or("3:0.5".into())
-            .split(',')
-            .map(|x| {
-                let mut it = x.split(':');
-                (it.next().unwrap().parse().unwrap(), it.next().unwrap().parse().unwrap())
-            })
-            .collect();
-        let grids: Vec<RadialGrid> = std::env::var("GRIDS")
-            .unwrap_or("12:32,16:40,20:48".into())
-            .split(',')
-            .map(|x| {
-                let mut it = x.split(':');
-                RadialGrid {
-                    basis: it.next().unwrap().parse().unwrap(),
-                    nodes: it.next().unwrap().parse().unwrap(),
-                }
-            })
-            .collect();
-        let scale: f64 = std::env::var("AW").map_or(1.0, |x| x.parse().unwrap());
-        for &(d, alpha) in &cases {
-            for &grid in &grids {
-                let t = std::time::Instant::now();
-                let aw = default_envelope(d, alpha).unwrap() * scale;
-                let s = solve_with_envelope(d, alpha, grid, aw).unwrap();
-                let a: Vec<f64> = (2..=6).map(|k| s.sonine(k).unwrap()).collect();
-                if let Ok(m) = crate::hcs_moments::measured_moments(d, alpha) {
-                    let z: Vec<String> = (0..5)
-                        .map(|k| format!("{:+.1}", (a[k] - m.a[k]) / m.err[k]))
-                        .collect();
-                    eprintln!(
-                        "   dsmc zeta0={:.6}+-{:.1e} ({:+.1}) a2={:.6}+-{:.1e} sig: {:?}",
-                        m.zeta0,
-                        m.zeta0_err,
-                        (s.zeta0 - m.zeta0) / m.zeta0_err.max(1e-300),
-                        m.a[0],
-                        m.err[0],
-                        z
-                    );
-                }
-                eprintln!(
-                    "d={d} alpha={alpha} N={} n={}: zeta0={:.8} a={:?} it={} res={:.1e} {:?}",
-                    grid.basis,
-                    grid.nodes,
-                    s.zeta0,
-                    a.iter().map(|x| format!("{x:.7}")).collect::<Vec<_>>(),
-                    s.iterations,
-                    s.residual,
-                    t.elapsed()
-                );
-            }
-        }
-    }
 }

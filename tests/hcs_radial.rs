@@ -17,7 +17,11 @@ fn study(d: usize, alpha: f64, k: usize) -> RadialStudy {
 fn elastic_limit_is_the_maxwellian() {
     for d in [2, 3] {
         let s = study(d, 1.0, 19);
-        assert!(s.zeta0.value.abs() < 1e-14, "d = {d}: zeta0 = {}", s.zeta0.value);
+        assert!(
+            s.zeta0.value.abs() < 1e-14,
+            "d = {d}: zeta0 = {}",
+            s.zeta0.value
+        );
         for (i, a) in s.a.iter().enumerate() {
             assert!(a.value.abs() < 1e-13, "d = {d}: a{} = {}", i + 2, a.value);
         }
@@ -25,7 +29,10 @@ fn elastic_limit_is_the_maxwellian() {
         for c in [0.0_f64, 0.5, 1.0, 2.0, 3.0] {
             let m = m0 * (-c * c).exp();
             let chi = s.state.chi(c);
-            assert!(((chi - m) / m).abs() < 1e-12, "d = {d}, c = {c}: {chi} vs {m}");
+            assert!(
+                ((chi - m) / m).abs() < 1e-12,
+                "d = {d}, c = {c}: {chi} vs {m}"
+            );
         }
         assert_eq!(s.verdict.status, "converged");
         assert!(s.tail.asymptotic.is_none());
@@ -54,14 +61,20 @@ fn zeta0_and_moments_agree_with_the_dsmc_table() {
                 "d = {d}, alpha = {alpha}: zeta0 {:.6} +- {:.1e} vs DSMC {:.6} +- {:.1e} ({z:+.2} sigma)",
                 s.zeta0.value, s.zeta0.error, m.zeta0, m.zeta0_err
             );
-            assert!(z.abs() < 3.5, "d = {d}, alpha = {alpha}: zeta0 {z:+.2} sigma");
+            assert!(
+                z.abs() < 3.5,
+                "d = {d}, alpha = {alpha}: zeta0 {z:+.2} sigma"
+            );
             worst = worst.max(z.abs());
             for k in 2..=6 {
                 let r = s.a[k - 2];
                 let (mut v, mut e) = (m.a[k - 2], m.err[k - 2]);
                 if d == 2 && alpha == 0.5 && k == 2 {
                     let node = (r.value - v) / e.hypot(r.error);
-                    assert!(node < -4.0, "the d = 2, alpha = 0.5 a2 node: {node:+.2} sigma");
+                    assert!(
+                        node < -4.0,
+                        "the d = 2, alpha = 0.5 a2 node: {node:+.2} sigma"
+                    );
                     (v, e) = leave_one_out_a2_d2_half();
                 }
                 let z = (r.value - v) / e.hypot(r.error);
@@ -69,7 +82,10 @@ fn zeta0_and_moments_agree_with_the_dsmc_table() {
                     "   a{k} {:.7} +- {:.1e} vs DSMC {:.7} +- {:.1e} ({z:+.2} sigma)",
                     r.value, r.error, v, e
                 );
-                assert!(z.abs() < 3.5, "d = {d}, alpha = {alpha}: a{k} {z:+.2} sigma");
+                assert!(
+                    z.abs() < 3.5,
+                    "d = {d}, alpha = {alpha}: a{k} {z:+.2} sigma"
+                );
                 worst = worst.max(z.abs());
             }
         }
@@ -184,9 +200,13 @@ fn the_moments_do_not_depend_on_the_envelope() {
         let s = study(d, alpha, 6);
         let a_w = s.envelope_slope.unwrap();
         for f in [1.2 / 1.5, 1.8 / 1.5] {
-            let t = hcs_radial::solve_with_envelope(d, alpha, RadialGrid::DEFAULT, f * a_w).unwrap();
+            let t =
+                hcs_radial::solve_with_envelope(d, alpha, RadialGrid::DEFAULT, f * a_w).unwrap();
             let dz = (t.zeta0 - s.zeta0.value).abs();
-            assert!(dz <= 3.0 * s.zeta0.error + 1e-9, "d = {d}: zeta0 moved {dz:e}");
+            assert!(
+                dz <= 3.0 * s.zeta0.error + 1e-9,
+                "d = {d}: zeta0 moved {dz:e}"
+            );
             for k in 2..=6 {
                 let r = s.a[k - 2];
                 let x = t.sonine(k).unwrap();
@@ -209,12 +229,19 @@ fn bad_input_and_coarse_grids() {
     let e = hcs_radial::study(3, 0.5, 24, RadialGrid::DEFAULT, 1e-3).unwrap_err();
     let msg = e.to_string();
     assert!(msg.contains("2..=20") && !msg.contains('\n'), "{msg}");
-    let small = RadialGrid { basis: 8, nodes: 16 };
+    let small = RadialGrid {
+        basis: 8,
+        nodes: 16,
+    };
     let e = hcs_radial::study(3, 0.5, 8, small, 1e-3).unwrap_err();
     assert!(e.to_string().contains("2..=7"), "{e}");
     let s = hcs_radial::study(2, 0.1, 6, small, 1e-4).unwrap();
     assert_eq!(s.verdict.status, "flagged");
-    assert!(s.verdict.flagged.iter().any(|q| q == "a2"), "{:?}", s.verdict);
+    assert!(
+        s.verdict.flagged.iter().any(|q| q == "a2"),
+        "{:?}",
+        s.verdict
+    );
     assert!(matches!(
         hcs_radial::study(4, 0.5, 6, RadialGrid::DEFAULT, 1e-3),
         Err(SonineError::InvalidDimension(4))
@@ -223,7 +250,74 @@ fn bad_input_and_coarse_grids() {
         hcs_radial::study(3, 0.0, 6, RadialGrid::DEFAULT, 1e-3),
         Err(SonineError::InvalidAlpha(_))
     ));
-    assert!(hcs_radial::study(3, 0.5, 6, RadialGrid { basis: 99, nodes: 40 }, 1e-3).is_err());
+    assert!(hcs_radial::study(
+        3,
+        0.5,
+        6,
+        RadialGrid {
+            basis: 99,
+            nodes: 40
+        },
+        1e-3
+    )
+    .is_err());
     assert!(hcs_radial::study(3, 0.5, 6, RadialGrid::DEFAULT, f64::NAN).is_err());
     assert!(hcs_radial::solve_with_envelope(3, 0.5, RadialGrid::DEFAULT, -1.0).is_err());
+}
+
+/// `radial:K` parses and prints back, K is limited to 2..=20 (one-line error), and no positivity
+/// check applies (the truncated series of exact moments may be negative at large c; the blocks
+/// see chi only through its moments).
+#[test]
+fn radial_reference_spec() {
+    use sonine::model::reference::{chihat_is_positive, ReferenceSpec};
+    let s: ReferenceSpec = "radial:6".parse().unwrap();
+    assert_eq!(s, ReferenceSpec::Radial { terms: 6 });
+    assert_eq!(s.to_string(), "radial:6");
+    for bad in ["radial:1", "radial:21", "radial:x", "radial:"] {
+        let e = bad.parse::<ReferenceSpec>().unwrap_err().to_string();
+        assert!(!e.contains('\n'), "{e}");
+    }
+    // alpha = 0.9, d = 3: a_2 = -0.0158 < 0, so M (1 + a_2 S_2) -> -infinity (S_2 ~ x^2/2): the
+    // moments: reference with that a_2 is refused, radial:2 is built all the same
+    let st = sonine::hcs::reference_state(&ReferenceSpec::Radial { terms: 2 }, 3, 0.9).unwrap();
+    assert!(!chihat_is_positive(3, &st.a));
+    let m: ReferenceSpec = format!("moments:{}", st.a[0]).parse().unwrap();
+    assert!(m.validate(3).is_err());
+    let r = study(3, 0.9, 2);
+    for (x, y) in st.a.iter().zip(&r.a) {
+        assert_eq!(*x, y.value);
+    }
+    assert_eq!(st.zeta0, r.zeta0.value);
+}
+
+/// Where the Sonine HCS settles (d = 3, alpha = 0.8) the radial:6 reference gives the same
+/// kappa*, mu*, eta* as hcs:6 within the combined bars, and its reference part comes from its
+/// neighbours radial:5 and radial:7.
+#[test]
+fn radial_reference_agrees_with_hcs_where_it_settles() {
+    use sonine::report::reference::Role;
+    use sonine::report::{transport_report, Cache, TransportRequest};
+    use sonine::transport::Quantity;
+    let report = |r: &str| {
+        let mut q = TransportRequest::new(3, vec![0.8]);
+        q.reference = r.parse().unwrap();
+        q.cache = Cache::Memory;
+        transport_report(&q, &|| {}).unwrap()
+    };
+    let (a, b) = (report("radial:6"), report("hcs:6"));
+    for q in [Quantity::Kappa, Quantity::Mu, Quantity::Eta] {
+        let (x, y) = (
+            a.rows[0].coefficient(q).unwrap(),
+            b.rows[0].coefficient(q).unwrap(),
+        );
+        let (vx, vy) = (x.value.unwrap(), y.value.unwrap());
+        let (ex, ey) = (x.error.unwrap(), y.error.unwrap());
+        eprintln!("{q}: radial:6 {vx} +- {ex:e}, hcs:6 {vy} +- {ey:e}");
+        assert!((vx - vy).abs() <= ex + ey, "{q}: {vx} vs {vy}");
+        let part = &a.rows[0].reference_part.as_ref().unwrap()[&q];
+        let names: Vec<&str> = part.values.iter().map(|v| v.reference.as_str()).collect();
+        assert_eq!(names, ["radial:5", "radial:7"], "{q}");
+        assert!(part.values.iter().all(|v| v.role == Role::Neighbour));
+    }
 }

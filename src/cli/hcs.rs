@@ -114,7 +114,11 @@ fn run_radial(a: &HcsArgs) -> Result<String> {
     }
     match st.tail.asymptotic {
         Some(x) => {
-            let _ = writeln!(s, "tail: chi ~ exp(-A c), A = 2 b_d/zeta0 = {}", format::num(x, 6));
+            let _ = writeln!(
+                s,
+                "tail: chi ~ exp(-A c), A = 2 b_d/zeta0 = {}",
+                format::num(x, 6)
+            );
         }
         None => {
             let _ = writeln!(s, "tail: Gaussian (alpha = 1)");
@@ -143,8 +147,12 @@ fn run_radial(a: &HcsArgs) -> Result<String> {
         }
     );
     if let Some(chi) = &out.chi {
-        let _ = writeln!(s, "
-{:>8}  {:>22}", "c", "chi(c)");
+        let _ = writeln!(
+            s,
+            "
+{:>8}  {:>22}",
+            "c", "chi(c)"
+        );
         for (c, x) in chi {
             let _ = writeln!(s, "{:>8}  {:>22}", format::num(*c, 6), format!("{x:.12e}"));
         }

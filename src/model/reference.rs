@@ -66,6 +66,12 @@ pub enum ReferenceKind {
     },
     /// User-supplied coefficients and cooling rate.
     Custom,
+    /// The exact Sonine coefficients a_2..a_K and cooling rate of the radial cooling state
+    /// (`crate::hcs_radial`), truncated at K.
+    Radial {
+        /// Number of Sonine terms K (a_2..a_K).
+        terms: usize,
+    },
 }
 
 /// A reference state (docs/theory.md, section 2)
@@ -225,6 +231,9 @@ impl ReferenceState {
 /// Largest number of measured Sonine coefficients a_2, a_3, ... of a `moments:` reference.
 pub const MAX_MOMENTS: usize = 6;
 
+/// Largest K of a `radial:K` reference (a_2..a_K of the radial cooling state).
+pub const MAX_RADIAL_TERMS: usize = 20;
+
 /// Whether chihat(x) = 1 + sum_(k >= 2) a_k S_k(x) (`a[0]` = a_2) is positive for every x = c^2 >= 0
 /// (dimension d), so that chi = M chihat is a distribution: the leading coefficient
 /// (-1)^K a_K / K! of the highest non-zero a_K must be positive (chihat -> +inf), and chihat is
@@ -265,6 +274,14 @@ pub enum ReferenceSpec {
         /// Number of Sonine terms K.
         terms: usize,
     },
+    /// chi = M (1 + sum_(k<=K) a_k S_k) with the exact Sonine coefficients a_2..a_K of the radial
+    /// cooling state (`crate::hcs_radial`, no Sonine truncation in the state itself) and its
+    /// exact zeta0. The truncated series need not be positive: the Galerkin blocks see chi only
+    /// through its moments, which are exact up to order K, so positivity is not checked.
+    Radial {
+        /// Number of Sonine terms K (2..=[`MAX_RADIAL_TERMS`]).
+        terms: usize,
+    },
     /// chi = M (1 + sum_k a_k S_k) with given (measured) a_2, ..., a_(len+1); its cooling rate
     /// zeta0 = -(2/d) int c^2 J[chi, chi] is computed exactly for that chi (`hcs::reference_state`).
     Moments {
@@ -280,6 +297,13 @@ impl ReferenceSpec {
     /// needs finite coefficients and a positive distribution ([`chihat_is_positive`]).
     pub fn validate(&self, d: usize) -> Result<()> {
         check_dim(d)?;
+        if let ReferenceSpec::Radial { terms } = self {
+            if !(2..=MAX_RADIAL_TERMS).contains(terms) {
+                return Err(SonineError::InvalidParameter(format!(
+                    "reference `{self}`: K must be in 2..={MAX_RADIAL_TERMS}"
+                )));
+            }
+        }
         if let ReferenceSpec::Moments { a, len } = self {
             let a = &a[..*len];
             if a.iter().any(|x| !x.is_finite()) {
@@ -302,6 +326,7 @@ impl std::fmt::Display for ReferenceSpec {
         match self {
             ReferenceSpec::FirstSonine => f.write_str("sonine1"),
             ReferenceSpec::Hcs { terms } => write!(f, "hcs:{terms}"),
+            ReferenceSpec::Radial { terms } => write!(f, "radial:{terms}"),
             ReferenceSpec::Moments { a, len } => {
                 let v: Vec<String> = a[..*len].iter().map(|x| x.to_string()).collect();
                 write!(f, "moments:{}", v.join(","))
@@ -322,6 +347,17 @@ impl std::str::FromStr for ReferenceSpec {
                 SonineError::InvalidParameter(format!("reference `{s}`: K must be an integer"))
             })?;
             return Ok(ReferenceSpec::Hcs { terms });
+        }
+        if let Some(k) = s.strip_prefix("radial:") {
+            let terms: usize = k.trim().parse().map_err(|_| {
+                SonineError::InvalidParameter(format!("reference `{s}`: K must be an integer"))
+            })?;
+            if !(2..=MAX_RADIAL_TERMS).contains(&terms) {
+                return Err(SonineError::InvalidParameter(format!(
+                    "reference `{s}`: K must be in 2..={MAX_RADIAL_TERMS}"
+                )));
+            }
+            return Ok(ReferenceSpec::Radial { terms });
         }
         if let Some(list) = s.strip_prefix("moments:") {
             let vals: Vec<f64> = list
@@ -348,7 +384,7 @@ impl std::str::FromStr for ReferenceSpec {
             return Ok(ReferenceSpec::Moments { a, len: vals.len() });
         }
         Err(SonineError::InvalidParameter(format!(
-            "unknown reference `{s}` (use sonine1, hcs:K or moments:a2,a3,...)"
+            "unknown reference `{s}` (use sonine1, hcs:K, radial:K or moments:a2,a3,...)"
         )))
     }
 }

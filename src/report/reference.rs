@@ -16,6 +16,9 @@
 //! theta and size N of the truncation verdict's window:
 //!
 //! - hcs:K: max over the neighbours K' = K - 1, K + 1 (those that solve) of |x_K' - x_K|;
+//! - radial:K (the exact a_2..a_K of the radial cooling state, [`crate::hcs_radial`]): the same
+//!   over K' = K - 1, K + 1 (K' <= 20), the truncation of the series sum_k a_k G_k of the
+//!   blocks in the exact moments;
 //! - moments a_2..a_m: the bound |x(a_2..a_m) - x(a_2..a_(m-1))| (truncation in the number of
 //!   moments) and, with measured moments, the statistical part
 //!   sqrt(sum_k (x(a + sigma_k e_k) - x(a))^2) (the moments' standard errors propagated; the
@@ -170,6 +173,9 @@ pub fn choose(choice: &ReferenceChoice, d: usize, alpha: f64) -> Result<Chosen> 
                 ReferenceSpec::Hcs { terms } => SonineError::NoConvergence(format!(
                     "reference hcs:{terms} at d = {d}, alpha = {alpha} cannot be built: {e}"
                 )),
+                ReferenceSpec::Radial { terms } => SonineError::NoConvergence(format!(
+                    "reference radial:{terms} at d = {d}, alpha = {alpha} cannot be built: {e}"
+                )),
                 _ => e,
             })?;
             Ok(Chosen {
@@ -187,7 +193,7 @@ pub fn choose(choice: &ReferenceChoice, d: usize, alpha: f64) -> Result<Chosen> 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Role {
-    /// hcs:K' with K' = K +- 1.
+    /// hcs:K' or radial:K' with K' = K +- 1.
     Neighbour,
     /// moments a_2..a_(m-1): one moment fewer.
     FewerMoments,
@@ -237,6 +243,18 @@ fn own_variants(c: &Chosen, role_of: impl Fn(Role) -> Role) -> Vec<Variant> {
                 v.push(ReferenceSpec::Hcs { terms: terms - 1 });
             }
             v.push(ReferenceSpec::Hcs { terms: terms + 1 });
+            v.into_iter()
+                .map(|s| variant(s, role_of(Role::Neighbour), d, alpha))
+                .collect()
+        }
+        ReferenceSpec::Radial { terms } => {
+            let mut v = Vec::new();
+            if terms > 2 {
+                v.push(ReferenceSpec::Radial { terms: terms - 1 });
+            }
+            if terms < crate::model::reference::MAX_RADIAL_TERMS {
+                v.push(ReferenceSpec::Radial { terms: terms + 1 });
+            }
             v.into_iter()
                 .map(|s| variant(s, role_of(Role::Neighbour), d, alpha))
                 .collect()
@@ -462,6 +480,18 @@ fn combine(
                 b.is_none()
                     .then(|| format!("no neighbour of hcs:{terms} has a value")),
                 format!("max |x(hcs:K') - x(hcs:{terms})| over K' = {terms} +- 1"),
+            )
+        }
+        ReferenceSpec::Radial { terms } => {
+            let b = dist(&is_own, x0);
+            (
+                b,
+                None,
+                b.is_none()
+                    .then(|| format!("no neighbour of radial:{terms} has a value")),
+                format!(
+                    "max |x(radial:K') - x(radial:{terms})| over K' = {terms} +- 1 (the truncation of the exact moments' series)"
+                ),
             )
         }
         ReferenceSpec::Moments { len, .. } => {
