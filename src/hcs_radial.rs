@@ -56,8 +56,9 @@ use faer::{Accum, Mat, Par};
 
 /// Largest basis size N of the radial expansion.
 pub const MAX_BASIS: usize = 40;
-/// Largest Sonine index K whose coefficient a_K is reported.
-pub const MAX_SONINE: usize = crate::model::reference::MAX_RADIAL_TERMS;
+/// Largest Sonine index K whose coefficient a_K is reported (a `radial:K` reference takes
+/// K <= [`crate::model::reference::MAX_RADIAL_TERMS`] = 16, the collision engines' limit).
+pub const MAX_SONINE: usize = 20;
 /// Smallest basis size N (b_0, b_1 are fixed by the normalisation; N = 3 has one unknown).
 pub const MIN_BASIS: usize = 4;
 

@@ -265,7 +265,8 @@ fn bad_input_and_coarse_grids() {
     assert!(hcs_radial::solve_with_envelope(3, 0.5, RadialGrid::DEFAULT, -1.0).is_err());
 }
 
-/// `radial:K` parses and prints back, K is limited to 2..=20 (one-line error), and no positivity
+/// `radial:K` parses and prints back, K is limited to 2..=16 (the collision engines' largest
+/// Sonine index of chi; one-line error), and no positivity
 /// check applies (the truncated series of exact moments may be negative at large c; the blocks
 /// see chi only through its moments).
 #[test]
@@ -274,7 +275,11 @@ fn radial_reference_spec() {
     let s: ReferenceSpec = "radial:6".parse().unwrap();
     assert_eq!(s, ReferenceSpec::Radial { terms: 6 });
     assert_eq!(s.to_string(), "radial:6");
-    for bad in ["radial:1", "radial:21", "radial:x", "radial:"] {
+    assert_eq!(
+        sonine::model::reference::MAX_RADIAL_TERMS,
+        sonine::collision::MAX_CHI_INDEX
+    );
+    for bad in ["radial:1", "radial:17", "radial:x", "radial:"] {
         let e = bad.parse::<ReferenceSpec>().unwrap_err().to_string();
         assert!(!e.contains('\n'), "{e}");
     }
@@ -319,5 +324,91 @@ fn radial_reference_agrees_with_hcs_where_it_settles() {
         let names: Vec<&str> = part.values.iter().map(|v| v.reference.as_str()).collect();
         assert_eq!(names, ["radial:5", "radial:7"], "{q}");
         assert!(part.values.iter().all(|v| v.role == Role::Neighbour));
+    }
+}
+
+/// The whole distribution and its tail against a DSMC run of this project (sequential pair
+/// selection, 200000 particles in cells of 50000, 150 measured collisions per particle, d = 3,
+/// alpha = 0.3): the shell averages of the radial chi over the run's 0.1-wide bins agree with
+/// the histogram (chi^2 per bin < 2 over the bins with counts, chi down to about 1e-9), and the
+/// weighted log-linear slopes of both over 3 <= c <= 4 and 3.5 <= c <= 4.5 agree within
+/// 3 bars of the DSMC slope (measured with a longer run: 4.103 +- 0.008 DSMC, 4.095 radial on
+/// [3, 4]; A = 2 b_d/zeta0 = 4.055).
+#[test]
+fn the_distribution_and_its_tail_agree_with_a_dsmc_histogram() {
+    use sonine::dsmc::hcs::{run, HcsConfig};
+    let (d, alpha) = (3, 0.3);
+    let cfg = HcsConfig {
+        d,
+        alpha,
+        particles: 200_000,
+        collisions: 150.0,
+        burn_in: 30.0,
+        seed: 7,
+        ..HcsConfig::default()
+    };
+    let dsmc = run(&cfg).unwrap();
+    let s = study(d, alpha, 2);
+    let gl = sonine::quadrature::gauss_legendre(16).unwrap();
+    // shell average of chi over [lo, hi]: int chi c^2 dc / int c^2 dc
+    let shell = |lo: f64, hi: f64| {
+        let h = 0.5 * (hi - lo);
+        let num: f64 = gl
+            .nodes
+            .iter()
+            .zip(&gl.weights)
+            .map(|(t, w)| {
+                let c = lo + h * (1.0 + t);
+                w * h * c * c * s.state.chi(c)
+            })
+            .sum();
+        num / ((hi.powi(3) - lo.powi(3)) / 3.0)
+    };
+    let mut bins = Vec::new();
+    for b in &dsmc.histogram {
+        let Some(e) = b.chi_err.filter(|e| *e > 0.0 && b.chi > 0.0) else {
+            continue;
+        };
+        bins.push((b.c_lo, b.c_hi, b.chi, e, shell(b.c_lo, b.c_hi)));
+    }
+    assert!(bins.len() > 40, "{} bins with counts", bins.len());
+    let chi2 = bins
+        .iter()
+        .map(|&(_, _, x, e, y)| ((x - y) / e).powi(2))
+        .sum::<f64>()
+        / bins.len() as f64;
+    eprintln!("chi^2 per bin {chi2:.2} over {} bins", bins.len());
+    assert!(chi2 < 2.0, "chi^2 per bin {chi2}");
+    // weighted least-squares slope of ln chi against c (weights from the DSMC bars)
+    let slope = |lo: f64, hi: f64, radial: bool| -> (f64, f64) {
+        let sel: Vec<_> = bins
+            .iter()
+            .filter(|b| b.0 >= lo - 1e-9 && b.1 <= hi + 1e-9)
+            .collect();
+        let pts: Vec<(f64, f64, f64)> = sel
+            .iter()
+            .map(|&&(a, b, x, e, y)| {
+                (
+                    0.5 * (a + b),
+                    if radial { y } else { x }.ln(),
+                    (x / e).powi(2),
+                )
+            })
+            .collect();
+        let w: f64 = pts.iter().map(|p| p.2).sum();
+        let mx = pts.iter().map(|p| p.2 * p.0).sum::<f64>() / w;
+        let my = pts.iter().map(|p| p.2 * p.1).sum::<f64>() / w;
+        let sxx: f64 = pts.iter().map(|p| p.2 * (p.0 - mx).powi(2)).sum();
+        let sxy: f64 = pts.iter().map(|p| p.2 * (p.0 - mx) * (p.1 - my)).sum();
+        (-sxy / sxx, sxx.recip().sqrt())
+    };
+    for (lo, hi) in [(3.0, 4.0), (3.5, 4.5)] {
+        let (sd, e) = slope(lo, hi, false);
+        let (sr, _) = slope(lo, hi, true);
+        eprintln!("slope on [{lo}, {hi}]: DSMC {sd:.4} +- {e:.4}, radial {sr:.4}");
+        assert!(
+            (sd - sr).abs() < 3.0 * e,
+            "[{lo}, {hi}]: {sd} +- {e} vs {sr}"
+        );
     }
 }

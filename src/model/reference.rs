@@ -231,8 +231,9 @@ impl ReferenceState {
 /// Largest number of measured Sonine coefficients a_2, a_3, ... of a `moments:` reference.
 pub const MAX_MOMENTS: usize = 6;
 
-/// Largest K of a `radial:K` reference (a_2..a_K of the radial cooling state).
-pub const MAX_RADIAL_TERMS: usize = 20;
+/// Largest K of a `radial:K` reference (a_2..a_K of the radial cooling state): the largest Sonine
+/// index of chi the collision engines take (`collision::MAX_CHI_INDEX`, equal by a test).
+pub const MAX_RADIAL_TERMS: usize = 16;
 
 /// Whether chihat(x) = 1 + sum_(k >= 2) a_k S_k(x) (`a[0]` = a_2) is positive for every x = c^2 >= 0
 /// (dimension d), so that chi = M chihat is a distribution: the leading coefficient
