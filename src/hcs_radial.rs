@@ -232,13 +232,16 @@ struct Orthonormal {
     alpha: Vec<f64>,
     /// sqrt(beta_k), k >= 1; index 0 holds 1/sqrt(mu0) (the value of q_0).
     sb: Vec<f64>,
+    /// 1/sqrt(beta_k), k >= 1.
+    inv: Vec<f64>,
 }
 
 impl Orthonormal {
     fn new(alpha: Vec<f64>, beta: &[f64]) -> Self {
         let mut sb: Vec<f64> = beta.iter().map(|b| b.sqrt()).collect();
         sb[0] = 1.0 / sb[0];
-        Self { alpha, sb }
+        let inv = sb.iter().map(|x| 1.0 / x).collect();
+        Self { alpha, sb, inv }
     }
 
     #[inline]
@@ -246,10 +249,43 @@ impl Orthonormal {
         let n = out.len();
         out[0] = self.sb[0];
         if n > 1 {
-            out[1] = (x - self.alpha[0]) * out[0] / self.sb[1];
+            out[1] = (x - self.alpha[0]) * out[0] * self.inv[1];
         }
         for k in 1..n.saturating_sub(1) {
-            out[k + 1] = ((x - self.alpha[k]) * out[k] - self.sb[k] * out[k - 1]) / self.sb[k + 1];
+            out[k + 1] = ((x - self.alpha[k]) * out[k] - self.sb[k] * out[k - 1]) * self.inv[k + 1];
+        }
+    }
+
+    /// acc[k] = sum_j w[j] q_k(x[j]), k < acc.len(): the recurrences of all points advanced
+    /// together (independent, so they pipeline); `cur`, `prev` are scratch of x's length.
+    #[inline]
+    fn weighted_sums(
+        &self,
+        x: &[f64],
+        w: &[f64],
+        cur: &mut [f64],
+        prev: &mut [f64],
+        acc: &mut [f64],
+    ) {
+        let n = acc.len();
+        let q0 = self.sb[0];
+        cur.iter_mut().for_each(|c| *c = q0);
+        prev.iter_mut().for_each(|p| *p = 0.0);
+        acc[0] = q0 * w.iter().sum::<f64>();
+        for k in 0..n - 1 {
+            let (a, s, iv) = (
+                self.alpha[k],
+                if k == 0 { 0.0 } else { self.sb[k] },
+                self.inv[k + 1],
+            );
+            let mut sum = 0.0;
+            for j in 0..x.len() {
+                let next = ((x[j] - a) * cur[j] - s * prev[j]) * iv;
+                prev[j] = cur[j];
+                cur[j] = next;
+                sum += w[j] * next;
+            }
+            acc[k + 1] = sum;
         }
     }
 
@@ -284,9 +320,10 @@ struct Problem {
     drift: Vec<Vec<f64>>,
     /// Pair points: weights, q_n(c1^2), q_n(c2^2), kernel K_k (rows = points).
     wt: Vec<f64>,
-    q1: Mat<f64>,
-    q2: Mat<f64>,
-    kern: Mat<f64>,
+    /// Row-major (point, index) tables.
+    q1: Vec<f64>,
+    q2: Vec<f64>,
+    kern: Vec<f64>,
 }
 
 impl Problem {
@@ -348,7 +385,8 @@ impl Problem {
                 })
                 .unzip()
         };
-        let inner = gauss_legendre(if d == 3 { n / 2 + 3 } else { n + 3 })?;
+        // exact for the degree N - 1 (d = 3) and 2(N - 1) (d = 2) polynomials of the s integral
+        let inner = gauss_legendre(if d == 3 { n / 2 + 1 } else { n + 1 })?;
         let pair_const = if d == 3 {
             8.0 * std::f64::consts::PI * std::f64::consts::PI
         } else {
@@ -361,8 +399,9 @@ impl Problem {
         let mut rows1: Vec<f64> = Vec::new();
         let mut rows2: Vec<f64> = Vec::new();
         let mut rowsk: Vec<f64> = Vec::new();
-        let (mut v1, mut v2, mut vg, mut acc) =
-            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let (mut v1, mut v2, mut acc) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let ni = inner.nodes.len();
+        let (mut ys, mut cur, mut prev) = (vec![0.0; ni], vec![0.0; ni], vec![0.0; ni]);
         for (&r, &wr) in rrule.nodes.iter().zip(&rrule.weights) {
             if !(wr > 0.0) {
                 continue;
@@ -391,29 +430,23 @@ impl Problem {
                         let p2 = (c1sq - be * c1g + 0.25 * be * be * g * g).max(0.0);
                         let rs = 0.5 * be * g;
                         let pr = p2.sqrt() * rs;
-                        for (&t, &wtt) in inner.nodes.iter().zip(&inner.weights) {
-                            let y = (p2 + rs * rs - 2.0 * pr * t).max(0.0);
-                            poly.values(y, &mut vg);
-                            for k in 0..n {
-                                acc[k] += wtt * vg[k];
-                            }
+                        for (yj, &t) in ys.iter_mut().zip(&inner.nodes) {
+                            *yj = (p2 + rs * rs - 2.0 * pr * t).max(0.0);
                         }
+                        poly.weighted_sums(&ys, &inner.weights, &mut cur, &mut prev, &mut acc);
                         for k in 0..n {
                             acc[k] = 0.5 * std::f64::consts::PI * g * acc[k] - bd * g * v1[k];
                         }
                     } else {
                         let c1x = gg * mu + 0.5 * g;
                         let c1y = gg * (1.0 - mu * mu).max(0.0).sqrt();
-                        for (&u, &wu) in inner.nodes.iter().zip(&inner.weights) {
+                        for (yj, &u) in ys.iter_mut().zip(&inner.nodes) {
                             let cc = 1.0 - u * u;
                             let sc = u * cc.max(0.0).sqrt();
                             let c1y_ = g * (c1x * cc + c1y * sc);
-                            let y = (c1sq - 2.0 * be * c1y_ + be * be * g * g * cc).max(0.0);
-                            poly.values(y, &mut vg);
-                            for k in 0..n {
-                                acc[k] += wu * vg[k];
-                            }
+                            *yj = (c1sq - 2.0 * be * c1y_ + be * be * g * g * cc).max(0.0);
                         }
+                        poly.weighted_sums(&ys, &inner.weights, &mut cur, &mut prev, &mut acc);
                         for k in 0..n {
                             acc[k] = g * acc[k] - bd * g * v1[k];
                         }
@@ -425,8 +458,6 @@ impl Problem {
                 }
             }
         }
-        let np = wt.len();
-        let to_mat = |rows: &[f64]| Mat::from_fn(np, n, |p, k| rows[p * n + k]);
         Ok(Self {
             d,
             n,
@@ -436,9 +467,9 @@ impl Problem {
             w1d,
             q1d,
             drift,
-            q1: to_mat(&rows1),
-            q2: to_mat(&rows2),
-            kern: to_mat(&rowsk),
+            q1: rows1,
+            q2: rows2,
+            kern: rowsk,
             wt,
         })
     }
@@ -448,11 +479,13 @@ impl Problem {
         let np = self.wt.len();
         let mut v1 = vec![0.0; np];
         let mut v2 = vec![0.0; np];
+        let n = self.n;
         for p in 0..np {
+            let (r1, r2) = (&self.q1[p * n..(p + 1) * n], &self.q2[p * n..(p + 1) * n]);
             let (mut s1, mut s2) = (0.0, 0.0);
-            for (k, bk) in b.iter().enumerate() {
-                s1 += bk * self.q1[(p, k)];
-                s2 += bk * self.q2[(p, k)];
+            for k in 0..n {
+                s1 += b[k] * r1[k];
+                s2 += b[k] * r2[k];
             }
             v1[p] = s1;
             v2[p] = s2;
@@ -463,11 +496,12 @@ impl Problem {
     /// F_k = <q_k, J[chi, chi]>, k < N.
     fn collision(&self, b: &[f64]) -> Vec<f64> {
         let (v1, v2) = self.pair_values(b);
-        let mut f = vec![0.0; self.n];
+        let n = self.n;
+        let mut f = vec![0.0; n];
         for p in 0..self.wt.len() {
             let s = self.wt[p] * v1[p] * v2[p];
-            for (k, fk) in f.iter_mut().enumerate() {
-                *fk += s * self.kern[(p, k)];
+            for (fk, kk) in f.iter_mut().zip(&self.kern[p * n..(p + 1) * n]) {
+                *fk += s * kk;
             }
         }
         f
@@ -478,25 +512,35 @@ impl Problem {
         let (v1, v2) = self.pair_values(b);
         let np = self.wt.len();
         let n = self.n;
-        let m = Mat::from_fn(np, n, |p, j| {
-            self.wt[p] * (v2[p] * self.q1[(p, j)] + v1[p] * self.q2[(p, j)])
-        });
+        let mut m = vec![0.0; np * n];
+        let mut f = vec![0.0; n];
+        for p in 0..np {
+            let (a, c) = (self.wt[p] * v2[p], self.wt[p] * v1[p]);
+            let r = p * n..(p + 1) * n;
+            for ((mj, q1), q2) in m[r.clone()]
+                .iter_mut()
+                .zip(&self.q1[r.clone()])
+                .zip(&self.q2[r.clone()])
+            {
+                *mj = a * q1 + c * q2;
+            }
+            let s = c * v2[p];
+            for (fk, kk) in f.iter_mut().zip(&self.kern[r]) {
+                *fk += s * kk;
+            }
+        }
+        // (point, index) row-major is (index, point) column-major: kern^T is n x np
+        let kt = faer::MatRef::from_column_major_slice(&self.kern, n, np);
+        let mt = faer::MatRef::from_column_major_slice(&m, n, np);
         let mut jac = Mat::<f64>::zeros(n, n);
         matmul(
             jac.as_mut(),
             Accum::Replace,
-            self.kern.transpose(),
-            m.as_ref(),
+            kt,
+            mt.transpose(),
             1.0,
             Par::Seq,
         );
-        let mut f = vec![0.0; n];
-        for p in 0..np {
-            let s = self.wt[p] * v1[p] * v2[p];
-            for (k, fk) in f.iter_mut().enumerate() {
-                *fk += s * self.kern[(p, k)];
-            }
-        }
         (f, jac)
     }
 
