@@ -184,7 +184,7 @@ fn composite(end: f64, width: f64, f: impl Fn(f64) -> f64) -> Result<(Vec<f64>, 
 fn stieltjes(t: &[f64], w: &[f64], n: usize) -> Result<(Vec<f64>, Vec<f64>)> {
     let m = t.len();
     let mu0: f64 = w.iter().sum();
-    if m < 2 * n || !(mu0 > 0.0) {
+    if m < 2 * n || mu0.is_nan() || mu0 <= 0.0 {
         return Err(SonineError::NoConvergence(
             "radial HCS: discretised measure too small for the recurrence".into(),
         ));
@@ -403,7 +403,7 @@ impl Problem {
         let ni = inner.nodes.len();
         let (mut ys, mut cur, mut prev) = (vec![0.0; ni], vec![0.0; ni], vec![0.0; ni]);
         for (&r, &wr) in rrule.nodes.iter().zip(&rrule.weights) {
-            if !(wr > 0.0) {
+            if wr.is_nan() || wr <= 0.0 {
                 continue;
             }
             let hr = env.h(r);
@@ -419,7 +419,7 @@ impl Problem {
                     let c2sq = (base - gg * g * mu).max(0.0);
                     let e = hr - env.h(c1sq.sqrt()) - env.h(c2sq.sqrt());
                     let w = pair_const * wr * ang * wm * e.exp();
-                    if !(w > 0.0) {
+                    if w.is_nan() || w <= 0.0 {
                         continue;
                     }
                     poly.values(c1sq, &mut v1);
@@ -708,7 +708,7 @@ pub fn solve_with_envelope(
     check_dim(d)?;
     check_alpha(alpha)?;
     grid.validate()?;
-    if !(a_w > 0.0) {
+    if a_w.is_nan() || a_w <= 0.0 {
         return Err(SonineError::InvalidParameter(format!(
             "envelope slope must be positive, got {a_w}"
         )));
