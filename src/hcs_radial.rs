@@ -50,7 +50,7 @@
 use crate::error::{Result, SonineError};
 use crate::model::reference::{sonine_values, zeta0_first_sonine};
 use crate::model::{beta, check_alpha, check_dim};
-use crate::quadrature::{gauss_from_recurrence, gauss_legendre};
+use crate::quadrature::gauss_legendre;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Par};
 
@@ -226,6 +226,50 @@ fn stieltjes(t: &[f64], w: &[f64], n: usize) -> Result<(Vec<f64>, Vec<f64>)> {
     Ok((alpha, beta))
 }
 
+/// Gauss rule (nodes, weights) of a measure from its monic recurrence coefficients (beta_0 the
+/// mass): nodes the eigenvalues of the Jacobi matrix, polished by Newton on p_n; weights the
+/// Christoffel numbers 1/sum_(k<n) q_k(x)^2 of the orthonormal q_k (relative accuracy also for
+/// the tiny tail weights, unlike Golub-Welsch's eigenvector components).
+fn gauss_rule(alpha: &[f64], beta: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
+    let n = alpha.len();
+    let jac = Mat::from_fn(n, n, |i, j| {
+        if i == j {
+            alpha[i]
+        } else if i == j + 1 {
+            beta[i].sqrt()
+        } else if j == i + 1 {
+            beta[j].sqrt()
+        } else {
+            0.0
+        }
+    });
+    let mut x = jac
+        .self_adjoint_eigenvalues(faer::Side::Lower)
+        .map_err(|e| SonineError::LinearAlgebra(format!("radial HCS: Jacobi matrix: {e:?}")))?;
+    x.sort_by(f64::total_cmp);
+    let poly = Orthonormal::new(alpha.to_vec(), beta);
+    let mut w = vec![0.0; n];
+    for (xi, wi) in x.iter_mut().zip(w.iter_mut()) {
+        for _ in 0..3 {
+            // monic p_n and p_n' by the recurrence
+            let (mut p0, mut p1, mut d0, mut d1) = (0.0, 1.0, 0.0, 0.0);
+            for k in 0..n {
+                let b = if k == 0 { 0.0 } else { beta[k] };
+                let p2 = (*xi - alpha[k]) * p1 - b * p0;
+                let d2 = p1 + (*xi - alpha[k]) * d1 - b * d0;
+                (p0, p1, d0, d1) = (p1, p2, d1, d2);
+            }
+            if d1 != 0.0 && (p1 / d1).is_finite() && (p1 / d1).abs() < 1e-6 * xi.abs().max(1.0) {
+                *xi -= p1 / d1;
+            }
+        }
+        let mut v = vec![0.0; n];
+        poly.values(*xi, &mut v);
+        *wi = 1.0 / v.iter().map(|q| q * q).sum::<f64>();
+    }
+    Ok((x, w))
+}
+
 /// Orthonormal polynomials q_n(x), n < out.len(), from monic recurrence coefficients.
 #[derive(Clone, Debug, PartialEq)]
 struct Orthonormal {
@@ -369,7 +413,7 @@ impl Problem {
         let rmax = cutoff(env, (6 * n + 2 * d + 4) as f64);
         let (rt, rw) = composite(rmax, 0.5, |r| r.powi(2 * d as i32 - 1) * (-env.h(r)).exp())?;
         let (ra, rb) = stieltjes(&rt, &rw, nr)?;
-        let rrule = gauss_from_recurrence(&ra, &rb)?;
+        let (r_nodes, r_weights) = gauss_rule(&ra, &rb)?;
         let phi = gauss_legendre(grid.nodes)?;
         let nmu = grid.nodes / 2 + 4;
         let (mu_nodes, mu_weights): (Vec<f64>, Vec<f64>) = if d == 3 {
@@ -402,7 +446,7 @@ impl Problem {
         let (mut v1, mut v2, mut acc) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let ni = inner.nodes.len();
         let (mut ys, mut cur, mut prev) = (vec![0.0; ni], vec![0.0; ni], vec![0.0; ni]);
-        for (&r, &wr) in rrule.nodes.iter().zip(&rrule.weights) {
+        for (&r, &wr) in r_nodes.iter().zip(&r_weights) {
             if wr.is_nan() || wr <= 0.0 {
                 continue;
             }

@@ -161,57 +161,6 @@ pub fn gauss_laguerre(n: usize, a: f64) -> Result<GaussRule> {
     })
 }
 
-/// Gauss rule of a general positive weight from the monic recurrence coefficients of its
-/// orthogonal polynomials, `p_(k+1) = (x - alpha[k]) p_k - beta[k] p_(k-1)`, `beta[0] = mu_0`
-/// (the total mass); `n = alpha.len()` nodes, exact for degree `<= 2n - 1` (for a discrete
-/// measure, such as a fine composite rule, as far as its recurrence determines it). Nodes: Jacobi
-/// eigenvalues polished by Newton on `p_n`; weights: Christoffel numbers (module docs). Not
-/// cached (the weight is the caller's).
-///
-/// Errors: [`SonineError::InvalidOrder`] for `n = 0` or `n > MAX_NODES`;
-/// [`SonineError::InvalidParameter`] for mismatched lengths, a non-finite coefficient or a
-/// non-positive `beta`.
-pub fn gauss_from_recurrence(alpha: &[f64], beta: &[f64]) -> Result<GaussRule> {
-    let n = alpha.len();
-    check_order(n)?;
-    if beta.len() != n
-        || alpha.iter().any(|a| !a.is_finite())
-        || beta.iter().any(|b| !(b.is_finite() && *b > 0.0))
-    {
-        return Err(SonineError::InvalidParameter(
-            "recurrence coefficients: equal lengths, finite alpha, positive finite beta".into(),
-        ));
-    }
-    let mu0 = beta[0];
-    let sb: Vec<f64> = (0..n)
-        .map(|k| if k == 0 { 0.0 } else { beta[k].sqrt() })
-        .collect();
-    let mut guess = alpha.to_vec();
-    let mut off: Vec<f64> = (0..n)
-        .map(|k| if k + 1 < n { sb[k + 1] } else { 0.0 })
-        .collect();
-    tridiag_eigenvalues(&mut guess, &mut off)?;
-    guess.sort_by(f64::total_cmp);
-    let mut nodes = vec![0.0; n];
-    let mut weights = vec![0.0; n];
-    for i in 0..n {
-        let lo = if i == 0 {
-            f64::NEG_INFINITY
-        } else {
-            0.5 * (guess[i - 1] + guess[i])
-        };
-        let hi = if i + 1 == n {
-            f64::INFINITY
-        } else {
-            0.5 * (guess[i] + guess[i + 1])
-        };
-        let x = newton(alpha, &sb, guess[i], lo, hi).unwrap_or(guess[i]);
-        nodes[i] = x;
-        weights[i] = christoffel_weight(alpha, &sb, mu0, x);
-    }
-    Ok(GaussRule { nodes, weights })
-}
-
 // ---------------------------------------------------------------------------------------------
 // Input checks and cache.
 
