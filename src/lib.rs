@@ -15,7 +15,9 @@
 //! - collision engines: [`collision`] (block assembly: exact Gauss, Monte Carlo, beta tabulation);
 //! - physics built on the blocks: [`hcs`] (self-consistent cooling state), [`hcs_moments`]
 //!   (the cooling state's Sonine coefficients a_2..a_6 and zeta0 measured by DSMC: a committed
-//!   table interpolated in alpha with its error; on the model only), [`spectrum`]
+//!   table interpolated in alpha with its error; on the model only), [`hcs_radial`] (the cooling
+//!   state without Sonine truncation: the radial HCS equation solved spectrally with its
+//!   exponential tail, exact a_2..a_20 and zeta0 with grid bars; on the model only), [`spectrum`]
 //!   (eigen-decompositions, hydrodynamic modes), [`references`] (closed forms, on the model only),
 //!   [`verdict`] (the rules that judge a sequence in N: statuses, error bars, breakdowns; on plain
 //!   numbers only), [`transport`] (kappa*, mu*, eta* from the full operator, each with its
