@@ -17,7 +17,7 @@ use crate::model::reference::{
     a2_first_sonine, sonine_to_basis, ReferenceKind, ReferenceSpec, ReferenceState,
 };
 use crate::model::{check_alpha, check_dim};
-use crate::verdict::{judge, Point, Sequence, Summary};
+use crate::verdict::{judge, Point, Sequence, Status, Summary};
 
 /// The projected collision tensor T_j[(i, k)] = <phi_i, J[chi_j, chi_k]> of the Sonine
 /// components chi_k = theta^(-d/2) M(c/sqrt theta) S_k(c^2/theta), i, j, k = 0..=K, and the
@@ -35,6 +35,17 @@ pub struct CollisionTensor {
 impl CollisionTensor {
     /// Assemble exactly (Gauss engine) for terms up to K, scale theta.
     pub fn new(d: usize, alpha: f64, k: usize, theta: f64) -> Result<Self> {
+        Self::with_kernel(d, alpha, k, theta, crate::collision::Kernel::HardSpheres)
+    }
+
+    /// [`CollisionTensor::new`] for the collision model `kernel`.
+    pub fn with_kernel(
+        d: usize,
+        alpha: f64,
+        k: usize,
+        theta: f64,
+        kernel: crate::collision::Kernel,
+    ) -> Result<Self> {
         check_dim(d)?;
         check_alpha(alpha)?;
         check_theta(theta)?;
@@ -46,7 +57,8 @@ impl CollisionTensor {
         let spec = BlockSpec::new(d, 0, crate::model::beta(alpha), theta, k + 1, theta)?;
         let chi: Vec<usize> = (0..=k).collect();
         // only <phi_i, J[chi_j, chi_k]> with chi_j first is read
-        let mats = GaussEngine::default().first_components(&spec, &chi)?;
+        let mats =
+            GaussEngine::with_interaction(kernel.interaction(d)?).first_components(&spec, &chi)?;
         let sigma: Vec<f64> = (0..=k).map(|j| sonine_to_basis(d, j)).collect();
         let t = ndarray::Array3::from_shape_fn((k + 1, k + 1, k + 1), |(j, i, kk)| {
             sigma[kk] * mats[j][(i, kk)]
@@ -328,7 +340,25 @@ pub struct HcsStudy {
 /// of the deviation from the Maxwellian; a_2 alone nearly vanishes near alpha = 1/sqrt 2), the
 /// zeta0 error bar to zeta0. The expansion is expected to stop settling below alpha ~ 0.6.
 pub fn study(d: usize, alpha: f64, k: usize, theta: f64) -> Result<HcsStudy> {
-    let t = CollisionTensor::new(d, alpha, k, theta)?;
+    study_with_kernel(d, alpha, k, theta, crate::collision::Kernel::HardSpheres)
+}
+
+/// [`study`] for the collision model `kernel`. With the inelastic Maxwell model the cooling
+/// state has an algebraic tail F ~ c^(-d-2s) ([`crate::references::maxwell::tail_exponent`]), so
+/// its moments of order 2k, and a_k, exist only for k < s: a_k with k >= s gets no value
+/// ([`crate::verdict::Status::Absent`] with that reason), whatever the truncated equations give.
+pub fn study_with_kernel(
+    d: usize,
+    alpha: f64,
+    k: usize,
+    theta: f64,
+    kernel: crate::collision::Kernel,
+) -> Result<HcsStudy> {
+    let t = CollisionTensor::with_kernel(d, alpha, k, theta, kernel)?;
+    let tail = match kernel {
+        crate::collision::Kernel::Maxwell => crate::references::maxwell::tail_exponent(d, alpha)?,
+        crate::collision::Kernel::HardSpheres => None,
+    };
     let mut rows = Vec::new();
     let mut solution = None;
     for kk in 2..=k {
@@ -374,9 +404,28 @@ pub fn study(d: usize, alpha: f64, k: usize, theta: f64) -> Result<HcsStudy> {
             .with_index("K");
         judge(q, &[seq])
     };
+    // a_k of a state with an algebraic tail c^(-d-2s) does not exist for k >= s
+    let exists = |q: HcsQuantity, v: crate::verdict::Verdict<HcsQuantity>| {
+        match (q, tail) {
+        (HcsQuantity::A(kq), Some(s)) if kq as f64 >= s => crate::verdict::Verdict::none(
+            q,
+            Status::Absent,
+            format!(
+                "no a{kq}: the inelastic Maxwell model's cooling state has the algebraic tail F ~ c^(-d-2s) with s = {s:.4} at alpha = {alpha}, so its moments of order 2k, and a_k, exist only for k < s (the truncated equations' values are not its coefficients)"
+            ),
+        ),
+        _ => v,
+    }
+    };
     let verdict = Summary::of(vec![
-        judged(HcsQuantity::A(2), 2, |r| r.a2, deviation),
-        judged(HcsQuantity::A(3), 3, |r| r.a3, deviation),
+        exists(
+            HcsQuantity::A(2),
+            judged(HcsQuantity::A(2), 2, |r| r.a2, deviation),
+        ),
+        exists(
+            HcsQuantity::A(3),
+            judged(HcsQuantity::A(3), 3, |r| r.a3, deviation),
+        ),
         judged(HcsQuantity::Zeta0, 2, |r| r.zeta0, 0.0),
     ]);
     Ok(HcsStudy {

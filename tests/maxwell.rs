@@ -262,3 +262,55 @@ fn report_with_the_maxwell_kernel_gives_the_closed_forms() {
         .to_string()
         .contains("--model maxwell"));
 }
+
+/// The HCS study with the Maxwell kernel (`sonine hcs --model maxwell`): a2 and zeta0 are the
+/// closed forms at every K (triangular moment equations; to 1e-9 relative: the Newton solution
+/// of the Gauss-assembled quadratic equations, measured 8.4e-11 at d = 2, alpha = 0.3 where
+/// a2 = 1.16), and a_k with k >= s(alpha) (the
+/// algebraic tail F ~ c^(-d-2s)) has no value, with the reason, although the truncated
+/// equations give a number: d = 2, alpha = 0.3 has s = 2.68, so a3 does not exist; at d = 3,
+/// alpha = 0.7 (s = 8.2) a2 and a3 both do.
+#[test]
+fn hcs_study_gives_no_coefficient_beyond_the_tail_exponent() {
+    use sonine::collision::Kernel;
+    use sonine::hcs::{study_with_kernel, HcsQuantity};
+    use sonine::references::maxwell::tail_exponent;
+    use sonine::verdict::Status;
+    for (d, alpha, a3_exists) in [(2usize, 0.3, false), (3, 0.7, true), (3, 0.3, true)] {
+        let s = tail_exponent(d, alpha).unwrap().unwrap();
+        assert_eq!(a3_exists, s > 3.0, "d = {d}, alpha = {alpha}: s = {s}");
+        let cf = maxwell(d, alpha).unwrap();
+        let st = study_with_kernel(d, alpha, 6, 1.0, Kernel::Maxwell).unwrap();
+        let get = |q: HcsQuantity| {
+            st.verdict
+                .verdicts
+                .iter()
+                .find(|v| v.quantity == q)
+                .unwrap()
+        };
+        let a2 = get(HcsQuantity::A(2));
+        assert!(
+            rel(a2.value.unwrap(), cf.a2) < 1e-9,
+            "{a2:?} against {}",
+            cf.a2
+        );
+        let z = get(HcsQuantity::Zeta0);
+        assert!(
+            rel(z.value.unwrap(), cf.zeta0) < 1e-9,
+            "{z:?} against {}",
+            cf.zeta0
+        );
+        let a3 = get(HcsQuantity::A(3));
+        if a3_exists {
+            assert!(a3.value.is_some(), "{a3:?}");
+        } else {
+            assert_eq!(a3.status, Status::Absent);
+            assert!(
+                a3.value.is_none() && a3.reason.contains("algebraic tail"),
+                "{a3:?}"
+            );
+            // the truncated equations do give a number: the verdict, not the solver, withholds it
+            assert!(st.by_terms.last().unwrap().a3.is_some());
+        }
+    }
+}

@@ -29,6 +29,10 @@ pub struct HcsArgs {
     /// K = --terms <= 20, the tail, with grid-convergence bars).
     #[arg(long, default_value = "sonine", value_parser = ["sonine", "radial"])]
     method: String,
+    /// Collision model of the Sonine method: `hard-spheres` or `maxwell` (the inelastic Maxwell
+    /// model, whose a_k exist only below its tail exponent s(alpha): the study says so).
+    #[arg(long, default_value = "hard-spheres", value_parser = kernel)]
+    model: sonine::collision::Kernel,
     /// radial: basis size N of the fine grid (the bars come from N - 4).
     #[arg(long, default_value_t = sonine::hcs_radial::RadialGrid::DEFAULT.basis)]
     radial_basis: usize,
@@ -182,9 +186,14 @@ struct FirstSonineOut {
 
 pub fn run_hcs(a: &HcsArgs) -> Result<String> {
     if a.method == "radial" {
+        if a.model != sonine::collision::Kernel::HardSpheres {
+            return Err(sonine::SonineError::InvalidParameter(
+                "--method radial solves the hard-sphere cooling state only".into(),
+            ));
+        }
         return run_radial(a);
     }
-    let st = sonine::hcs::study(a.dim, a.alpha, a.terms, a.theta)?;
+    let st = sonine::hcs::study_with_kernel(a.dim, a.alpha, a.terms, a.theta, a.model)?;
     let fs = FirstSonineOut {
         a2: sonine::model::reference::a2_first_sonine(a.dim, a.alpha)?,
         zeta0: sonine::model::reference::zeta0_first_sonine(a.dim, a.alpha)?,
