@@ -29,6 +29,8 @@ pub enum DsmcCommand {
     Vibrated(DsmcVibratedArgs),
     /// Green-Kubo time correlations in the cooling state: kappa*, mu*, eta* with error bars against the full operator.
     GreenKubo(super::dsmc_green_kubo::DsmcGreenKuboArgs),
+    /// Linear response from molecularly chaotic states: the Boltzmann eta*, kappa*, mu* with error bars against the full operator.
+    Response(super::dsmc_response::DsmcResponseArgs),
 }
 
 /// Arguments of `dsmc`.
@@ -779,6 +781,7 @@ pub fn run_dsmc(a: &DsmcArgs) -> Result<String> {
         DsmcCommand::Hcs(h) => run_hcs(h),
         DsmcCommand::Vibrated(v) => run_vibrated(v),
         DsmcCommand::GreenKubo(g) => super::dsmc_green_kubo::run_green_kubo(g),
+        DsmcCommand::Response(r) => super::dsmc_response::run_response(r),
     }
 }
 

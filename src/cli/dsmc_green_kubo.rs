@@ -162,8 +162,9 @@ fn table(c: &Comparison) -> String {
     }
     let _ = writeln!(
         s,
-        "DSMC +- is the total: the tail bound plus 2 standard errors of the replica mean; the tail beyond the window decays at the spectral operator's rate"
+        "DSMC +- is the total: the tail bound, the finite-size bound (C/n |value|, C = 5 eta, 8 kappa, mu) and 2 standard errors of the replica mean"
     );
+    let _ = writeln!(s, "tail: {}", c.tail_note);
     let _ = writeln!(
         s,
         "s = 0: correlation <A B>/n, one-particle moment, exact identity of the source"
@@ -180,6 +181,13 @@ fn table(c: &Comparison) -> String {
             pm(&e.one_particle),
             pm(&e.identity)
         );
+    }
+    if c.verdict.ok {
+        let _ = writeln!(s, "verdict: ok");
+    } else {
+        for f in &c.verdict.flags {
+            let _ = writeln!(s, "verdict: {f}");
+        }
     }
     s
 }

@@ -11,6 +11,7 @@ mod common;
 mod converge;
 mod dsmc;
 mod dsmc_green_kubo;
+mod dsmc_response;
 mod format;
 mod hcs;
 mod modes;

@@ -34,6 +34,7 @@
 pub mod green_kubo;
 pub mod hcs;
 pub mod pair;
+pub mod response;
 pub mod stats;
 pub mod vibrated;
 

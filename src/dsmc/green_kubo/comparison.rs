@@ -27,7 +27,8 @@ pub struct TailRates {
 pub struct GreenKuboValue {
     /// Value with one standard error (replicas; nu's and a2, a3's errors propagated).
     pub estimate: Statistic,
-    /// Value with the printed total bar and its parts (statistical; truncation = the tail bound).
+    /// Value with the printed total bar and its parts (statistical; truncation = the tail bound;
+    /// finite size = [`FINITE_SIZE`] C/n |value|).
     pub reported: Option<crate::uncertainty::Measured>,
     /// Integral over the window (no tail), with its replica error.
     pub window: Statistic,
@@ -37,6 +38,12 @@ pub struct GreenKuboValue {
     /// plateau), or 0 when no spectral curve is given.
     pub tail_bound: f64,
 }
+
+/// Measured finite-size coefficients C of the n-particle DSMC (`[eta, kappa, mu]`): the
+/// coefficients carry a bias of about -C/n relative (measured at alpha = 1 and 0.7 with
+/// n = 250..4000, docs/dsmc.md, "Accuracy and cost"). [`coefficients`] puts C/n |value| into the
+/// `finite_size` part of the reported bar.
+pub const FINITE_SIZE: [f64; 3] = [5.0, 8.0, 8.0];
 
 /// kappa*, mu*, eta* (in that order: eta, kappa, mu) with tails at the given rates; `bounds`
 /// are the tail systematics `[eta, kappa, mu]`. The statistical error is the replica spread, with
@@ -55,6 +62,13 @@ pub fn coefficients(
         if !(r.is_finite() && r > 0.0) {
             return Err(SonineError::NoCertifiedValue(format!(
                 "no decaying spectral tail for {name} (rate {r}): the Green-Kubo integral has no plateau"
+            )));
+        }
+    }
+    for (name, b) in ["eta", "kappa", "mu"].iter().zip(bounds) {
+        if !(b.is_finite() && b >= 0.0) {
+            return Err(SonineError::NoCertifiedValue(format!(
+                "the tail bound of {name} is not finite ({b}): the spectral curve has no plateau to bound the tail against"
             )));
         }
     }
@@ -121,6 +135,7 @@ pub fn coefficients(
         let parts = Uncertainty {
             statistical: estimate.error,
             truncation: Bound::new(bounds[q]),
+            finite_size: Bound::new(FINITE_SIZE[q] / run.config.particles as f64 * tot.value.abs()),
             ..Default::default()
         };
         GreenKuboValue {
@@ -156,6 +171,9 @@ pub struct Spectral {
     pub rates: TailRates,
     /// Tail bounds `[eta, kappa, mu]`: |spectral plateau - curve(s_w) - spectral tail estimate|.
     pub tail_bounds: [f64; 3],
+    /// The plateaus `[eta, kappa, mu]` of the capped evaluation the curves come from (NaN without
+    /// one).
+    pub plateaus: [f64; 3],
 }
 
 /// The simulation held against the spectral operator and the closed forms.
@@ -175,6 +193,37 @@ pub struct Comparison {
     pub first_sonine: crate::references::SonineApprox,
     /// Modified first Sonine.
     pub modified_sonine: crate::references::SonineApprox,
+    /// Flags on the simulation's numbers ([`verdict`]).
+    pub verdict: crate::dsmc::stats::SimulationCheck,
+    /// Where the tails come from, stated with every result.
+    pub tail_note: String,
+}
+
+/// The statement every Green-Kubo and response result carries about its tail.
+pub const TAIL_NOTE: &str = "the tail beyond the window decays at the spectral operator's rate (around the measured a2, a3, zeta0), not at a rate measured from the data; its bound is the spectral curve's own single-exponential tail error";
+
+/// The verdict on a run's numbers: an s = 0 value C(0) more than 3 bars from the exact identity
+/// of the true source (the weight's error, or the static pair correlations of the n-particle
+/// state), a coefficient without a bar.
+pub fn verdict(
+    run: &GreenKuboRun,
+    values: [&GreenKuboValue; 3],
+) -> crate::dsmc::stats::SimulationCheck {
+    let mut v = crate::dsmc::stats::SimulationCheck::new();
+    for (name, e) in ["F(0)", "K3(0)", "K1(0)"].iter().zip(&run.equal_time) {
+        let (c, id) = (&e.correlation, &e.identity);
+        let bar = (c.stderr().unwrap_or(0.0).powi(2) + id.stderr().unwrap_or(0.0).powi(2)).sqrt();
+        if c.error.is_some() && (c.value - id.value).abs() > 3.0 * bar {
+            v.flag(format!(
+                "{name} = {:.5} is more than 3 bars ({bar:.1e}) from the exact identity {:.5} of the Green-Kubo source",
+                c.value, id.value
+            ));
+        }
+    }
+    for (name, x) in ["eta*", "kappa*", "mu*"].iter().zip(values) {
+        v.require_bar(name, &x.estimate);
+    }
+    v
 }
 
 use crate::model::reference::ReferenceState;
@@ -192,23 +241,25 @@ fn verdict_basis(v: Option<&crate::transport::Verdict>) -> (usize, f64) {
     }
 }
 
-/// Compare a run with the full operator around its measured a2, a3, zeta0: convergence study
-/// for the values, one Galerkin evaluation (at the verdict's basis) for the curves and the
-/// spectral decay rates of the tails, and the first and modified Sonine closed forms.
-pub fn compare(run: GreenKuboRun) -> Result<Comparison> {
+/// The spectral side at (d, alpha) around chi_S = M (1 + a2 S2 + a3 S3) with cooling rate
+/// zeta0 (units v0/l): convergence study for the values, one Galerkin evaluation (at the
+/// verdict's basis, capped at [`RATE_BASIS`], [`RATE_THETA`]) for the reduced running curves on
+/// the lag grid `s` (uniform from 0, units l/v0), the decay rates of the tails beyond a window
+/// ([`TailRates`]) and the tail bounds at the window s_w = the last point of `s`.
+pub fn spectral(d: usize, alpha: f64, a2: f64, a3: f64, zeta0: f64, s: &[f64]) -> Result<Spectral> {
     use crate::collision::gauss::GaussEngine;
     use crate::convergence::{auto, AutoOptions};
     use crate::transport::{raw, Quantities, Quantity};
-    let d = run.config.d;
-    let alpha = run.config.alpha;
-    let refs = ReferenceState::custom(d, alpha, vec![run.a2.value, run.a3.value], run.zeta0.value)?;
+    let refs = ReferenceState::custom(d, alpha, vec![a2, a3], zeta0)?;
     let engine = GaussEngine::default();
     let study = auto(&refs, &Quantities::ALL, &AutoOptions::default(), &engine)?;
-    let sw = *run.s.last().expect("lags");
+    let sw = *s.last().ok_or_else(|| {
+        SonineError::InvalidParameter("the spectral curves need a lag grid".into())
+    })?;
     let delta = 1e-3;
-    let mut grid = run.s.clone();
+    let mut grid = s.to_vec();
     grid.extend([sw - delta, sw + delta]);
-    let l = run.s.len();
+    let l = s.len();
     let (n1, t1) = verdict_basis(study.verdict(Quantity::Kappa));
     let (n2, t2) = verdict_basis(study.verdict(Quantity::Eta));
     let q1 = Quantities {
@@ -267,14 +318,8 @@ pub fn compare(run: GreenKuboRun) -> Result<Comparison> {
         c.and_then(crate::transport::Coefficient::value)
             .unwrap_or(f64::NAN)
     };
-    let bound = |c: &[f64], p: f64, tail: f64| {
-        let b = (p - c[l - 1] - tail).abs();
-        if b.is_finite() {
-            b
-        } else {
-            0.0
-        }
-    };
+    // a non-finite bound (no spectral plateau) stays non-finite: [`coefficients`] refuses it
+    let bound = |c: &[f64], p: f64, tail: f64| (p - c[l - 1] - tail).abs();
     let (dk, dm, de) = (slope(&kc), slope(&mc), slope(&ec));
     let tail_bounds = [
         bound(&ec, plateau(e2.eta.as_ref()), de / rates.eta),
@@ -285,29 +330,54 @@ pub fn compare(run: GreenKuboRun) -> Result<Comparison> {
             (dm - 2.0 * dk) / rates.mu_k1 + 2.0 * dk / rates.kappa,
         ),
     ];
-    let [eta, kappa, mu] = coefficients(&run, &rates, tail_bounds)?;
     let cut = |c: Vec<f64>| Some(c[..l].to_vec());
+    let plateaus = [
+        plateau(e2.eta.as_ref()),
+        plateau(e1.kappa.as_ref()),
+        plateau(e1.mu.as_ref()),
+    ];
     let curves = crate::transport::Curves {
-        s: run.s.clone(),
+        s: s.to_vec(),
         kappa: cut(kc),
         mu: cut(mc),
         eta: cut(ec),
     };
+    Ok(Spectral {
+        a2,
+        a3,
+        zeta0: z,
+        verdicts: study.verdicts.clone(),
+        l1_basis: [n1 as f64, t1],
+        l2_basis: [n2 as f64, t2],
+        curves,
+        rates,
+        tail_bounds,
+        plateaus,
+    })
+}
+
+/// Compare a run with the full operator around its measured a2, a3, zeta0 ([`spectral`] on the
+/// run's lag grid) and the first and modified Sonine closed forms.
+pub fn compare(run: GreenKuboRun) -> Result<Comparison> {
+    let d = run.config.d;
+    let alpha = run.config.alpha;
+    let spectral = spectral(
+        d,
+        alpha,
+        run.a2.value,
+        run.a3.value,
+        run.zeta0.value,
+        &run.s,
+    )?;
+    let [eta, kappa, mu] = coefficients(&run, &spectral.rates, spectral.tail_bounds)?;
+    let verdict = verdict(&run, [&eta, &kappa, &mu]);
     Ok(Comparison {
+        verdict,
+        tail_note: TAIL_NOTE.to_string(),
         kappa,
         mu,
         eta,
-        spectral: Spectral {
-            a2: run.a2.value,
-            a3: run.a3.value,
-            zeta0: z,
-            verdicts: study.verdicts.clone(),
-            l1_basis: [n1 as f64, t1],
-            l2_basis: [n2 as f64, t2],
-            curves,
-            rates,
-            tail_bounds,
-        },
+        spectral,
         first_sonine: crate::references::first_sonine(d, alpha)?,
         modified_sonine: crate::references::modified_sonine(d, alpha)?,
         run,

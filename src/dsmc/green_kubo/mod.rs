@@ -66,7 +66,8 @@ mod comparison;
 mod sums;
 mod weight;
 pub use comparison::{
-    coefficients, compare, Comparison, GreenKuboValue, Spectral, TailRates, RATE_BASIS, RATE_THETA,
+    coefficients, compare, spectral, verdict, Comparison, GreenKuboValue, Spectral, TailRates,
+    FINITE_SIZE, RATE_BASIS, RATE_THETA, TAIL_NOTE,
 };
 use sums::{observe, one_particle, shear_components, Scratch, ONE_PARTICLE_EVERY};
 pub use weight::Weight;

@@ -1,0 +1,260 @@
+//! `sonine dsmc response`: the Boltzmann eta*, kappa*, mu* by DSMC linear response from
+//! molecularly chaotic initial states, next to the full operator (default reference and the
+//! simulation's measured moments), first and modified Sonine (library:
+//! [`sonine::dsmc::response`]).
+
+use super::format::{num, with_err, NO_VALUE};
+use clap::Args;
+use sonine::dsmc::response::{measure, ResponseComparison, ResponseConfig, ResponseValue};
+use sonine::error::Result;
+use sonine::transport::Quantity;
+use sonine::uncertainty::Statistic;
+use std::fmt::Write;
+
+/// Arguments of `dsmc response`.
+#[derive(Args, Debug, Clone)]
+pub struct DsmcResponseArgs {
+    /// Spatial dimension (2 or 3).
+    #[arg(long, default_value_t = 3)]
+    dim: usize,
+    /// Coefficient of normal restitution, in (0, 1].
+    #[arg(long, default_value_t = super::common::DEFAULT_ALPHA, allow_negative_numbers = true)]
+    alpha: f64,
+    /// Particles per replica.
+    #[arg(long, default_value_t = ResponseConfig::for_dim(3).particles)]
+    particles: usize,
+    /// Independent replicas (error bars from their spread; at least 2).
+    #[arg(long)]
+    replicas: Option<usize>,
+    /// Map amplitude eps (> 0; the branches run at +-eps and +-2 eps).
+    #[arg(long, default_value_t = ResponseConfig::for_dim(3).amplitude, allow_negative_numbers = true)]
+    amplitude: f64,
+    /// Window s_max of the curves in units l/v0 [default: 4 at d = 2, 2 at d = 3].
+    #[arg(long, allow_negative_numbers = true)]
+    time: Option<f64>,
+    /// Sample step in units l/v0 [default: the window / 40].
+    #[arg(long, allow_negative_numbers = true)]
+    step: Option<f64>,
+    /// Pool size (particles of the HCS run the initial states are drawn from).
+    #[arg(long, default_value_t = ResponseConfig::for_dim(3).pool)]
+    pool: usize,
+    /// Random seed (same seed, same numbers, whatever the thread count).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Skip the full operator at the default reference (the transport report's study).
+    #[arg(long)]
+    no_default_reference: bool,
+    /// JSON output (curves, coefficients, spectral values, verdict).
+    #[arg(long)]
+    json: bool,
+    /// No progress bar and no wall-time line on stderr.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn pm(e: &Statistic) -> String {
+    match e.error {
+        Some(err) => with_err(e.value, err.get()),
+        None => num(e.value, 6),
+    }
+}
+
+/// Run `dsmc response`.
+pub fn run_response(a: &DsmcResponseArgs) -> Result<String> {
+    let base = ResponseConfig::for_dim(a.dim);
+    let time = a.time.unwrap_or(base.time);
+    let cfg = ResponseConfig {
+        alpha: a.alpha,
+        particles: a.particles,
+        replicas: a.replicas.unwrap_or(base.replicas),
+        amplitude: a.amplitude,
+        time,
+        step: a.step.unwrap_or(time / 40.0),
+        pool: a.pool,
+        seed: a.seed,
+        ..base
+    };
+    cfg.validate()?;
+    let pb = super::common::progress(cfg.replicas, a.quiet, "dsmc response replicas");
+    let start = std::time::Instant::now();
+    let c = measure(&cfg, !a.no_default_reference, &|k| {
+        pb.set_position(k as u64)
+    })?;
+    let wall = start.elapsed().as_secs_f64();
+    pb.finish_and_clear();
+    if !a.quiet {
+        eprintln!(
+            "dsmc response: {} s wall time, {} collisions/s",
+            num(wall, 3),
+            num(c.run.accepted as f64 / wall.max(1e-9), 3)
+        );
+    }
+    if a.json {
+        return super::common::to_json(&c);
+    }
+    Ok(table(&c))
+}
+
+fn reported(m: &ResponseValue) -> String {
+    m.reported
+        .as_ref()
+        .map_or_else(|| pm(&m.estimate), |r| with_err(r.value, r.total))
+}
+
+fn table(c: &ResponseComparison) -> String {
+    let r = &c.run;
+    let cfg = &r.config;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "DSMC linear response, d = {}, alpha = {}: {} replicas x {} particles from a pool of {}, eps = {} (branches +-eps, +-2 eps), window s_max = {}",
+        cfg.d, cfg.alpha, cfg.replicas, cfg.particles, cfg.pool, cfg.amplitude, cfg.time
+    );
+    let _ = writeln!(
+        s,
+        "pool: a2 = {}, a3 = {}, zeta0 = {}, nu = {} ({} epochs)",
+        pm(&r.pool.a2),
+        pm(&r.pool.a3),
+        pm(&r.pool.zeta0),
+        pm(&r.pool.nu),
+        r.pool.epochs
+    );
+    let _ = writeln!(
+        s,
+        "{:<6} {:>22} {:>10} {:>6} {:>10} {:>22} {:>22} {:>10} {:>10}",
+        "",
+        "response",
+        "1 stderr",
+        "s_w",
+        "tail",
+        "full (default ref.)",
+        "full (pool moments)",
+        "1st Son.",
+        "mod. Son."
+    );
+    let full_pool = |q: Quantity| {
+        c.spectral
+            .verdicts
+            .iter()
+            .find(|v| v.quantity == q)
+            .map(|v| match (v.value, v.error) {
+                (Some(x), Some(e)) => format!("{} {}", with_err(x, e), v.status.as_str()),
+                _ => format!("{NO_VALUE} ({})", v.status.as_str()),
+            })
+            .unwrap_or_else(|| NO_VALUE.to_string())
+    };
+    let full_def = |k: usize| match &c.full_default {
+        Some(f) => match (f[k].value, f[k].error) {
+            (Some(x), Some(e)) => format!("{} {}", with_err(x, e), f[k].status),
+            (Some(x), None) => format!("{} {}", num(x, 6), f[k].status),
+            _ => format!("{NO_VALUE} ({})", f[k].status),
+        },
+        None => "not asked".to_string(),
+    };
+    for (k, (name, m, q, fs, ms)) in [
+        (
+            "eta*",
+            &c.eta,
+            Quantity::Eta,
+            c.first_sonine.eta_star,
+            c.modified_sonine.eta_star,
+        ),
+        (
+            "kappa*",
+            &c.kappa,
+            Quantity::Kappa,
+            c.first_sonine.kappa_star,
+            c.modified_sonine.kappa_star,
+        ),
+        (
+            "mu*",
+            &c.mu,
+            Quantity::Mu,
+            c.first_sonine.mu_star,
+            c.modified_sonine.mu_star,
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let _ = writeln!(
+            s,
+            "{:<6} {:>22} {:>10} {:>6} {:>10} {:>22} {:>22} {:>10} {:>10}",
+            name,
+            reported(m),
+            num(m.estimate.stderr().unwrap_or(f64::NAN), 2),
+            num(m.s_w, 3),
+            num(m.tail.value, 3),
+            full_def(k),
+            full_pool(q),
+            num(fs, 6),
+            num(ms, 6)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "response +- is the total: tail bound + finite-size bound (C/n, C = 5 eta, 8 kappa, mu) + 2 standard errors"
+    );
+    let _ = writeln!(s, "tail: {}", c.tail_note);
+    let _ = writeln!(
+        s,
+        "truncation study (window integral + spectral tail at s_w), eps dependence, decay rates:"
+    );
+    for (name, m) in [("eta*", &c.eta), ("kappa*", &c.kappa), ("mu*", &c.mu)] {
+        let w: Vec<String> = m
+            .windows
+            .iter()
+            .map(|w| format!("s_w {}: {}", num(w.s_w, 3), pm(&w.estimate)))
+            .collect();
+        let rate = match &m.measured_rate {
+            Some(r) => format!(
+                "measured {} (s = {}..{})",
+                pm(&r.rate),
+                num(r.from, 3),
+                num(r.to, 3)
+            ),
+            None => "not measured".into(),
+        };
+        let _ = writeln!(
+            s,
+            "  {:<6} {}; at eps {}, at 2 eps {}; rate: spectral {}, {}",
+            name,
+            w.join(", "),
+            pm(&m.at_eps),
+            pm(&m.at_2eps),
+            num(m.spectral_rate, 4),
+            rate
+        );
+    }
+    let _ = writeln!(
+        s,
+        "s = 0 identities (extrapolated curve, exact value at the drawn a2):"
+    );
+    for (name, id) in ["F(0)", "K3(0)", "K1(0)"].iter().zip(&c.identities) {
+        let _ = writeln!(
+            s,
+            "  {:<6} {:>20} {:>20}   difference {}",
+            name,
+            pm(&id.value),
+            pm(&id.exact),
+            pm(&id.difference)
+        );
+    }
+    let i = &r.initial;
+    let _ = writeln!(
+        s,
+        "drawn states (chaos check): shear distinct/self = {} / {}, heat-flux distinct/self = {} / {}",
+        pm(&i.shear_distinct),
+        pm(&i.shear_self),
+        pm(&i.heat_distinct),
+        pm(&i.heat_self)
+    );
+    if c.verdict.ok {
+        let _ = writeln!(s, "verdict: ok");
+    } else {
+        for f in &c.verdict.flags {
+            let _ = writeln!(s, "verdict: {f}");
+        }
+    }
+    s
+}
