@@ -202,3 +202,33 @@ fn bad_input_gives_one_line_errors() {
     });
     assert!(m.contains("pool"), "{m}");
 }
+
+mod common;
+
+#[test]
+fn cli_bad_input_is_one_line() {
+    for args in [
+        &["dsmc", "response", "--amplitude", "0"][..],
+        &["dsmc", "response", "--amplitude", "-0.1"],
+        &["dsmc", "response", "--particles", "500", "--pool", "400"],
+        &["dsmc", "response", "--dim", "4"],
+        &["dsmc", "response", "--replicas", "1"],
+        // folds velocity space: refused after the pool's burn-in (small pool: fast)
+        &[
+            "dsmc",
+            "response",
+            "--amplitude",
+            "0.1",
+            "--particles",
+            "100",
+            "--pool",
+            "2000",
+            "--quiet",
+        ],
+    ] {
+        let (code, out, err) = common::run(common::SONINE, args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(out.is_empty(), "{args:?}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    }
+}
