@@ -11,8 +11,9 @@
 //!   three combined bars (the method's own claim: the value does not depend on the amplitude);
 //! - `combination_cancels_even_orders`: the +-eps combination on a synthetic polynomial response;
 //! - `initial_states_are_chaotic`: the distinct part of the equal-time shear and heat-flux sums
-//!   of the drawn states is zero within three bars, with a bar below 10 % of the self part
-//!   (the n-particle cooling state has 6 % at alpha = 0.3, physics notes section 16).
+//!   of the drawn states is zero within three bars, with a bar below 3 % of the self part, while
+//!   the same statistic on the n-particle cooling state itself (pool = replica) is not: its static
+//!   pair correlation (about 6 % at alpha = 0.3, physics notes section 16) is resolved.
 //!
 //! Behaviour: the same bytes with 1 and 2 threads; one-line typed errors for eps <= 0, an
 //! eps that folds velocity space, and a pool smaller than a replica.
@@ -148,16 +149,39 @@ fn combination_cancels_even_orders() {
 
 #[test]
 fn initial_states_are_chaotic() {
-    let c = response::run(&cfg(3, 0.3, 1000, 768, 0.4), &|_| {}).expect("run");
-    let i = &c.initial;
+    // drawn from a pool 50 times larger than a replica: chaotic (the momentum and energy
+    // constraints of the drawn state leave an O(1/n) distinct part, about 2/n of the self part:
+    // 0.2 % here, far below the bar)
+    let c = ResponseConfig {
+        pool: 50_000,
+        ..cfg(3, 0.3, 1000, 2, 0.4)
+    };
+    let i = response::chaos_check(&c, 4000).expect("chaotic draws");
+    // control: the pool is the replica, i.e. the n-particle cooling state itself
+    let ctl = response::chaos_check(
+        &ResponseConfig {
+            pool: 1000,
+            pool_refresh: 4.0,
+            ..c.clone()
+        },
+        4000,
+    )
+    .expect("control draws");
     for (d, s) in [
         (&i.shear_distinct, &i.shear_self),
         (&i.heat_distinct, &i.heat_self),
     ] {
         let e = d.stderr().unwrap();
         assert!(d.covers(0.0, 3.0), "distinct {d:?} (self {s:?})");
-        assert!(e < 0.1 * s.value, "bar {e} against self {}", s.value);
+        assert!(e < 0.03 * s.value, "bar {e} against self {}", s.value);
     }
+    // the same statistic sees the static pair correlation of the n-particle state (shear; the
+    // heat-flux sum is too noisy at this size to resolve it)
+    assert!(
+        !ctl.shear_distinct.covers(0.0, 3.0),
+        "control {:?}",
+        ctl.shear_distinct
+    );
 }
 
 #[test]

@@ -340,7 +340,8 @@ pub struct PoolMoments {
 
 /// The drawn initial states before the maps: the equal-time sum
 /// `(1/n) sum_ij a(c_i) a(c_j)` split into its self part (i = j) and distinct part (i != j),
-/// for a = c_x c_y (shear) and a = Sigma_z (heat flux), one value per replica. For a
+/// for a = c_k c_l (shear, averaged over k < l) and a = Sigma_k (heat flux, averaged over k),
+/// one value per replica. For a
 /// molecularly chaotic state the distinct part is O(1/n) (zero within its bar); for the
 /// n-particle cooling state it is the O(1) static correlation of the Green-Kubo scene.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -510,6 +511,128 @@ fn observe_branch<const D: usize>(v: &[f64], n: usize, nb: usize, b: usize, q: u
 
 const NB: usize = 12;
 
+/// The equal-time sums of a state (flat layout, zero momentum, <c^2> = d/2): self part
+/// `(1/n) sum_i a_i^2` and distinct part `(1/n) sum_(i != j) a_i a_j`, averaged over the
+/// off-diagonal shear components a = c_k c_l (k < l) and over the heat-flux components
+/// a = Sigma_k, and a2; returns (shear self, shear distinct, heat self, heat distinct, a2).
+fn equal_time_sums<const D: usize>(b0: &[f64], n: usize) -> [f64; 5] {
+    let df = D as f64;
+    let h = (df + 2.0) / 2.0;
+    let pairs: &[(usize, usize)] = if D == 3 {
+        &[(0, 1), (0, 2), (1, 2)]
+    } else {
+        &[(0, 1)]
+    };
+    let (mut ss, mut sa) = ([0.0; 3], [0.0; 3]);
+    let (mut hs, mut ha) = ([0.0; 3], [0.0; 3]);
+    let mut c4 = 0.0;
+    for i in 0..n {
+        let c = &b0[i * D..(i + 1) * D];
+        let c2: f64 = c.iter().map(|x| x * x).sum();
+        for (p, &(k, l)) in pairs.iter().enumerate() {
+            let a = c[k] * c[l];
+            ss[p] += a * a;
+            sa[p] += a;
+        }
+        for k in 0..D {
+            let sz = c[k] * (c2 - h);
+            hs[k] += sz * sz;
+            ha[k] += sz;
+        }
+        c4 += c2 * c2;
+    }
+    let nf = n as f64;
+    let np = pairs.len() as f64;
+    let sum = |x: &[f64]| x.iter().sum::<f64>();
+    let dist = |s2: &[f64], s1: &[f64]| s1.iter().zip(s2).map(|(a, b)| a * a - b).sum::<f64>();
+    [
+        sum(&ss[..pairs.len()]) / (nf * np),
+        dist(&ss[..pairs.len()], &sa[..pairs.len()]) / (nf * np),
+        sum(&hs[..D]) / (nf * df),
+        dist(&hs[..D], &ha[..D]) / (nf * df),
+        df * (c4 / nf) / ((df + 2.0) * (df / 2.0).powi(2)) - 1.0,
+    ]
+}
+
+/// The chaos check without the dynamics: `draws` states drawn as in [`run`] (n distinct members
+/// of the pool per draw, a pool epoch after every floor(P/n) draws), their equal-time sums
+/// ([`InitialState`]). With `cfg.pool == cfg.particles` every draw is the whole pool, i.e. the
+/// n-particle cooling state itself (the control: its distinct part is the static pair
+/// correlation of the Green-Kubo scene).
+pub fn chaos_check(cfg: &ResponseConfig, draws: usize) -> Result<InitialState> {
+    cfg.validate()?;
+    if cfg.d == 3 {
+        chaos_d::<3>(cfg, draws)
+    } else {
+        chaos_d::<2>(cfg, draws)
+    }
+}
+
+fn chaos_d<const D: usize>(cfg: &ResponseConfig, draws: usize) -> Result<InitialState> {
+    let n = cfg.particles;
+    let mut rngs = streams(cfg.seed, 2);
+    let mut pool = Pool::<D>::new(cfg, rngs.remove(0));
+    let mut rng = rngs.remove(0);
+    let per_epoch = (cfg.pool / n).max(1);
+    let mut rows = Vec::with_capacity(draws);
+    while rows.len() < draws {
+        pool.advance(cfg.pool_refresh, cfg.alpha, true);
+        let order = permutation(cfg.pool, &mut rng);
+        for r in 0..per_epoch.min(draws - rows.len()) {
+            let mut b = draw::<D>(&pool, &order[r * n..(r + 1) * n]);
+            rescale_branch::<D>(&mut b, n, 1, 0);
+            rows.push(equal_time_sums::<D>(&b, n));
+        }
+    }
+    let col = |j: usize| epoch_mean_err(&rows.iter().map(|r| r[j]).collect::<Vec<_>>(), per_epoch);
+    Ok(InitialState {
+        shear_self: col(0),
+        shear_distinct: col(1),
+        heat_self: col(2),
+        heat_distinct: col(3),
+        a2: col(4),
+    })
+}
+
+/// Mean and standard error of per-draw values with the draws of one pool epoch (consecutive
+/// blocks of `per_epoch`) as one sample: draws of an epoch share the pool's state, so a quadratic
+/// statistic (the distinct part) is correlated within an epoch. Falls back to the per-draw
+/// standard error with fewer than 2 epochs.
+fn epoch_mean_err(x: &[f64], per_epoch: usize) -> Statistic {
+    let blocks: Vec<f64> = x
+        .chunks(per_epoch.max(1))
+        .map(|c| c.iter().sum::<f64>() / c.len() as f64)
+        .collect();
+    if blocks.len() < 2 {
+        return mean_err(x);
+    }
+    // weighted by block size (the last block may be short): the value is the mean of all draws
+    let m = x.iter().sum::<f64>() / x.len() as f64;
+    let e = mean_err(&blocks).error;
+    Statistic { value: m, error: e }
+}
+
+/// A uniformly random permutation of 0..p (Fisher-Yates).
+fn permutation(p: usize, rng: &mut Stream) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..p).collect();
+    for k in (1..p).rev() {
+        let r = rng.index(k + 1);
+        order.swap(k, r);
+    }
+    order
+}
+
+/// The velocities of the pool members `members`, flat particle-major.
+fn draw<const D: usize>(pool: &Pool<D>, members: &[usize]) -> Vec<f64> {
+    let mut b = vec![0.0; members.len() * D];
+    for (i, &p) in members.iter().enumerate() {
+        for k in 0..D {
+            b[i * D + k] = pool.cell.v[k][p];
+        }
+    }
+    b
+}
+
 /// One replica: n distinct members of the pool snapshot, 12 branches in lock-step.
 fn run_replica<const D: usize>(
     cfg: &ResponseConfig,
@@ -519,31 +642,11 @@ fn run_replica<const D: usize>(
 ) -> ReplicaCurves {
     let n = cfg.particles;
     let df = D as f64;
-    let h = (df + 2.0) / 2.0;
     // the drawn state: zero momentum, <c^2> = d/2
     let mut b0 = base.to_vec();
     rescale_branch::<D>(&mut b0, n, 1, 0);
-    let (mut ss, mut sa, mut hs, mut ha, mut c4) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for i in 0..n {
-        let c = &b0[i * D..(i + 1) * D];
-        let c2: f64 = c.iter().map(|x| x * x).sum();
-        let a = c[0] * c[1];
-        let sz = c[D - 1] * (c2 - h);
-        ss += a * a;
-        sa += a;
-        hs += sz * sz;
-        ha += sz;
-        c4 += c2 * c2;
-    }
+    let initial = equal_time_sums::<D>(&b0, n);
     let nf = n as f64;
-    let a2 = df * (c4 / nf) / ((df + 2.0) * (df / 2.0).powi(2)) - 1.0;
-    let initial = [
-        ss / nf,
-        (sa * sa - ss) / nf,
-        hs / nf,
-        (ha * ha - hs) / nf,
-        a2,
-    ];
     let amps = |q: usize| {
         let a = amplitude_of(q, cfg.amplitude);
         [a, -a, 2.0 * a, -2.0 * a]
@@ -716,21 +819,9 @@ fn run_d<const D: usize>(
         let count = per_epoch.min(cfg.replicas - start);
         pool.advance(cfg.pool_refresh, cfg.alpha, true);
         // a random permutation of the pool: disjoint members for the epoch's replicas
-        let mut order: Vec<usize> = (0..cfg.pool).collect();
-        for k in (1..cfg.pool).rev() {
-            let r = pool_rng.index(k + 1);
-            order.swap(k, r);
-        }
+        let order = permutation(cfg.pool, &mut pool_rng);
         let bases: Vec<Vec<f64>> = (0..count)
-            .map(|r| {
-                let mut b = vec![0.0; n * D];
-                for (i, &p) in order[r * n..(r + 1) * n].iter().enumerate() {
-                    for k in 0..D {
-                        b[i * D + k] = pool.cell.v[k][p];
-                    }
-                }
-                b
-            })
+            .map(|r| draw::<D>(&pool, &order[r * n..(r + 1) * n]))
             .collect();
         let out: Vec<ReplicaCurves> = bases
             .par_iter()
@@ -759,7 +850,12 @@ fn run_d<const D: usize>(
         epochs: pool.moments.len(),
         max_speed: pool.max_speed,
     };
-    let ini = |j: usize| mean_err(&reps.iter().map(|r| r.initial[j]).collect::<Vec<_>>());
+    let ini = |j: usize| {
+        epoch_mean_err(
+            &reps.iter().map(|r| r.initial[j]).collect::<Vec<_>>(),
+            per_epoch,
+        )
+    };
     let initial = InitialState {
         shear_self: ini(0),
         shear_distinct: ini(1),

@@ -15,6 +15,13 @@ def fmt(x, e):
     return f"{x:.{k}f} ± {e:.{k}f}"
 
 
+def load(f):
+    try:
+        return json.load(open(f))
+    except (OSError, ValueError):
+        return None
+
+
 def full(doc, q):
     for v in doc["spectral"]["verdicts"]:
         if v["quantity"] == q:
@@ -26,9 +33,9 @@ rows = []
 for d in (3, 2):
     for a in ("1.0", "0.9", "0.7", "0.5", "0.3", "0.2", "0.1"):
         f = f"{R}/resp_d{d}_a{a}.json"
-        if not os.path.exists(f):
+        doc = load(f)
+        if doc is None:
             continue
-        doc = json.load(open(f))
         wall = ""
         log = f"{R}/resp_d{d}_a{a}.log"
         if os.path.exists(log):
@@ -76,9 +83,9 @@ print("|---|---|---|---|---|---|")
 for d in (3, 2):
     for a in ("1.0", "0.9", "0.7", "0.5", "0.3", "0.2", "0.1"):
         f, gf = f"{R}/resp_d{d}_a{a}.json", f"{G}/gk_d{d}_a{a}.json"
-        if not (os.path.exists(f) and os.path.exists(gf)):
+        doc, gk = load(f), load(gf)
+        if doc is None or gk is None:
             continue
-        doc, gk = json.load(open(f)), json.load(open(gf))
         out = [str(d), a]
         for q, k in (("eta", 0), ("kappa", 1)):
             r, g = doc[q]["estimate"], gk[q]["estimate"]
