@@ -41,6 +41,9 @@
 //! map, whose source is twice the Green-Kubo one; k = 2 otherwise) removes every even order in
 //! a; the odd a^2 term (a scaled observable is blind to the map's heating, physics notes section
 //! 16) is removed by Richardson extrapolation `R = (4 R(eps) - R(2 eps))/3` ([`combine`]). That
+//! The shear branches' observable is multiplied by their heating factor lambda^2 = E_mapped/E_drawn
+//! (the scaled frame divides the quadratic c_x c_y by it; without the factor the a^4 residual of
+//! 1/lambda^2 biases F by -4 (2/3)^2 a^4 at d = 3, -4 a^4 at d = 2). This
 //! gives F(s), K3(s), K1(s) of the Green-Kubo forms with F(0) = 1/2, K3(0) = (d+2)(1/2 + a2),
 //! K1(0) = -(d+2)(1/2 + 3 a2/4), and
 //!
@@ -457,6 +460,20 @@ impl<const D: usize> Pool<D> {
     }
 }
 
+/// Energy sum c^2 of branch b about its mean velocity (flat layout as [`rescale_branch`]).
+fn branch_energy<const D: usize>(v: &[f64], n: usize, nb: usize, b: usize) -> f64 {
+    let mut m = [0.0; D];
+    let mut e = 0.0;
+    for i in 0..n {
+        let o = (i * nb + b) * D;
+        for k in 0..D {
+            m[k] += v[o + k];
+            e += v[o + k] * v[o + k];
+        }
+    }
+    e - m.iter().map(|x| x * x).sum::<f64>() / n as f64
+}
+
 /// Remove the mean velocity, then rescale to <c^2> = d/2 (flat layout, particle-major: the
 /// velocity of particle i in branch b is `v[(i * nb + b) * D..][..D]`).
 fn rescale_branch<const D: usize>(v: &mut [f64], n: usize, nb: usize, b: usize) -> f64 {
@@ -659,11 +676,12 @@ fn run_replica<const D: usize>(
             for (m, &a) in amps(q).iter().enumerate() {
                 let jac = map_jacobian(D, q, a, &c0);
                 if fold.is_none() && (jac.is_nan() || jac <= 0.0) {
+                    let speed = c0.iter().map(|x| x * x).sum::<f64>().sqrt();
                     fold = Some(format!(
-                        "the map amplitude eps = {} is too large: the {} map at amplitude {a} folds velocity space at a drawn velocity of speed {:.3} (the perturbed distribution must stay positive: det(I + 2 eps grad u) > 0)",
+                        "the map amplitude eps = {} is too large: the {} map at amplitude {a} folds velocity space at a drawn velocity of speed {speed:.3} (the perturbed distribution must stay positive: det(I + 2 eps grad u) > 0, about eps < 1/(4 |c|) = {:.3} here)",
                         cfg.amplitude,
                         QUANTITIES[q],
-                        c0.iter().map(|x| x * x).sum::<f64>().sqrt()
+                        0.25 / speed
                     ));
                 }
                 let mut c = c0;
@@ -673,13 +691,21 @@ fn run_replica<const D: usize>(
             }
         }
     }
+    // the shear maps heat the gas by a relative a^2 <c_x^2 + c_y^2>/<c^2> at second order;
+    // the scaled frame turns that into a factor 1/lambda^2 on the quadratic observable c_x c_y,
+    // lambda^2 = E_mapped/E_drawn: undone exactly here (the rest of the O(a^2) is extrapolated)
+    let mut heat = [1.0f64; NB];
+    let e_base = df * nf / 2.0;
+    for b in 0..4 {
+        heat[b] = branch_energy::<D>(&v, n, NB, b) / e_base;
+    }
     let mut vmax2 = 0.0f64;
     for b in 0..NB {
         vmax2 = vmax2.max(rescale_branch::<D>(&mut v, n, NB, b));
     }
     let mut obs = vec![[0.0; NB]; lags + 1];
     for b in 0..NB {
-        obs[0][b] = observe_branch::<D>(&v, n, NB, b, b / 4);
+        obs[0][b] = heat[b] * observe_branch::<D>(&v, n, NB, b, b / 4);
     }
     let beta = crate::model::beta(cfg.alpha);
     let coef = 0.5 * (1.0 - cfg.alpha * cfg.alpha);
@@ -759,7 +785,7 @@ fn run_replica<const D: usize>(
         vmax2 = 0.0;
         for b in 0..NB {
             vmax2 = vmax2.max(rescale_branch::<D>(&mut v, n, NB, b));
-            obs[k][b] = observe_branch::<D>(&v, n, NB, b, b / 4);
+            obs[k][b] = heat[b] * observe_branch::<D>(&v, n, NB, b, b / 4);
         }
     }
     let mut r1: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(lags + 1));
