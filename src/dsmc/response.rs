@@ -1136,30 +1136,57 @@ fn spectral_remainder(sp: &Spectral, q: usize, lw: usize) -> f64 {
     }
 }
 
-/// The tail bound at window index lw < the last: the spectral curve's single-exponential tail
-/// (slope from central differences on the grid) against the spectral plateau.
+/// The tail bound at window index lw: the response's own tail estimator (the integrand of the
+/// window's last fifth carried to s_w at the spectral rate, over the rate; [`value_at`]) applied
+/// to the spectral curve (integrand from differences of the running curve on the grid: central
+/// inside, the three-point one-sided rule at the end), against the spectral plateau. With the same
+/// estimator on both sides the bound holds the estimator's bias from faster modes, not only the
+/// single-exponential error at s_w. The maximum with the point estimate of
+/// [`Spectral::tail_bounds`] is taken at the last point.
 fn tail_bound_at(sp: &Spectral, q: usize, lw: usize, h: f64) -> f64 {
     let last = sp.curves.s.len() - 1;
-    if lw >= last {
-        return sp.tail_bounds[q];
-    }
     let get = |c: &Option<Vec<f64>>| c.clone().unwrap_or_default();
     let (ec, kc, mc) = (
         get(&sp.curves.eta),
         get(&sp.curves.kappa),
         get(&sp.curves.mu),
     );
-    let slope = |c: &[f64]| (c[lw + 1] - c[lw - 1]) / (2.0 * h);
-    let r = &sp.rates;
-    let b = match q {
-        0 => sp.plateaus[0] - ec[lw] - slope(&ec) / r.eta,
-        1 => sp.plateaus[1] - kc[lw] - slope(&kc) / r.kappa,
-        _ => {
-            let (dk, dm) = (slope(&kc), slope(&mc));
-            sp.plateaus[2] - mc[lw] - ((dm - 2.0 * dk) / r.mu_k1 + 2.0 * dk / r.kappa)
+    if ec.len() <= last || kc.len() <= last || mc.len() <= last || lw < 5 {
+        return f64::NAN;
+    }
+    let slope = |c: &[f64], k: usize| {
+        if k < last {
+            (c[k + 1] - c[k - 1]) / (2.0 * h)
+        } else {
+            (3.0 * c[k] - 4.0 * c[k - 1] + c[k - 2]) / (2.0 * h)
         }
     };
-    b.abs()
+    let s = &sp.curves.s;
+    let from = lw - lw / 5;
+    let sw = s[lw];
+    let tail_of = |g: &dyn Fn(usize) -> f64, r: f64| {
+        (from..=lw)
+            .map(|k| g(k) * (-r * (sw - s[k])).exp())
+            .sum::<f64>()
+            / (lw - from + 1) as f64
+            / r
+    };
+    let r = &sp.rates;
+    let b = match q {
+        0 => sp.plateaus[0] - ec[lw] - tail_of(&|k| slope(&ec, k), r.eta),
+        1 => sp.plateaus[1] - kc[lw] - tail_of(&|k| slope(&kc, k), r.kappa),
+        _ => {
+            sp.plateaus[2]
+                - mc[lw]
+                - tail_of(&|k| slope(&mc, k) - 2.0 * slope(&kc, k), r.mu_k1)
+                - tail_of(&|k| 2.0 * slope(&kc, k), r.kappa)
+        }
+    };
+    if lw >= last {
+        b.abs().max(sp.tail_bounds[q])
+    } else {
+        b.abs()
+    }
 }
 
 /// The coefficients from a run with tails at the spectral rates of `sp` (the spectral side at
@@ -1256,6 +1283,12 @@ pub fn analyse(
         };
         let fs = FINITE_SIZE[q] / n * tot.value.abs();
         let tail_bound = tail_bound_at(&sp, q, lw, h);
+        if !tail_bound.is_finite() {
+            return Err(SonineError::NoCertifiedValue(format!(
+                "the tail bound of {} at s_w = {} is not finite: the spectral curve has no plateau to bound the tail against",
+                QUANTITIES[q], s[lw]
+            )));
+        }
         let reported = Measured::new(
             tot.value,
             Uncertainty {

@@ -11,7 +11,7 @@ G = "notebooks/data/dsmc_gk"
 def fmt(x, e):
     if e is None or not e > 0:
         return f"{x:.4f}"
-    k = max(0, -int(__import__("math").floor(__import__("math").log10(e))) + 1)
+    k = min(5, max(0, -int(__import__("math").floor(__import__("math").log10(e))) + 1))
     return f"{x:.{k}f} ± {e:.{k}f}"
 
 
