@@ -31,6 +31,11 @@ if [ "${SCAN:-0}" = 1 ]; then
     n=${nr%:*}; r=${nr#*:}
     run $D/scan/resp_d3_a0.5_n${n}_r${r} --dim 3 --alpha 0.5 --particles $n --replicas $r --no-default-reference
   done
+  # finite size at fixed pool epochs: n = 8000 x 1024 and n = 500 x 8192 from a pool of 400000
+  for nr in 8000:1024 500:8192; do
+    n=${nr%:*}; r=${nr#*:}
+    run $D/scan/resp_d3_a0.5_n${n}_r${r} --dim 3 --alpha 0.5 --particles $n --replicas $r --pool 400000 --no-default-reference
+  done
   exit 0
 fi
 for p in $P; do
