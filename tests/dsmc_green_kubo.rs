@@ -328,13 +328,24 @@ fn cli_json_keys() {
         if let (Some(t), Some(tr)) = (total, trunc) {
             assert!(t > tr, "{q}: total {t} against the truncation bar {tr}");
         }
+        // reported total = tail bound + finite-size bound C/n |value| + 2 standard errors
         let r = &v[q]["reported"];
         let (e, tail) = (
             v[q]["estimate"]["error"].as_f64().unwrap(),
             v[q]["tail_bound"].as_f64().unwrap(),
         );
+        let c = match q {
+            "eta" => 5.0,
+            _ => 8.0,
+        };
+        let fs = c / 400.0 * r["value"].as_f64().unwrap().abs();
         assert!(
-            (r["total"].as_f64().unwrap() - (tail + 2.0 * e)).abs() <= 1e-12 * (tail + 2.0 * e),
+            (r["parts"]["finite_size"].as_f64().unwrap() - fs).abs() <= 1e-12 * fs,
+            "{q}: {r}"
+        );
+        let want = tail + fs + 2.0 * e;
+        assert!(
+            (r["total"].as_f64().unwrap() - want).abs() <= 1e-12 * want,
             "{q}: {r}"
         );
     }

@@ -243,8 +243,9 @@ def test_converge_and_green_kubo_scenes_equal_the_binary():
         assert r.raw == json.loads(out)
     g = sonine.dsmc_green_kubo(dim=2, alpha=0.7, particles=400, replicas=4, time=120.0)
     for q in ("eta", "kappa", "mu"):
-        # the printed bar is the total: tail bound + 2 standard errors
-        assert getattr(g, q).error == pytest.approx(g.raw[q]["tail_bound"] + 2 * g.stderr[q].error, rel=1e-12)
+        # the printed bar is the total: tail bound + finite-size bound + 2 standard errors
+        fs = g.raw[q]["reported"]["parts"]["finite_size"]
+        assert getattr(g, q).error == pytest.approx(g.raw[q]["tail_bound"] + fs + 2 * g.stderr[q].error, rel=1e-12)
         assert g.full[q].error is not None
     c = sonine.converge(dim=3, alpha=0.8)
     assert set(c.verdicts) == {"kappa", "mu", "eta"} and c.note
