@@ -1204,24 +1204,7 @@ pub fn analyse(
     let d = run.config.d;
     let alpha = run.config.alpha;
     let rates = sp.rates;
-    for (name, r) in [
-        ("eta", rates.eta),
-        ("kappa", rates.kappa),
-        ("mu", rates.mu_k1),
-    ] {
-        if !(r.is_finite() && r > 0.0) {
-            return Err(SonineError::NoCertifiedValue(format!(
-                "no decaying spectral tail for {name} (rate {r}): the response integral has no plateau"
-            )));
-        }
-    }
-    for (name, b) in QUANTITIES.iter().zip(sp.tail_bounds) {
-        if !(b.is_finite() && b >= 0.0) {
-            return Err(SonineError::NoCertifiedValue(format!(
-                "the tail bound of {name} is not finite ({b}): the spectral curve has no plateau to bound the tail against"
-            )));
-        }
-    }
+    crate::dsmc::green_kubo::check_tails(&rates, &sp.tail_bounds, "response")?;
     let k0 = kappa_tilde_0(d)?;
     let e0 = eta_tilde_0(d)?;
     let s = &run.s;

@@ -45,6 +45,31 @@ pub struct GreenKuboValue {
 /// `finite_size` part of the reported bar.
 pub const FINITE_SIZE: [f64; 3] = [5.0, 8.0, 8.0];
 
+/// Refuse tails that cannot be added to a time integral (the `integral` named in the error,
+/// "Green-Kubo" or "response"): a spectral rate that does not decay, or a non-finite tail bound
+/// `[eta, kappa, mu]` (no spectral plateau to bound the tail against).
+pub(crate) fn check_tails(rates: &TailRates, bounds: &[f64; 3], integral: &str) -> Result<()> {
+    for (name, r) in [
+        ("eta", rates.eta),
+        ("kappa", rates.kappa),
+        ("mu", rates.mu_k1),
+    ] {
+        if !(r.is_finite() && r > 0.0) {
+            return Err(SonineError::NoCertifiedValue(format!(
+                "no decaying spectral tail for {name} (rate {r}): the {integral} integral has no plateau"
+            )));
+        }
+    }
+    for (name, b) in ["eta", "kappa", "mu"].iter().zip(bounds) {
+        if !(b.is_finite() && *b >= 0.0) {
+            return Err(SonineError::NoCertifiedValue(format!(
+                "the tail bound of {name} is not finite ({b}): the spectral curve has no plateau to bound the tail against"
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// kappa*, mu*, eta* (in that order: eta, kappa, mu) with tails at the given rates; `bounds`
 /// are the tail systematics `[eta, kappa, mu]`. The statistical error is the replica spread, with
 /// the relative error of nu (the time scale) and the errors of the measured a2, a3 (through the
@@ -54,24 +79,7 @@ pub fn coefficients(
     rates: &TailRates,
     bounds: [f64; 3],
 ) -> Result<[GreenKuboValue; 3]> {
-    for (name, r) in [
-        ("eta", rates.eta),
-        ("kappa", rates.kappa),
-        ("mu", rates.mu_k1),
-    ] {
-        if !(r.is_finite() && r > 0.0) {
-            return Err(SonineError::NoCertifiedValue(format!(
-                "no decaying spectral tail for {name} (rate {r}): the Green-Kubo integral has no plateau"
-            )));
-        }
-    }
-    for (name, b) in ["eta", "kappa", "mu"].iter().zip(bounds) {
-        if !(b.is_finite() && b >= 0.0) {
-            return Err(SonineError::NoCertifiedValue(format!(
-                "the tail bound of {name} is not finite ({b}): the spectral curve has no plateau to bound the tail against"
-            )));
-        }
-    }
+    check_tails(rates, &bounds, "Green-Kubo")?;
     let d = run.config.d;
     let k0 = kappa_tilde_0(d)?;
     let e0 = eta_tilde_0(d)?;

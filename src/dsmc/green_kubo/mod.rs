@@ -65,6 +65,7 @@ use serde::Serialize;
 mod comparison;
 mod sums;
 mod weight;
+pub(crate) use comparison::check_tails;
 pub use comparison::{
     coefficients, compare, spectral, verdict, Comparison, GreenKuboValue, Spectral, TailRates,
     FINITE_SIZE, RATE_BASIS, RATE_THETA, TAIL_NOTE,
