@@ -7,7 +7,7 @@
 //! blocks, no interior temperature minimum, a missing reference or comparison is listed there,
 //! never reported silently.
 
-use super::format::{num, with_err, NO_VALUE};
+use super::format::{num, pm, with_err, NO_VALUE};
 use clap::{Args, Subcommand, ValueEnum};
 use serde::Serialize;
 use sonine::dsmc::hcs::{HcsConfig, HistBin};
@@ -133,13 +133,6 @@ pub struct DsmcVibratedArgs {
 
 fn est_err(e: &Statistic) -> Option<f64> {
     e.stderr()
-}
-
-fn pm(e: &Statistic) -> String {
-    match e.error {
-        Some(x) => with_err(e.value, x.get()),
-        None => num(e.value, 6),
-    }
 }
 
 #[derive(Serialize)]

@@ -3,12 +3,11 @@
 //! operator around the measured a2, a3 and the first and modified Sonine closed forms
 //! (library: [`sonine::dsmc::green_kubo`]).
 
-use super::format::{num, with_err, NO_VALUE};
+use super::format::{num, pm, with_err, NO_VALUE};
 use clap::Args;
 use sonine::dsmc::green_kubo::{compare, run, Comparison, GreenKuboConfig};
 use sonine::error::Result;
 use sonine::transport::Quantity;
-use sonine::uncertainty::Statistic;
 use std::fmt::Write;
 
 /// Arguments of `dsmc green-kubo`.
@@ -47,13 +46,6 @@ pub struct DsmcGreenKuboArgs {
     /// No progress bar and no wall-time line on stderr.
     #[arg(long)]
     quiet: bool,
-}
-
-fn pm(e: &Statistic) -> String {
-    match e.error {
-        Some(err) => with_err(e.value, err.get()),
-        None => num(e.value, 6),
-    }
 }
 
 /// Run `dsmc green-kubo`.

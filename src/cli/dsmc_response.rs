@@ -3,12 +3,11 @@
 //! simulation's measured moments), first and modified Sonine (library:
 //! [`sonine::dsmc::response`]).
 
-use super::format::{num, with_err, NO_VALUE};
+use super::format::{num, pm, with_err, NO_VALUE};
 use clap::Args;
 use sonine::dsmc::response::{measure, ResponseComparison, ResponseConfig, ResponseValue};
 use sonine::error::Result;
 use sonine::transport::Quantity;
-use sonine::uncertainty::Statistic;
 use std::fmt::Write;
 
 /// Arguments of `dsmc response`.
@@ -50,13 +49,6 @@ pub struct DsmcResponseArgs {
     /// No progress bar and no wall-time line on stderr.
     #[arg(long)]
     quiet: bool,
-}
-
-fn pm(e: &Statistic) -> String {
-    match e.error {
-        Some(err) => with_err(e.value, err.get()),
-        None => num(e.value, 6),
-    }
 }
 
 /// Run `dsmc response`.

@@ -37,6 +37,15 @@ pub fn with_err(x: f64, err: f64) -> String {
     format!("{x:.decimals$} +- {}", num(err, 2))
 }
 
+/// A statistical value with its one standard error ([`with_err`]), or the value alone (6
+/// significant digits) when it has no bar.
+pub fn pm(e: &sonine::uncertainty::Statistic) -> String {
+    match e.error {
+        Some(err) => with_err(e.value, err.get()),
+        None => num(e.value, 6),
+    }
+}
+
 /// [`with_err`] with at most `max_decimals` decimals in the value (for table columns: an error
 /// bar far below the last printed digit then only means the digits shown are all correct).
 pub fn value_err(x: f64, err: f64, max_decimals: usize) -> String {
