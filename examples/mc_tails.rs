@@ -24,6 +24,7 @@ fn main() {
                         let eng = MonteCarloEngine {
                             samples,
                             seed: 1000 * seed + 7,
+                            interaction: Default::default(),
                         };
                         let (mc, _) = eng.components(&spec, &chi).unwrap();
                         for (m, g) in mc.iter().zip(&exact) {

@@ -13,9 +13,13 @@ fn main() {
     let (d, l, n, samples) = (a[0] as usize, a[1] as usize, a[2] as usize, a[3]);
     let spec = BlockSpec::new(d, l, 0.9, 1.0, n, 1.0).unwrap();
     let t0 = Instant::now();
-    let (m, _) = MonteCarloEngine { samples, seed: 1 }
-        .components(&spec, &[0, 2])
-        .unwrap();
+    let (m, _) = MonteCarloEngine {
+        samples,
+        seed: 1,
+        interaction: Default::default(),
+    }
+    .components(&spec, &[0, 2])
+    .unwrap();
     let dt = t0.elapsed().as_secs_f64();
     println!(
         "d = {d}, l = {l}, N = {n}: {samples} samples in {dt:.3} s wall ({:.3e} samples/s); A[1][1] = {:.6}",

@@ -23,7 +23,11 @@ fn main() {
             let spec = BlockSpec::new(d, l, 0.5 * (1.0 + alpha), 1.0, 4, 1.0).unwrap();
             let chi = [0, 2];
             let (exact, _) = GaussEngine::default().components(&spec, &chi).unwrap();
-            let eng = MonteCarloEngine { samples, seed: 7 };
+            let eng = MonteCarloEngine {
+                samples,
+                seed: 7,
+                interaction: Default::default(),
+            };
             let t0 = Instant::now();
             let (mc, _) = eng.components(&spec, &chi).unwrap();
             let dt = t0.elapsed().as_secs_f64();

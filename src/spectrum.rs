@@ -627,6 +627,7 @@ mod tests {
             Box::new(MonteCarloEngine {
                 samples: 100,
                 seed: 5,
+                interaction: Default::default(),
             })
         };
         assert!(batch_eigenvalues(&req, 4, &same).is_err());

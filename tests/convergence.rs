@@ -118,6 +118,7 @@ fn studies_refuse_statistical_engines() {
     let mc = MonteCarloEngine {
         samples: 1000,
         seed: 1,
+        interaction: Default::default(),
     };
     let req = StudyRequest {
         reference: ReferenceState::first_sonine(3, 0.9).unwrap(),

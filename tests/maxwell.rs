@@ -13,6 +13,7 @@ use sonine::collision::gauss::GaussEngine;
 use sonine::collision::{assemble, AssemblyRequest, Interaction};
 use sonine::model::reference::ReferenceState;
 use sonine::references::maxwell::{critical_alpha, maxwell};
+use sonine::spectrum::condition_number;
 use sonine::transport::{evaluate, solves, Coefficient, Quantities};
 use sonine::verdict::ROUNDING_PER_CONDITION;
 
@@ -59,9 +60,31 @@ fn spectral_coefficients_equal_the_closed_forms_at_every_basis_size() {
                 let sub = asm.truncate(n).unwrap();
                 let [k, m, e] = solves(&sub, &refs, &Quantities::ALL).unwrap();
                 // the rounding floor of the solves (docs/verdicts.md): condition x 1e-14
+                // of the full-size matrices `solves` inverts (evaluate solves the closed leading
+                // problem, whose condition is smaller); at alpha = 1 the undeflated l = 1 block
+                // is singular and evaluate's (deflated) condition stands in
                 let ev = evaluate(&sub, &refs, &Quantities::ALL, None).unwrap();
-                let floor1 = ev.diagnostics.solve_condition_l1.unwrap() * ROUNDING_PER_CONDITION;
-                let floor2 = ev.diagnostics.solve_condition_l2.unwrap() * ROUNDING_PER_CONDITION;
+                let cond = |a: &faer::Mat<f64>, shift: f64| {
+                    let m = faer::Mat::from_fn(a.nrows(), a.ncols(), |i, j| {
+                        a[(i, j)] + if i == j { shift } else { 0.0 }
+                    });
+                    condition_number(&m).unwrap_or(f64::INFINITY)
+                };
+                let (b1, b2) = (&sub.block(1).unwrap().lambda, &sub.block(2).unwrap().lambda);
+                let z = sub.zeta0;
+                let full1 = if alpha < 1.0 {
+                    cond(b1, 0.5 * z).max(cond(b1, 0.0))
+                } else {
+                    0.0
+                };
+                let floor1 =
+                    ev.diagnostics.solve_condition_l1.unwrap().max(full1) * ROUNDING_PER_CONDITION;
+                let floor2 = ev
+                    .diagnostics
+                    .solve_condition_l2
+                    .unwrap()
+                    .max(cond(b2, -0.5 * z))
+                    * ROUNDING_PER_CONDITION;
                 let dev = [
                     rel(k.unwrap(), cf.kappa_star.unwrap()),
                     rel(m.unwrap(), cf.mu_star.unwrap()),
@@ -135,37 +158,61 @@ fn the_cooling_rate_and_a2_are_the_models_own() {
     }
 }
 
+/// `evaluate`, plateau test included, gives the closed forms at every basis size above alpha_c.
+/// At N > 2 the triangular l = 1 block has higher modes slower than -zeta0/2 at strong
+/// dissipation (d = 3, alpha = 0.2: kappa* = 37.7 exists), which the source and Sigma_z do not
+/// couple to: the plateau test and the solves are those of the closed leading sub-block (docs/theory.md
+/// section 13.6), and below alpha_c the coupled
+/// heat-flux mode itself crosses the bound, so there is no value, with the reason.
 #[test]
-fn evaluate_gives_the_closed_forms_where_its_plateau_holds_and_no_value_below_alpha_c() {
+fn evaluate_gives_the_closed_forms_at_every_basis_size_and_no_value_below_alpha_c() {
     for d in [2usize, 3] {
-        // N = 2: the l = 1 block holds the momentum and heat-flux modes only
         for &alpha in &alphas(d) {
             let cf = maxwell(d, alpha).unwrap();
-            let (asm, refs) = imm_assembly(d, alpha, 2, &[1, 2]);
-            let ev = evaluate(&asm, &refs, &Quantities::ALL, None).unwrap();
-            let k = ev.kappa.as_ref().unwrap().value().unwrap();
-            let e = ev.eta.as_ref().unwrap().value().unwrap();
-            assert!(
-                rel(k, cf.kappa_star.unwrap()) < 1e-12,
-                "d {d} alpha {alpha}"
-            );
-            assert!(rel(e, cf.eta_star) < 1e-12, "d {d} alpha {alpha}");
+            let (asm, refs) = imm_assembly(d, alpha, 16, &[1, 2]);
+            for n in [2usize, 8, 16] {
+                let sub = asm.truncate(n).unwrap();
+                let ev = evaluate(&sub, &refs, &Quantities::ALL, None).unwrap();
+                let floor = |c: Option<f64>| (c.unwrap() * ROUNDING_PER_CONDITION).max(1e-12);
+                let k = ev.kappa.as_ref().unwrap().value();
+                let e = ev.eta.as_ref().unwrap().value();
+                assert!(
+                    k.is_some() && e.is_some(),
+                    "d {d} alpha {alpha} N {n}: no value ({:?}, {:?})",
+                    ev.kappa,
+                    ev.eta
+                );
+                let dk = rel(k.unwrap(), cf.kappa_star.unwrap());
+                assert!(
+                    dk < floor(ev.diagnostics.solve_condition_l1),
+                    "d {d} alpha {alpha} N {n}: kappa* off by {dk:e}"
+                );
+                let de = rel(e.unwrap(), cf.eta_star);
+                assert!(
+                    de < floor(ev.diagnostics.solve_condition_l2),
+                    "d {d} alpha {alpha} N {n}: eta* off by {de:e}"
+                );
+                // the margin is the coupled heat-flux mode's: -zeta0/2 - (-(nu_kappa - 3 zeta/2))
+                assert!(ev.margins.kappa.unwrap() > 0.0);
+            }
         }
         // below the divergence: the heat-flux eigenvalue crosses -zeta0/2 and `evaluate` says why
         let ac = critical_alpha(d).unwrap();
         for alpha in [0.5 * ac, 0.9 * ac] {
             let cf = maxwell(d, alpha).unwrap();
             assert!(cf.kappa_star.is_none() && cf.mu_star.is_none());
-            let (asm, refs) = imm_assembly(d, alpha, 2, &[1, 2]);
-            let ev = evaluate(&asm, &refs, &Quantities::ALL, None).unwrap();
-            match ev.kappa.as_ref().unwrap() {
-                Coefficient::NoPlateau { reason, .. } => assert!(reason.contains("plateau")),
-                other => panic!("d {d} alpha {alpha}: expected no plateau, got {other:?}"),
+            for n in [2usize, 8] {
+                let (asm, refs) = imm_assembly(d, alpha, n, &[1, 2]);
+                let ev = evaluate(&asm, &refs, &Quantities::ALL, None).unwrap();
+                match ev.kappa.as_ref().unwrap() {
+                    Coefficient::NoPlateau { reason, .. } => assert!(reason.contains("plateau")),
+                    other => panic!("d {d} alpha {alpha}: expected no plateau, got {other:?}"),
+                }
+                assert!(ev.mu.as_ref().unwrap().value().is_none());
+                // eta* exists at every alpha
+                let e = ev.eta.as_ref().unwrap().value().unwrap();
+                assert!(rel(e, cf.eta_star) < 1e-12);
             }
-            assert!(ev.mu.as_ref().unwrap().value().is_none());
-            // eta* exists at every alpha
-            let e = ev.eta.as_ref().unwrap().value().unwrap();
-            assert!(rel(e, cf.eta_star) < 1e-12);
         }
     }
 }
@@ -312,5 +359,98 @@ fn hcs_study_gives_no_coefficient_beyond_the_tail_exponent() {
             // the truncated equations do give a number: the verdict, not the solver, withholds it
             assert!(st.by_terms.last().unwrap().a3.is_some());
         }
+    }
+}
+
+/// The Monte Carlo engine with the Maxwell kernel estimates the same elements as the exact Gauss
+/// engine with it (two methods, one kernel): 6 blocks (d = 2, 3; l = 0, 1, 2) x 2 Sonine
+/// components x 9 elements at N = 3, alpha = 0.5, each within 4 standard errors (+1e-12) of the
+/// Gauss value, with an rms deviation/error near 1; the Maxwell blocks' upper triangle, zero for
+/// the Gauss engine, is zero within the bars too. Fixed seeds (deterministic); a correct engine
+/// fails 4 errors with probability about 1e-2 over the ~100 statistical elements.
+#[test]
+fn monte_carlo_with_the_maxwell_kernel_agrees_with_gauss() {
+    use sonine::collision::montecarlo::MonteCarloEngine;
+    use sonine::collision::{BlockSpec, CollisionEngine};
+    let alpha = 0.5;
+    let (mut sum_z2, mut count) = (0.0, 0usize);
+    for d in [2usize, 3] {
+        let imm = Interaction::maxwell(d).unwrap();
+        for l in 0..=2usize {
+            let s = BlockSpec::new(d, l, 0.5 * (1.0 + alpha), 1.0, 3, 1.0).unwrap();
+            let chi = [0usize, 2];
+            let (exact, _) = GaussEngine::with_interaction(imm)
+                .components(&s, &chi)
+                .unwrap();
+            let mc = MonteCarloEngine {
+                samples: 200_000,
+                seed: 11 + (3 * d + l) as u64,
+                interaction: imm,
+            };
+            assert_eq!(mc.name(), "montecarlo:maxwell");
+            let (est, _) = mc.components(&s, &chi).unwrap();
+            for (m, x) in est.iter().zip(&exact) {
+                let err = m.first_err.as_ref().unwrap();
+                for i in 0..3 {
+                    for j in 0..3 {
+                        let v = m.first[(i, j)] + m.second[(i, j)];
+                        let g = x.first[(i, j)] + x.second[(i, j)];
+                        let e = err[(i, j)];
+                        assert!(
+                            (v - g).abs() <= 4.0 * e + 1e-12,
+                            "d {d} l {l} k {} ({i},{j}): {v} +- {e} against Gauss {g}",
+                            m.k
+                        );
+                        if e > 1e-13 {
+                            sum_z2 += ((v - g) / e).powi(2);
+                            count += 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let rms = (sum_z2 / count as f64).sqrt();
+    eprintln!("IMM Monte Carlo against Gauss: {count} elements, rms deviation/error {rms:.3}");
+    assert!(count > 60, "{count}");
+    assert!((0.6..1.4).contains(&rms), "rms deviation/error {rms}");
+}
+
+/// `transport --model maxwell --engine montecarlo --basis 4`: the statistical pipeline (batches
+/// of the Monte Carlo engine with the Maxwell kernel, Green-Kubo solves, batch statistics) gives
+/// the closed forms within 3 of its standard errors at d = 3, alpha = 0.7, with the closed forms in
+/// the row. The Monte Carlo blocks are not triangular (their upper triangle is noise), so the
+/// full plateau test applies.
+#[test]
+fn report_with_the_maxwell_kernel_and_the_monte_carlo_engine() {
+    use sonine::collision::Kernel;
+    use sonine::report::{transport_report, Basis, Cache, EngineSpec, TransportRequest};
+    use sonine::transport::Quantity;
+    let mut req = TransportRequest::new(3, vec![0.7]);
+    req.kernel = Kernel::Maxwell;
+    req.cache = Cache::Memory;
+    req.basis = Basis::Fixed { n: 4, theta: 1.0 };
+    req.engine = EngineSpec::MonteCarlo {
+        samples: 400_000,
+        batches: 8,
+        seed: 3,
+    };
+    req.reference_part = false;
+    let rep = transport_report(&req, &|| {}).unwrap();
+    let row = &rep.rows[0];
+    assert_eq!(row.engine, "montecarlo:maxwell");
+    let cf = row.maxwell.as_ref().unwrap();
+    for (q, want) in [
+        (Quantity::Kappa, cf.kappa_star.unwrap()),
+        (Quantity::Mu, cf.mu_star.unwrap()),
+        (Quantity::Eta, cf.eta_star),
+    ] {
+        let c = row.coefficient(q).unwrap();
+        let (x, e) = (c.value.unwrap(), c.error.unwrap());
+        assert!(e > 0.0 && e < 0.05 * want, "{q:?}: bar {e}");
+        assert!(
+            (x - want).abs() <= 3.0 * e,
+            "{q:?}: {x} +- {e} against {want}"
+        );
     }
 }

@@ -102,6 +102,7 @@ fn agrees_with_gauss_within_four_standard_errors() {
         let engine = MonteCarloEngine {
             samples: 200_000,
             seed: 1 + idx as u64,
+            interaction: Default::default(),
         };
         let (mc, orders) = engine.components(&s, &chi).unwrap();
         assert!(orders.is_none());
@@ -172,6 +173,7 @@ fn detects_a_wrong_alpha() {
         let (mc, _) = MonteCarloEngine {
             samples: 200_000,
             seed: 5,
+            interaction: Default::default(),
         }
         .components(&spec(d, 1, ALPHA, 1.0, 3), &chi)
         .unwrap();
@@ -192,6 +194,7 @@ fn sampling_width_does_not_change_the_estimate() {
         let mc = MonteCarloEngine {
             samples: 200_000,
             seed,
+            interaction: Default::default(),
         }
         .components_with_width(&s, &chi, width)
         .unwrap();
@@ -207,10 +210,14 @@ fn error_falls_like_inverse_sqrt_of_samples() {
         let chi = first_sonine_chi(d, ALPHA);
         let s = spec(d, 2, ALPHA, 1.0, 3);
         let run = |samples, seed| {
-            MonteCarloEngine { samples, seed }
-                .components(&s, &chi)
-                .unwrap()
-                .0
+            MonteCarloEngine {
+                samples,
+                seed,
+                interaction: Default::default(),
+            }
+            .components(&s, &chi)
+            .unwrap()
+            .0
         };
         let small = run(25_000, 21);
         let large = run(400_000, 22);
@@ -250,6 +257,7 @@ fn reproducible_from_the_seed_for_any_thread_count() {
     let engine = MonteCarloEngine {
         samples: 10_001, // not a multiple of the chunk count
         seed: 42,
+        interaction: Default::default(),
     };
     let run = |e: &MonteCarloEngine| bits(&e.components(&s, &chi).unwrap().0);
     let a = run(&engine);
@@ -277,7 +285,11 @@ fn reproducible_from_the_seed_for_any_thread_count() {
 fn bad_input_is_an_error() {
     let good = spec(3, 1, ALPHA, 1.0, 3);
     let chi = [0, 2];
-    let e = |samples| MonteCarloEngine { samples, seed: 1 };
+    let e = |samples| MonteCarloEngine {
+        samples,
+        seed: 1,
+        interaction: Default::default(),
+    };
     for samples in [0, 1] {
         assert!(matches!(
             e(samples).components(&good, &chi),
@@ -319,6 +331,7 @@ fn assembled_block_carries_errors() {
         &MonteCarloEngine {
             samples: 100_000,
             seed: 9,
+            interaction: Default::default(),
         },
     )
     .unwrap();
@@ -361,7 +374,15 @@ fn momentum_eigenvalue_is_exact_and_mass_row_vanishes() {
     ] {
         let mut req = AssemblyRequest::first_sonine(d, alpha, &[0, 1], n).unwrap();
         req.theta = theta;
-        let a = assemble(&req, &MonteCarloEngine { samples, seed }).unwrap();
+        let a = assemble(
+            &req,
+            &MonteCarloEngine {
+                samples,
+                seed,
+                interaction: Default::default(),
+            },
+        )
+        .unwrap();
         let z = a.zeta0;
         let b1 = a.block(1).unwrap();
         let ev = spectrum::eigenvalues(&b1.lambda).unwrap();
@@ -413,6 +434,7 @@ fn batch_eigenvalue_error_bars_cover_the_exact_eigenvalues() {
             Box::new(MonteCarloEngine {
                 samples: 10_000,
                 seed: seed + b as u64,
+                interaction: Default::default(),
             })
         };
         let bs = batch_eigenvalues(&req, batches, &make).unwrap();

@@ -320,6 +320,7 @@ fn statistical_engines_only_through_batches() {
     let mc = MonteCarloEngine {
         samples: 1000,
         seed: 1,
+        interaction: Default::default(),
     };
     let q = Quantities::parse("eta").unwrap();
     let e = transport(&chi, 4, 1.0, &q, None, &mc).unwrap_err();
@@ -333,6 +334,7 @@ fn statistical_engines_only_through_batches() {
         Box::new(MonteCarloEngine {
             samples: 20_000,
             seed: 7 + b as u64,
+            interaction: Default::default(),
         })
     };
     let est = transport_batches(&chi, 4, 1.0, &q, 4, &make).unwrap();

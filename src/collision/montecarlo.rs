@@ -94,7 +94,9 @@
 //! 3.3e6 for N = 8, 6.7e6 for d = 2, l = 1, N = 4; the previous two-draw estimator managed
 //! 2.4e6, 1.7e6 and 2.9e6.
 
-use super::{check_chi, BlockSpec, CollisionEngine, ComponentMatrices, QuadratureOrders};
+use super::{
+    check_chi, BlockSpec, CollisionEngine, ComponentMatrices, Interaction, QuadratureOrders,
+};
 use crate::error::{Result, SonineError};
 use crate::model::basis::{sphere_area, zonal, RecurrenceTable};
 use crate::model::reference::sonine_values;
@@ -122,6 +124,10 @@ pub struct MonteCarloEngine {
     pub samples: u64,
     /// Seed of the random streams; the same seed gives bit-identical matrices.
     pub seed: u64,
+    /// The collision kernel (hard spheres by default): the antithetic kernel (|S|/2)|s.g| of
+    /// the module doc for hard spheres, (|S|/2) 2 nu/|S| = nu for the inelastic Maxwell model
+    /// (docs/theory.md section 13), with the same draws and bookkeeping.
+    pub interaction: Interaction,
 }
 
 /// Everything one sample needs, precomputed per block.
@@ -142,6 +148,9 @@ struct Setup {
     chi: Vec<usize>,
     kmax: usize,
     half_sphere: f64,
+    /// The kernel's constant for a speed-independent kernel ((|S|/2) 2 nu/|S| for the Maxwell
+    /// model); None for hard spheres, whose kernel (|S|/2)|s.g| is taken per sample.
+    constant_kernel: Option<f64>,
 }
 
 /// Running means and sums of squared deviations M2 of a set of quantities over `count`
@@ -268,7 +277,10 @@ impl Setup {
         // test function at the four velocities, weighted by +K (gain) and -K (loss); for the
         // collision invariants the four terms cancel exactly (phi = 1) or to rounding (phi = c)
         let t2 = dot(&c2, &c2);
-        let kern = self.half_sphere * sg.abs();
+        let kern = match self.constant_kernel {
+            None => self.half_sphere * sg.abs(),
+            Some(k) => k,
+        };
         let (a1, a2, b1, b2) = (dot(&c1p, &c1p), dot(&c2p, &c2p), dot(&c1, &c1), t2);
         let q = [
             zonal(d, l, dot(&c1p, &c2), a1 * t2),
@@ -327,6 +339,7 @@ impl MonteCarloEngine {
         Self {
             samples: (total / batches.max(1) as u64).max(2),
             seed: seed.wrapping_mul(1_000_003).wrapping_add(b as u64),
+            interaction: Interaction::HardSpheres,
         }
     }
 
@@ -356,8 +369,17 @@ impl MonteCarloEngine {
         Ok(self.run(spec, chi, width))
     }
 
+    /// The same engine with another collision kernel.
+    pub fn with_interaction(self, interaction: Interaction) -> Self {
+        Self {
+            interaction,
+            ..self
+        }
+    }
+
     fn validate(&self, chi: &[usize]) -> Result<()> {
         check_chi(chi)?;
+        self.interaction.validate()?;
         if self.samples < 2 {
             return Err(SonineError::InvalidParameter(format!(
                 "Monte Carlo needs at least 2 samples, got {}",
@@ -387,6 +409,10 @@ impl MonteCarloEngine {
             chi: chi.to_vec(),
             kmax: chi.iter().copied().max().unwrap_or(0),
             half_sphere: 0.5 * sphere,
+            constant_kernel: match self.interaction {
+                Interaction::HardSpheres => None,
+                Interaction::Maxwell { .. } => Some(0.5 * sphere * self.interaction.rate(d)),
+            },
         };
         // chunk j: the stream seed_from_u64(seed) advanced by j jumps
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(self.seed);
@@ -431,7 +457,10 @@ impl MonteCarloEngine {
 
 impl CollisionEngine for MonteCarloEngine {
     fn name(&self) -> &'static str {
-        "montecarlo"
+        match self.interaction {
+            Interaction::HardSpheres => "montecarlo",
+            Interaction::Maxwell { .. } => "montecarlo:maxwell",
+        }
     }
 
     fn kind(&self) -> super::EngineKind {

@@ -148,13 +148,10 @@ impl TransportRequest {
         if self.quantities.is_empty() {
             return bad("no quantity requested");
         }
-        if self.kernel == crate::collision::Kernel::Maxwell {
-            if matches!(self.engine, EngineSpec::MonteCarlo { .. }) {
-                return bad("--model maxwell needs the exact Gauss engine");
-            }
-            if self.reference != ReferenceChoice::Best {
-                return bad("--model maxwell linearises around its exact a2 and zeta0 (docs/theory.md section 13): leave --reference at its default");
-            }
+        if self.kernel == crate::collision::Kernel::Maxwell
+            && self.reference != ReferenceChoice::Best
+        {
+            return bad("--model maxwell linearises around its exact a2 and zeta0 (docs/theory.md section 13): leave --reference at its default");
         }
         match (&self.basis, self.engine) {
             (Basis::Auto(_), EngineSpec::MonteCarlo { .. }) => {
@@ -642,8 +639,12 @@ pub fn transport_report(
                     "Monte Carlo needs at least 2 batches of at least 2 samples, got {samples} samples in {batches} batches"
                 )));
             }
+            let interaction = req.kernel.interaction(req.d)?;
             let make = |b: usize| -> Box<dyn CollisionEngine> {
-                Box::new(MonteCarloEngine::batch(samples, batches, seed, b))
+                Box::new(
+                    MonteCarloEngine::batch(samples, batches, seed, b)
+                        .with_interaction(interaction),
+                )
             };
             let name = make(0).name();
             refs.par_iter()

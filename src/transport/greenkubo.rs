@@ -309,6 +309,94 @@ fn leading(values: &[c64], skip: Option<usize>) -> Option<c64> {
         .max_by(|a, b| a.re.partial_cmp(&b.re).unwrap_or(std::cmp::Ordering::Equal))
 }
 
+/// A block is lower triangular (row = test function) when every element above the diagonal is
+/// at most 1e-12 of the largest element: the moment hierarchy of its kernel closes (the
+/// inelastic Maxwell model, docs/theory.md section 13.2; hard-sphere blocks are full).
+pub fn triangular(a: &Mat<f64>) -> bool {
+    let n = a.nrows();
+    let mut big: f64 = 0.0;
+    let mut upper: f64 = 0.0;
+    for i in 0..n {
+        for j in 0..a.ncols() {
+            big = big.max(a[(i, j)].abs());
+            if j > i {
+                upper = upper.max(a[(i, j)].abs());
+            }
+        }
+    }
+    upper <= 1e-12 * big
+}
+
+/// The size k of the closed problem of a triangular block for the observable y: y^T e^(sA) b
+/// and y^T (A - s)^(-1) b involve only the leading k x k sub-block, k = 1 + the last index where
+/// y is not round-off (|y_i| > 1e-12 max |y|), because y^T A stays supported on the first k
+/// components when A is lower triangular. None for a full block (every mode counts). For the
+/// Maxwell model Sigma_z and c_x c_y have k = 2 and 1: the slower higher modes of the block are
+/// not seen by kappa*, mu*, eta*, whose plateau test and solve are those of the leading block.
+fn closed_size(a: &Mat<f64>, y: &[f64]) -> Option<usize> {
+    if !triangular(a) {
+        return None;
+    }
+    let ymax = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    Some(
+        y.iter()
+            .rposition(|v| v.abs() > 1e-12 * ymax)
+            .map_or(1, |i| i + 1),
+    )
+}
+
+/// The leading k x k sub-block of a (all of it for None).
+fn lead_block(a: &Mat<f64>, k: Option<usize>) -> Mat<f64> {
+    let k = k.unwrap_or(a.nrows()).min(a.nrows());
+    Mat::from_fn(k, k, |i, j| a[(i, j)])
+}
+
+/// The 2-norm condition number of the solve with `closed`, a leading sub-block of `full`, scaled
+/// by ||full||_F/||closed||_F >= 1: the sub-block's elements come out of the assembly of the
+/// whole block, so their rounding is relative to its scale, not to the sub-block's (the rounding
+/// floor of docs/verdicts.md multiplies this by 1e-14). Equal to the plain condition number
+/// when the block is not cut.
+fn closed_condition(closed: &Mat<f64>, full: &Mat<f64>) -> Result<f64> {
+    let c = spectrum::condition_number(closed)?;
+    if closed.nrows() == full.nrows() {
+        return Ok(c);
+    }
+    let frob = |a: &Mat<f64>| {
+        let mut s = 0.0;
+        for j in 0..a.ncols() {
+            for i in 0..a.nrows() {
+                s += a[(i, j)] * a[(i, j)];
+            }
+        }
+        s.sqrt()
+    };
+    Ok(c * (frob(full) / frob(closed)).max(1.0))
+}
+
+/// The first k entries of v (all for None).
+fn lead_vec(v: &[f64], k: Option<usize>) -> Vec<f64> {
+    v[..k.unwrap_or(v.len()).min(v.len())].to_vec()
+}
+
+/// The Green-Kubo weights w_i = (y.r_i)(l_i^H b)/(l_i^H r_i) of y^T e^(sA) b = sum_i w_i
+/// e^(s lambda_i), mode `skip` left out (zero).
+fn weights(e: &Eigen, skip: Option<usize>, b: &[f64], y: &[f64]) -> Vec<c64> {
+    let r = e.right.as_ref().expect("vectors");
+    let l = e.left.as_ref().expect("vectors");
+    let n = b.len();
+    (0..n)
+        .map(|i| {
+            if Some(i) == skip {
+                return c64::new(0.0, 0.0);
+            }
+            let lr: c64 = (0..n).map(|k| l[(k, i)].conj() * r[(k, i)]).sum();
+            let lb: c64 = (0..n).map(|k| l[(k, i)].conj() * b[k]).sum();
+            let yr: c64 = (0..n).map(|k| r[(k, i)] * y[k]).sum();
+            yr * lb / lr
+        })
+        .collect()
+}
+
 /// The Green-Kubo time integral int_0^s e^(s' (lambda + shift)) ds' of one mode.
 fn mode_integral(lam: c64, shift: f64, s: f64) -> c64 {
     let z = lam + c64::new(shift, 0.0);
@@ -320,17 +408,10 @@ fn mode_integral(lam: c64, shift: f64, s: f64) -> c64 {
 
 /// y^T int_0^s e^(s'(A + shift)) ds' P b from the eigen-decomposition (mode `skip` removed).
 fn curve(e: &Eigen, skip: Option<usize>, shift: f64, b: &[f64], y: &[f64], s: &[f64]) -> Vec<f64> {
-    let r = e.right.as_ref().expect("vectors");
-    let l = e.left.as_ref().expect("vectors");
-    let n = b.len();
-    let terms: Vec<(c64, c64)> = (0..n)
+    let w = weights(e, skip, b, y);
+    let terms: Vec<(c64, c64)> = (0..b.len())
         .filter(|&i| Some(i) != skip)
-        .map(|i| {
-            let lr: c64 = (0..n).map(|k| l[(k, i)].conj() * r[(k, i)]).sum();
-            let lb: c64 = (0..n).map(|k| l[(k, i)].conj() * b[k]).sum();
-            let yr: c64 = (0..n).map(|k| r[(k, i)] * y[k]).sum();
-            (e.values[i], yr * lb / lr)
-        })
+        .map(|i| (e.values[i], w[i]))
         .collect();
     s.iter()
         .map(|&t| {
@@ -380,22 +461,41 @@ pub fn evaluate(
         let e = spectrum::eigen(&b1.lambda)?;
         let m = momentum_index(&e, z)?;
         mom = Some([e.values[m].re, e.values[m].im]);
-        let lead = leading(&e.values, Some(m));
+        // a triangular block: the closed leading problem that Sigma_z sees (closed_size), whose
+        // eigendecomposition, momentum projection and deflation are the sub-block's own (those
+        // of the full block are the same in exact arithmetic, but its higher eigenvectors are
+        // ill-conditioned and leak round-off into the projection: 1e-10 at N = 12)
+        let k1 = closed_size(&b1.lambda, &v.y_sigma);
+        let sub = match k1 {
+            Some(_) => {
+                let es = spectrum::eigen(&lead_block(&b1.lambda, k1))?;
+                let ms = momentum_index(&es, z)?;
+                Some((es, ms))
+            }
+            None => None,
+        };
+        let (ee, me) = sub.as_ref().map_or((&e, m), |(es, ms)| (es, *ms));
+        let lead = leading(&ee.values, Some(me));
         diag.leading_l1 = lead.map(|v| [v.re, v.im]);
-        diag.worst_condition_l1 = worst(&e, Some(m));
+        diag.worst_condition_l1 = worst(ee, Some(me));
         let mk = lead.map(|v| -0.5 * z - v.re).unwrap_or(f64::INFINITY);
         let mm = lead.map(|v| (0.0 - v.re).min(mk)).unwrap_or(f64::INFINITY);
         margins.kappa = Some(mk);
         margins.mu = Some(mm);
-        let x3 = project(&e, m, &v.x3);
-        let x1 = project(&e, m, &v.x1);
+        let (x3, x1, ys) = (
+            lead_vec(&v.x3, k1),
+            lead_vec(&v.x1, k1),
+            lead_vec(&v.y_sigma, k1),
+        );
+        let x3 = project(ee, me, &x3);
+        let x1 = project(ee, me, &x1);
         // deflate the momentum mode so the solves stay regular at alpha = 1
-        let lam = deflate(&b1.lambda, &e, m, -(1.0 + z));
+        let lam = deflate(&lead_block(&b1.lambda, k1), ee, me, -(1.0 + z));
         let m3 = shifted(&lam, 0.5 * z);
-        let kt = -0.5 * solve_dot(&m3, &x3, &v.y_sigma)?;
-        let mut c1 = spectrum::condition_number(&m3)?;
+        let kt = -0.5 * solve_dot(&m3, &x3, &ys)?;
+        let mut c1 = closed_condition(&m3, &b1.lambda)?;
         if q.mu {
-            c1 = c1.max(spectrum::condition_number(&lam)?);
+            c1 = c1.max(closed_condition(&lam, &b1.lambda)?);
         }
         diag.solve_condition_l1 = Some(c1);
         let no_plateau = |bound: f64, what: &str| {
@@ -419,7 +519,7 @@ pub fn evaluate(
         }
         if q.mu {
             mu = Some(if mm > 0.0 {
-                let s1 = -solve_dot(&lam, &x1, &v.y_sigma)?;
+                let s1 = -solve_dot(&lam, &x1, &ys)?;
                 let mt = s1 + 2.0 * kt;
                 mu_terms = Some(s1.abs().max((2.0 * kt).abs()) / k0);
                 Coefficient::Value { value: mt / k0 }
@@ -428,12 +528,12 @@ pub fn evaluate(
             });
         }
         if let (Some(c), Some(s)) = (curves.as_mut(), curve_s) {
-            let kc = curve(&e, Some(m), 0.5 * z, &v.x3, &v.y_sigma, s);
+            let kc = curve(ee, Some(me), 0.5 * z, &lead_vec(&v.x3, k1), &ys, s);
             if q.kappa {
                 c.kappa = Some(kc.iter().map(|x| 0.5 * x / k0).collect());
             }
             if q.mu {
-                let mc = curve(&e, Some(m), 0.0, &v.x1, &v.y_sigma, s);
+                let mc = curve(ee, Some(me), 0.0, &lead_vec(&v.x1, k1), &ys, s);
                 c.mu = Some(mc.iter().zip(&kc).map(|(a, b)| (a + b) / k0).collect());
             }
         }
@@ -443,16 +543,20 @@ pub fn evaluate(
             .block(2)
             .ok_or_else(|| SonineError::InvalidParameter("eta needs the l = 2 block".into()))?;
         let pre = sphere_area(d) / (d as f64 * (d as f64 + 2.0));
-        let e2 = spectrum::eigen(&b2.lambda)?;
+        // a triangular block: the closed leading problem that c_x c_y sees (closed_size)
+        let k2 = closed_size(&b2.lambda, &v.y_d);
+        let a2 = lead_block(&b2.lambda, k2);
+        let (x2, yd) = (lead_vec(&v.x2, k2), lead_vec(&v.y_d, k2));
+        let e2 = spectrum::eigen(&a2)?;
         let lead = leading(&e2.values, None);
         diag.leading_l2 = lead.map(|v| [v.re, v.im]);
         diag.worst_condition_l2 = worst(&e2, None);
         let me = lead.map(|v| 0.5 * z - v.re).unwrap_or(f64::INFINITY);
         margins.eta = Some(me);
-        let m2 = shifted(&b2.lambda, -0.5 * z);
-        diag.solve_condition_l2 = Some(spectrum::condition_number(&m2)?);
+        let m2 = shifted(&a2, -0.5 * z);
+        diag.solve_condition_l2 = Some(closed_condition(&m2, &b2.lambda)?);
         eta = Some(if me > 0.0 {
-            let et = -pre * solve_dot(&m2, &v.x2, &v.y_d)?;
+            let et = -pre * solve_dot(&m2, &x2, &yd)?;
             Coefficient::Value { value: et / e0 }
         } else {
             let v = lead.unwrap_or(c64::new(f64::NAN, f64::NAN));
@@ -469,7 +573,7 @@ pub fn evaluate(
             }
         });
         if let (Some(c), Some(s)) = (curves.as_mut(), curve_s) {
-            let ec = curve(&e2, None, -0.5 * z, &v.x2, &v.y_d, s);
+            let ec = curve(&e2, None, -0.5 * z, &x2, &yd, s);
             c.eta = Some(ec.iter().map(|x| pre * x / e0).collect());
         }
     }
@@ -561,6 +665,69 @@ fn deflate(a: &Mat<f64>, e: &Eigen, m: usize, target: f64) -> Mat<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::collision::gauss::GaussEngine;
+    use crate::collision::{assemble, AssemblyRequest, Interaction};
+
+    /// The l = 1 and l = 2 blocks of one assembly with the Green-Kubo vectors.
+    fn blocks(d: usize, alpha: f64, n: usize, theta: f64, imm: bool) -> (Assembly, Vectors) {
+        let refs = if imm {
+            let cf = crate::references::maxwell::maxwell(d, alpha).unwrap();
+            ReferenceState::custom(d, alpha, vec![cf.a2], cf.zeta0).unwrap()
+        } else {
+            ReferenceState::first_sonine(d, alpha).unwrap()
+        };
+        let req = AssemblyRequest {
+            d,
+            alpha,
+            reference: refs.clone(),
+            blocks: vec![1, 2],
+            basis: n,
+            theta,
+        };
+        let engine = GaussEngine::with_interaction(if imm {
+            Interaction::maxwell(d).unwrap()
+        } else {
+            Interaction::HardSpheres
+        });
+        let asm = assemble(&req, &engine).unwrap();
+        let v = vectors(&refs, n, theta, &Quantities::ALL).unwrap();
+        (asm, v)
+    }
+
+    /// The closed-problem rule applies to the inelastic Maxwell model and leaves hard spheres
+    /// alone: hard-sphere blocks are full (not [`triangular`]), so every kinetic mode counts in
+    /// their plateau test and solve as before; the Maxwell model's blocks are triangular, Sigma_z
+    /// and c_x c_y close on the leading 2 x 2 and 1 x 1 sub-blocks, and the Green-Kubo weights
+    /// (y.r_i)(l_i.b)/(l_i.r_i) of every mode outside them are round-off (1e-11 of the total at d = 3, alpha = 0.2, N = 8, growing
+    /// to 5e-8 at N = 16 with the eigenvector condition: the reason the closed problem, not a
+    /// weight threshold, decides which modes count).
+    #[test]
+    fn only_triangular_blocks_close_and_their_outer_modes_carry_no_weight() {
+        for (d, alpha, n, theta) in [(3, 0.3, 12, 1.0), (3, 0.9, 16, 2.0), (2, 0.2, 16, 4.0)] {
+            let (asm, v) = blocks(d, alpha, n, theta, false);
+            assert_eq!(closed_size(&asm.block(1).unwrap().lambda, &v.y_sigma), None);
+            assert_eq!(closed_size(&asm.block(2).unwrap().lambda, &v.y_d), None);
+        }
+        for (d, alpha, n) in [(3, 0.2, 8), (3, 0.7, 16), (2, 0.5, 12)] {
+            let (asm, v) = blocks(d, alpha, n, 1.0, true);
+            let (b1, b2) = (&asm.block(1).unwrap().lambda, &asm.block(2).unwrap().lambda);
+            assert_eq!(closed_size(b1, &v.y_sigma), Some(2), "d {d} alpha {alpha}");
+            assert_eq!(closed_size(b2, &v.y_d), Some(1), "d {d} alpha {alpha}");
+            let e1 = spectrum::eigen(b1).unwrap();
+            let m = momentum_index(&e1, asm.zeta0).unwrap();
+            let w1 = weights(&e1, Some(m), &project(&e1, m, &v.x3), &v.y_sigma);
+            let e2 = spectrum::eigen(b2).unwrap();
+            let w2 = weights(&e2, None, &v.x2, &v.y_d);
+            for w in [w1, w2] {
+                let mut r: Vec<f64> = w.iter().map(|x| x.norm()).collect();
+                let total: f64 = r.iter().sum();
+                r.sort_by(|a, b| b.partial_cmp(a).unwrap());
+                // one coupled mode (weight ~ total), the others round-off
+                assert!(r[0] > 0.5 * total, "d {d} alpha {alpha}: {r:?}");
+                assert!(r[1] < 1e-6 * total, "d {d} alpha {alpha}: {r:?}");
+            }
+        }
+    }
 
     /// The momentum mode is identified only within the tolerance of
     /// [`spectrum::hydrodynamic_modes`]: an l = 1 block without an eigenvalue near +zeta0/2 (a
