@@ -41,7 +41,10 @@ fn cfg(d: usize, alpha: f64, particles: usize, replicas: usize, time: f64) -> Gr
 fn elastic(d: usize, kappa: f64, eta: f64) {
     let run = green_kubo::run(&cfg(d, 1.0, 500, 24, 2500.0), &|_| {}).unwrap();
     let c = green_kubo::compare(run).unwrap();
-    for (name, m, want, rel) in [("eta", &c.eta, eta, 0.03), ("kappa", &c.kappa, kappa, 0.06)] {
+    for (name, m, want, rel) in [
+        ("eta", &c.eta, eta, 0.03),
+        ("kappa", c.kappa.as_ref().expect("kappa*"), kappa, 0.06),
+    ] {
         let e = m.estimate;
         let err = e.stderr().expect("bar");
         assert!(err < rel * want, "d = {d}: {name} bar {err} too large");
@@ -51,7 +54,7 @@ fn elastic(d: usize, kappa: f64, eta: f64) {
             e.value
         );
     }
-    let mu = c.mu.estimate;
+    let mu = c.mu.as_ref().expect("mu*").estimate;
     assert!(mu.covers(0.0, 3.0), "d = {d}: mu* = {mu:?}");
 }
 

@@ -48,7 +48,11 @@ fn measure(c: &ResponseConfig) -> ResponseComparison {
 #[test]
 fn elastic_limit_d3() {
     let c = measure(&cfg(3, 1.0, 1000, 192, 1.5));
-    let (eta, kappa, mu) = (&c.eta, &c.kappa, &c.mu);
+    let (eta, kappa, mu) = (
+        &c.eta,
+        c.kappa.as_ref().expect("kappa*"),
+        c.mu.as_ref().expect("mu*"),
+    );
     assert!(
         eta.estimate.relative().unwrap() < 0.02,
         "eta bar {:?}",
@@ -70,8 +74,8 @@ fn strong_dissipation_against_the_full_operator() {
     let c = measure(&cfg(3, 0.7, 1000, 192, 1.5));
     for (v, q) in [
         (&c.eta, Quantity::Eta),
-        (&c.kappa, Quantity::Kappa),
-        (&c.mu, Quantity::Mu),
+        (c.kappa.as_ref().expect("kappa*"), Quantity::Kappa),
+        (c.mu.as_ref().expect("mu*"), Quantity::Mu),
     ] {
         let f = c
             .spectral
@@ -100,7 +104,13 @@ fn linearity() {
     b.amplitude = 0.05;
     b.seed = 12;
     let (ra, rb) = (measure(&a), measure(&b));
-    for (x, y) in [(&ra.eta, &rb.eta), (&ra.kappa, &rb.kappa)] {
+    for (x, y) in [
+        (&ra.eta, &rb.eta),
+        (
+            ra.kappa.as_ref().expect("kappa*"),
+            rb.kappa.as_ref().expect("kappa*"),
+        ),
+    ] {
         let (ex, ey) = (x.estimate.stderr().unwrap(), y.estimate.stderr().unwrap());
         let diff = (x.estimate.value - y.estimate.value).abs();
         assert!(

@@ -70,6 +70,11 @@ pub struct DsmcHcsArgs {
     /// Largest number of Sonine terms of the spectral comparison (K = 2..terms).
     #[arg(long, default_value_t = 8)]
     terms: usize,
+    /// Collision model: `hard-spheres` or `maxwell` (the inelastic Maxwell model: every pair
+    /// collides at the rate nu_s, s uniform; compared with its exact closed forms, and a_k for
+    /// k >= s(alpha) reported as no value).
+    #[arg(long, default_value = "hard-spheres", value_parser = super::common::kernel)]
+    model: sonine::collision::Kernel,
     /// JSON output.
     #[arg(long)]
     json: bool,
@@ -148,13 +153,23 @@ struct SpectralOut {
     first_sonine_a2: f64,
     by_terms: Vec<sonine::hcs::HcsRow>,
     verdict: sonine::hcs::HcsVerdict,
+    /// The Maxwell model's exact closed forms (absent for hard spheres).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    exact: Option<sonine::references::maxwell::MaxwellClosedForms>,
 }
 
 /// One measured Sonine coefficient a_k = <S_k(c^2)>/N_k of `dsmc hcs`.
 #[derive(Serialize)]
 struct SonineOut {
     k: usize,
-    a: f64,
+    /// None (JSON null) where a_k does not exist (`no_value` says why).
+    a: Option<f64>,
+    /// Why a_k has no value (absent when it has one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    no_value: Option<String>,
+    /// The sample estimate where a_k does not exist (it grows with the run; not a coefficient).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    sample_value: Option<f64>,
     /// Block-average standard error.
     a_err: Option<f64>,
     /// Standard error from the spread of independent cells.
@@ -169,6 +184,12 @@ struct SonineOut {
 struct DsmcHcsOut {
     dim: usize,
     alpha: f64,
+    /// The collision model (absent for hard spheres).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    model: Option<&'static str>,
+    /// The Maxwell model's tail exponent s(alpha), F ~ c^(-d-2s) (absent for hard spheres).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tail_exponent: Option<f64>,
     particles: usize,
     cells: usize,
     particles_per_cell: usize,
@@ -220,10 +241,17 @@ fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
         seed: a.seed,
         cell_size: a.cell_size,
         majorant: a.majorant,
+        model: a.model,
         ..Default::default()
     };
     cfg.validate()?;
-    let study = sonine::hcs::study(a.dim, a.alpha, a.terms, 1.0)?;
+    let maxwell = a.model == sonine::collision::Kernel::Maxwell;
+    let study = sonine::hcs::study_with_kernel(a.dim, a.alpha, a.terms, 1.0, a.model)?;
+    let exact = if maxwell {
+        Some(sonine::references::maxwell::maxwell(a.dim, a.alpha)?)
+    } else {
+        None
+    };
     let start = std::time::Instant::now();
     let r = sonine::dsmc::hcs::run(&cfg)?;
     let wall = start.elapsed().as_secs_f64();
@@ -238,6 +266,8 @@ fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
     let out = DsmcHcsOut {
         dim: a.dim,
         alpha: a.alpha,
+        model: maxwell.then_some(a.model.name()),
+        tail_exponent: r.tail_exponent,
         particles: a.particles,
         cells: r.cells,
         particles_per_cell: r.particles_per_cell,
@@ -265,9 +295,15 @@ fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
         sonine: (0..r.sonine.len())
             .map(|i| SonineOut {
                 k: i + 2,
-                a: r.sonine[i].value,
-                a_err: r.sonine[i].stderr(),
-                a_err_cells: r.sonine_cells[i].stderr(),
+                a: r.sonine_no_value[i].is_none().then_some(r.sonine[i].value),
+                no_value: r.sonine_no_value[i].clone(),
+                sample_value: r.sonine_no_value[i].as_ref().map(|_| r.sonine[i].value),
+                a_err: r.sonine[i]
+                    .stderr()
+                    .filter(|_| r.sonine_no_value[i].is_none()),
+                a_err_cells: r.sonine_cells[i]
+                    .stderr()
+                    .filter(|_| r.sonine_no_value[i].is_none()),
                 tau_int_collisions: r.sonine_tau_int[i],
                 burn_in: r.burn_in_sonine[i].clone(),
             })
@@ -295,6 +331,7 @@ fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
             first_sonine_a2: sonine::model::reference::a2_first_sonine(a.dim, a.alpha)?,
             by_terms: study.by_terms,
             verdict: study.verdict,
+            exact,
         },
     };
     if a.json {
@@ -304,8 +341,17 @@ fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "# DSMC HCS: d = {}, alpha = {}, {} particles in {} cells, seed {}",
-        out.dim, out.alpha, out.particles, out.cells, out.seed
+        "# DSMC HCS: d = {}, alpha = {}, {} particles in {} cells, seed {}{}",
+        out.dim,
+        out.alpha,
+        out.particles,
+        out.cells,
+        out.seed,
+        if maxwell {
+            ", inelastic Maxwell model (every pair collides at nu_s, s uniform)"
+        } else {
+            ""
+        }
     );
     let _ = writeln!(
         s,
@@ -316,22 +362,42 @@ fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
         if out.blocks_short { " -- run too short, fewer than 10 blocks of 10 tau_int" } else { "" }
     );
     let _ = writeln!(s, "a2            {}", pm(&r.a2));
-    let _ = writeln!(s, "a3            {}", pm(&r.a3));
+    match &r.sonine_no_value[1] {
+        None => {
+            let _ = writeln!(s, "a3            {}", pm(&r.a3));
+        }
+        Some(why) => {
+            let _ = writeln!(s, "a3            {NO_VALUE} ({why})");
+        }
+    }
     let _ = writeln!(
         s,
         "zeta0         {}   (collision frequency x energy loss)",
         pm(&r.zeta0)
     );
-    let _ = writeln!(
-        s,
-        "zeta0(a2,a3)  {}   (exact integral of M(1 + a2 S2 + a3 S3))",
-        pm(&r.zeta0_sonine)
-    );
-    let _ = writeln!(
-        s,
-        "zeta0(pairs)  {}   ((1-alpha^2) B3 <|g|^3>/(2d))",
-        pm(&r.zeta0_pairs)
-    );
+    if let Some(m) = &out.spectral.exact {
+        let _ = writeln!(
+            s,
+            "zeta0 exact   {}   (Maxwell model: (1-alpha^2) nu_s/(2d), any distribution)",
+            num(m.zeta0, 8)
+        );
+        let _ = writeln!(
+            s,
+            "zeta0(pairs)  {}   ((1-alpha^2) nu_s <|g|^2>/(2d^2))",
+            pm(&r.zeta0_pairs)
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "zeta0(a2,a3)  {}   (exact integral of M(1 + a2 S2 + a3 S3))",
+            pm(&r.zeta0_sonine)
+        );
+        let _ = writeln!(
+            s,
+            "zeta0(pairs)  {}   ((1-alpha^2) B3 <|g|^3>/(2d))",
+            pm(&r.zeta0_pairs)
+        );
+    }
     let _ = writeln!(s, "nu            {}", pm(&r.nu));
     let _ = writeln!(s, "acceptance    {}", num(out.acceptance, 3));
     let _ = writeln!(
@@ -344,8 +410,12 @@ fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
         "k", "a_k", "err(cells)", "tau_int"
     );
     for c in &out.sonine {
+        if let Some(why) = &c.no_value {
+            let _ = writeln!(s, "{:>3}  {NO_VALUE} ({why})", c.k);
+            continue;
+        }
         let e = Statistic {
-            value: c.a,
+            value: c.a.unwrap_or(f64::NAN),
             error: c.a_err.and_then(crate::uncertainty::StdError::new),
         };
         let _ = writeln!(
@@ -360,6 +430,33 @@ fn run_hcs(a: &DsmcHcsArgs) -> Result<String> {
         );
     }
     write_verdict(&mut s, &out.verdict);
+    if let Some(m) = &out.spectral.exact {
+        let _ = writeln!(
+            s,
+            "\n# Maxwell model, exact closed forms (references::maxwell; shown instead of the hard-sphere spectral values)"
+        );
+        let _ = writeln!(
+            s,
+            "a2 = 6(1-alpha)^2/[4d-7+3alpha(2-alpha)] = {};  zeta0 = {};  tail exponent s = {}",
+            num(m.a2, 8),
+            num(m.zeta0, 8),
+            m.tail_exponent
+                .map_or_else(|| "none (alpha = 1: Maxwellian)".to_string(), |x| num(x, 6))
+        );
+        let _ = writeln!(
+            s,
+            "DSMC - exact: a2 {}, zeta0 {}",
+            pm(&Statistic {
+                value: r.a2.value - m.a2,
+                error: r.a2.error
+            }),
+            pm(&Statistic {
+                value: r.zeta0.value - m.zeta0,
+                error: r.zeta0.error
+            })
+        );
+        return Ok(s);
+    }
     let _ = writeln!(
         s,
         "\n# Sonine K-sequence (self-consistent HCS); first Sonine (2.6) a2 = {}",

@@ -40,6 +40,10 @@ pub struct DsmcGreenKuboArgs {
     /// Random seed (same seed, same numbers, whatever the thread count).
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Collision model: `hard-spheres` or `maxwell` (the inelastic Maxwell model, held against
+    /// its exact closed forms instead of the hard-sphere operator).
+    #[arg(long, default_value = "hard-spheres", value_parser = super::common::kernel)]
+    model: sonine::collision::Kernel,
     /// JSON output (curves, coefficients, spectral values and closed forms).
     #[arg(long)]
     json: bool,
@@ -59,6 +63,7 @@ pub fn run_green_kubo(a: &DsmcGreenKuboArgs) -> Result<String> {
         window: a.window,
         burn_in: a.burn_in,
         seed: a.seed,
+        model: a.model,
         ..base
     };
     cfg.validate()?;
@@ -82,6 +87,9 @@ pub fn run_green_kubo(a: &DsmcGreenKuboArgs) -> Result<String> {
 }
 
 fn table(c: &Comparison) -> String {
+    if let Some(m) = &c.maxwell {
+        return table_maxwell(c, m);
+    }
     let r = &c.run;
     let mut s = String::new();
     let _ = writeln!(
@@ -120,6 +128,14 @@ fn table(c: &Comparison) -> String {
             "full operator around the measured moments: {NO_VALUE} ({e})"
         );
     }
+    let no = |x: &Option<sonine::dsmc::green_kubo::GreenKuboValue>| x.clone();
+    let (kappa, mu) = match (no(&c.kappa), no(&c.mu)) {
+        (Some(k), Some(m)) => (k, m),
+        _ => {
+            let _ = writeln!(s, "kappa*, mu*: {NO_VALUE}");
+            return s;
+        }
+    };
     for (name, m, q, fs, ms) in [
         (
             "eta*",
@@ -130,14 +146,14 @@ fn table(c: &Comparison) -> String {
         ),
         (
             "kappa*",
-            &c.kappa,
+            &kappa,
             Quantity::Kappa,
             c.first_sonine.kappa_star,
             c.modified_sonine.kappa_star,
         ),
         (
             "mu*",
-            &c.mu,
+            &mu,
             Quantity::Mu,
             c.first_sonine.mu_star,
             c.modified_sonine.mu_star,
@@ -160,6 +176,101 @@ fn table(c: &Comparison) -> String {
     let _ = writeln!(
         s,
         "DSMC +- is the total: the tail bound, the finite-size bound (C/n |value|, C = 5 eta, 8 kappa, mu) and 2 standard errors of the replica mean. Full operator: around the measured a2, a3, +- its total (truncation, reference with their errors propagated, rounding)"
+    );
+    let _ = writeln!(s, "tail: {}", c.tail_note);
+    let _ = writeln!(
+        s,
+        "s = 0: correlation <A B>/n, one-particle moment, exact identity of the source"
+    );
+    for (name, e) in ["F  (eta)", "K3 (kappa)", "K1 (mu)"]
+        .iter()
+        .zip(&r.equal_time)
+    {
+        let _ = writeln!(
+            s,
+            "  {:<10} {:>20} {:>20} {:>20}",
+            name,
+            pm(&e.correlation),
+            pm(&e.one_particle),
+            pm(&e.identity)
+        );
+    }
+    if c.verdict.ok {
+        let _ = writeln!(s, "verdict: ok");
+    } else {
+        for f in &c.verdict.flags {
+            let _ = writeln!(s, "verdict: {f}");
+        }
+    }
+    s
+}
+
+/// The Maxwell model's table: the DSMC coefficients next to the exact closed forms (the
+/// hard-sphere operator does not apply); "none" with the reason where a coefficient does not
+/// exist.
+fn table_maxwell(c: &Comparison, m: &sonine::references::maxwell::MaxwellClosedForms) -> String {
+    let r = &c.run;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "DSMC Green-Kubo, inelastic Maxwell model, d = {}, alpha = {}: {} replicas x {} particles, {} collisions per particle each",
+        r.config.d, r.config.alpha, r.config.replicas, r.config.particles, r.config.collisions
+    );
+    let _ = writeln!(
+        s,
+        "measured a2 = {} (exact {}), zeta0 = {} (exact {}), nu = {}; window s_w = {} ({} collisions)",
+        pm(&r.a2),
+        num(m.a2, 6),
+        pm(&r.zeta0),
+        num(m.zeta0, 6),
+        pm(&r.nu),
+        num(*r.s.last().unwrap_or(&0.0), 4),
+        r.config.window
+    );
+    let _ = writeln!(
+        s,
+        "{:<6} {:>22} {:>10} {:>12} {:>22}",
+        "", "DSMC", "tail", "exact (IMM)", "exact x C(0)/identity"
+    );
+    let reason = m.no_value_reason.clone().unwrap_or_default();
+    for (k, (name, v, exact)) in [
+        ("eta*", Some(&c.eta), Some(m.eta_star)),
+        ("kappa*", c.kappa.as_ref(), m.kappa_star),
+        ("mu*", c.mu.as_ref(), m.mu_star),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        match (v, exact) {
+            (Some(v), Some(x)) => {
+                // eta, kappa: the integrand is one exponential from C(0), so the simulated
+                // value is the exact one scaled by C(0)/identity
+                let scaled = if k < 2 {
+                    let e = &r.equal_time[k];
+                    num(x * e.correlation.value / e.identity.value, 6)
+                } else {
+                    "-".to_string()
+                };
+                let _ = writeln!(
+                    s,
+                    "{:<6} {:>22} {:>10} {:>12} {:>22}",
+                    name,
+                    v.reported
+                        .as_ref()
+                        .map_or_else(|| pm(&v.estimate), |r| with_err(r.value, r.total)),
+                    num(v.tail.value, 3),
+                    num(x, 6),
+                    scaled
+                );
+            }
+            _ => {
+                let _ = writeln!(s, "{name:<6} {NO_VALUE} ({reason})");
+            }
+        }
+    }
+    let _ = writeln!(
+        s,
+        "DSMC +- is the total: the tail bound, the finite-size bound (C/n |value|) and 2 standard errors. Exact: references::maxwell (Santos' reduced units)"
     );
     let _ = writeln!(s, "tail: {}", c.tail_note);
     let _ = writeln!(

@@ -43,6 +43,10 @@ pub struct DsmcResponseArgs {
     /// Skip the full operator at the default reference (the transport report's study).
     #[arg(long)]
     no_default_reference: bool,
+    /// Collision model: `hard-spheres` or `maxwell` (the inelastic Maxwell model, held against
+    /// its exact closed forms instead of the hard-sphere operator).
+    #[arg(long, default_value = "hard-spheres", value_parser = super::common::kernel)]
+    model: sonine::collision::Kernel,
     /// JSON output (curves, coefficients, spectral values, verdict).
     #[arg(long)]
     json: bool,
@@ -64,6 +68,7 @@ pub fn run_response(a: &DsmcResponseArgs) -> Result<String> {
         step: a.step.unwrap_or(time / 40.0),
         pool: a.pool,
         seed: a.seed,
+        model: a.model,
         ..base
     };
     cfg.validate()?;
@@ -94,9 +99,19 @@ fn reported(m: &ResponseValue) -> String {
 }
 
 fn table(c: &ResponseComparison) -> String {
+    if let Some(m) = &c.maxwell {
+        return table_maxwell(c, m);
+    }
     let r = &c.run;
     let cfg = &r.config;
     let mut s = String::new();
+    let (kappa, mu) = match (&c.kappa, &c.mu) {
+        (Some(k), Some(m)) => (k, m),
+        _ => {
+            let _ = writeln!(s, "kappa*, mu*: {NO_VALUE}");
+            return s;
+        }
+    };
     let _ = writeln!(
         s,
         "DSMC linear response, d = {}, alpha = {}: {} replicas x {} particles from a pool of {}, eps = {} (branches +-eps, +-2 eps), window s_max = {}",
@@ -153,14 +168,14 @@ fn table(c: &ResponseComparison) -> String {
         ),
         (
             "kappa*",
-            &c.kappa,
+            kappa,
             Quantity::Kappa,
             c.first_sonine.kappa_star,
             c.modified_sonine.kappa_star,
         ),
         (
             "mu*",
-            &c.mu,
+            mu,
             Quantity::Mu,
             c.first_sonine.mu_star,
             c.modified_sonine.mu_star,
@@ -192,7 +207,7 @@ fn table(c: &ResponseComparison) -> String {
         s,
         "truncation study (window integral + spectral tail at s_w), eps dependence, decay rates:"
     );
-    for (name, m) in [("eta*", &c.eta), ("kappa*", &c.kappa), ("mu*", &c.mu)] {
+    for (name, m) in [("eta*", &c.eta), ("kappa*", kappa), ("mu*", mu)] {
         let w: Vec<String> = m
             .windows
             .iter()
@@ -232,6 +247,13 @@ fn table(c: &ResponseComparison) -> String {
             pm(&id.difference)
         );
     }
+    write_tail(&mut s, c);
+    s
+}
+
+/// The s = 0 identities, the chaos check and the verdict (both tables).
+fn write_tail(s: &mut String, c: &ResponseComparison) {
+    let r = &c.run;
     let i = &r.initial;
     let _ = writeln!(
         s,
@@ -248,5 +270,70 @@ fn table(c: &ResponseComparison) -> String {
             let _ = writeln!(s, "verdict: {f}");
         }
     }
+}
+
+/// The Maxwell model's table: the response coefficients next to the exact closed forms (the
+/// hard-sphere operator does not apply); "none" with the reason where a coefficient does not
+/// exist.
+fn table_maxwell(
+    c: &ResponseComparison,
+    m: &sonine::references::maxwell::MaxwellClosedForms,
+) -> String {
+    let r = &c.run;
+    let cfg = &r.config;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "DSMC linear response, inelastic Maxwell model, d = {}, alpha = {}: {} replicas x {} particles from a pool of {}, eps = {}, window s_max = {}",
+        cfg.d, cfg.alpha, cfg.replicas, cfg.particles, cfg.pool, cfg.amplitude, cfg.time
+    );
+    let _ = writeln!(
+        s,
+        "pool: a2 = {} (exact {}), a3 = {}, zeta0 = {} (exact {}), nu = {} ({} epochs)",
+        pm(&r.pool.a2),
+        num(m.a2, 6),
+        pm(&r.pool.a3),
+        pm(&r.pool.zeta0),
+        num(m.zeta0, 6),
+        pm(&r.pool.nu),
+        r.pool.epochs
+    );
+    let _ = writeln!(
+        s,
+        "{:<6} {:>22} {:>10} {:>6} {:>10} {:>12} {:>10}",
+        "", "response", "1 stderr", "s_w", "tail", "exact (IMM)", "(x-ex)/se"
+    );
+    let reason = m.no_value_reason.clone().unwrap_or_default();
+    for (name, v, exact) in [
+        ("eta*", Some(&c.eta), Some(m.eta_star)),
+        ("kappa*", c.kappa.as_ref(), m.kappa_star),
+        ("mu*", c.mu.as_ref(), m.mu_star),
+    ] {
+        match (v, exact) {
+            (Some(v), Some(x)) => {
+                let se = v.estimate.stderr().unwrap_or(f64::NAN);
+                let _ = writeln!(
+                    s,
+                    "{:<6} {:>22} {:>10} {:>6} {:>10} {:>12} {:>10}",
+                    name,
+                    reported(v),
+                    num(se, 2),
+                    num(v.s_w, 3),
+                    num(v.tail.value, 3),
+                    num(x, 6),
+                    num((v.estimate.value - x) / se, 2)
+                );
+            }
+            _ => {
+                let _ = writeln!(s, "{name:<6} {NO_VALUE} ({reason})");
+            }
+        }
+    }
+    let _ = writeln!(
+        s,
+        "response +- is the total: tail bound + finite-size bound (C/n) + 2 standard errors. Exact: references::maxwell (Santos' reduced units)"
+    );
+    let _ = writeln!(s, "tail: {}", c.tail_note);
+    write_tail(&mut s, c);
     s
 }

@@ -44,9 +44,10 @@
 // Velocity components are updated in lock-step across several arrays: index loops are clearer.
 #![allow(clippy::needless_range_loop)]
 
-use super::pair::{pick, try_collide};
+use super::pair::{collide_maxwell, pick, try_collide};
 use super::stats::{mean_err, tau_int, Blocking, SimulationCheck};
 use super::{b3_d, check_particles, check_positive, streams, Stream};
+use crate::collision::{Interaction, Kernel};
 use crate::error::{Result, SonineError};
 use crate::model::basis::kernel_hemisphere;
 use crate::model::{check_alpha, check_dim};
@@ -134,6 +135,16 @@ pub struct HcsConfig {
     pub hist_max: f64,
     /// Number of histogram bins.
     pub hist_bins: usize,
+    /// The collision model: hard spheres (the default) or the inelastic Maxwell model (every
+    /// candidate collides, s uniform, collision frequency nu_s per particle; module docs). Not
+    /// serialized for hard spheres (unchanged output).
+    #[serde(skip_serializing_if = "is_hard_spheres")]
+    pub model: Kernel,
+}
+
+/// serde helper: the default model is not written (hard-sphere output unchanged).
+pub(crate) fn is_hard_spheres(k: &Kernel) -> bool {
+    *k == Kernel::HardSpheres
 }
 
 impl Default for HcsConfig {
@@ -151,6 +162,7 @@ impl Default for HcsConfig {
             sample_every: 1.0,
             hist_max: 8.0,
             hist_bins: 80,
+            model: Kernel::HardSpheres,
         }
     }
 }
@@ -181,6 +193,12 @@ impl HcsConfig {
             )));
         }
         if let Scheme::Matching { fraction } = self.scheme {
+            if self.model != Kernel::HardSpheres {
+                return Err(SonineError::InvalidParameter(format!(
+                    "the matching scheme is implemented for hard spheres only (model {}); use the sequential scheme",
+                    self.model.name()
+                )));
+            }
             if !(fraction.is_finite() && fraction > 0.0 && fraction <= 1.0) {
                 return Err(SonineError::InvalidParameter(format!(
                     "matching acceptance factor must be in (0, 1], got {fraction}"
@@ -269,6 +287,14 @@ pub struct HcsRun {
     pub sonine_tau_int: Vec<f64>,
     /// a_2..a_[`MAX_SONINE`] (cell average) after each burn-in interval, `[k - 2][interval]`.
     pub burn_in_sonine: Vec<Vec<f64>>,
+    /// Why a_k (index k - 2) has no value, None where it has one: under the Maxwell model the
+    /// cooling state has the tail F ~ c^(-d-2s) ([`crate::references::maxwell::tail_exponent`]),
+    /// so <c^(2k)> and a_k do not exist for k >= s; the sample estimate `sonine[k - 2]` then
+    /// grows with the run instead of converging and is not a coefficient. Always None for hard
+    /// spheres (exponential tail).
+    pub sonine_no_value: Vec<Option<String>>,
+    /// The Maxwell model's tail exponent s(alpha) (None for hard spheres and at alpha = 1).
+    pub tail_exponent: Option<f64>,
     /// zeta0 with the error from the spread of independent cells.
     pub zeta0_cells: Statistic,
     /// How the series of measurements was blocked.
@@ -328,6 +354,8 @@ pub(super) struct Cell<const D: usize> {
     vmax2: f64,
     rng: Stream,
     perm: Vec<u32>,
+    /// The collision kernel ([`Cell::with_interaction`]; hard spheres unless set).
+    interaction: Interaction,
 }
 
 /// What one interval of sequential collisions did.
@@ -337,6 +365,9 @@ pub(super) struct Interval {
     nu_sum: f64,
     loss: f64,
     e0: f64,
+    /// The collision frequency of a kernel whose rate does not depend on g (the Maxwell model's
+    /// nu_s, units v0/l); None for hard spheres, whose nu is measured from the acceptance.
+    nu_fixed: Option<f64>,
 }
 
 impl Interval {
@@ -346,12 +377,19 @@ impl Interval {
     }
 
     /// (nu, zeta0) of the interval in units v0/l, for a cell of n particles in dimension d:
-    /// nu = b_d sqrt(d n/2) sum_accepted (g_max/sqrt(E))/candidates (module docs) and
+    /// hard spheres: nu = b_d sqrt(d n/2) sum_accepted (g_max/sqrt(E))/candidates (module docs);
+    /// the Maxwell model: nu = nu_s, the constant collision frequency per particle (every
+    /// candidate collides, so one collision per particle is a time 1/nu_s); then
     /// zeta0 = nu (-ln(T_end/T_start))/C, C = 2 accepted/n collisions per particle.
     pub(super) fn rates(&self, n: usize, d: usize) -> (f64, f64) {
         let cpp = 2.0 * self.accepted as f64 / n as f64;
-        let nu = kernel_hemisphere(d) * (d as f64 * n as f64 / 2.0).sqrt() * self.nu_sum
-            / self.candidates as f64;
+        let nu = match self.nu_fixed {
+            Some(nu) => nu,
+            None => {
+                kernel_hemisphere(d) * (d as f64 * n as f64 / 2.0).sqrt() * self.nu_sum
+                    / self.candidates as f64
+            }
+        };
         (nu, nu * (-self.ln_temperature_ratio()) / cpp)
     }
 }
@@ -381,9 +419,44 @@ impl<const D: usize> Cell<D> {
             vmax2: 0.0,
             rng,
             perm,
+            interaction: Interaction::HardSpheres,
         };
         c.snapshot(None, 1.0);
         c
+    }
+
+    /// The cell with the collision kernel `interaction` (hard spheres or the Maxwell model; the
+    /// hard-sphere path is the one of [`Cell::new`], unchanged).
+    pub(super) fn with_interaction(mut self, interaction: Interaction) -> Self {
+        self.interaction = interaction;
+        self
+    }
+
+    /// Maxwell-model collisions until `target` are done: every candidate collides
+    /// ([`collide_maxwell`]: rate independent of g, s uniform), so no majorant is needed and the
+    /// collision frequency is the constant `nu` (units v0/l).
+    fn interval_maxwell(&mut self, target: u64, alpha: f64, nu: f64) -> Interval {
+        let n = self.n;
+        let beta = crate::model::beta(alpha);
+        let coef = 0.5 * (1.0 - alpha * alpha);
+        let e0 = self.energy();
+        let mut loss = 0.0;
+        let mut vmax2 = self.vmax2;
+        for _ in 0..target {
+            let (i, j) = pick(0, n, &mut self.rng);
+            let c = collide_maxwell(&mut self.v, i, j, beta, &mut self.rng);
+            loss += coef * c.gs2;
+            vmax2 = vmax2.max(c.speed2);
+        }
+        self.vmax2 = vmax2;
+        Interval {
+            accepted: target,
+            candidates: target,
+            nu_sum: 0.0,
+            loss,
+            e0,
+            nu_fixed: Some(nu),
+        }
     }
 
     fn energy(&self) -> f64 {
@@ -394,13 +467,17 @@ impl<const D: usize> Cell<D> {
         e
     }
 
-    /// Sequential pair selection until `target` collisions are accepted.
+    /// Sequential pair selection until `target` collisions are accepted, with the cell's kernel
+    /// (the majorant is used by hard spheres only).
     pub(super) fn interval_sequential(
         &mut self,
         target: u64,
         alpha: f64,
         majorant: f64,
     ) -> Interval {
+        if let Interaction::Maxwell { nu } = self.interaction {
+            return self.interval_maxwell(target, alpha, nu);
+        }
         let n = self.n;
         let beta = crate::model::beta(alpha);
         let coef = 0.5 * (1.0 - alpha * alpha);
@@ -411,6 +488,7 @@ impl<const D: usize> Cell<D> {
             nu_sum: 0.0,
             loss: 0.0,
             e0,
+            nu_fixed: None,
         };
         let mut vmax2 = self.vmax2;
         let mut gmax = majorant * 2.0 * vmax2.sqrt();
@@ -444,6 +522,7 @@ impl<const D: usize> Cell<D> {
             nu_sum: 0.0,
             loss: 0.0,
             e0,
+            nu_fixed: None,
         };
         while out.accepted < target {
             // the majorant of this step
@@ -498,6 +577,24 @@ impl<const D: usize> Cell<D> {
             g3 += g2 * g2.sqrt();
         }
         (a2, a3, if half > 0 { g3 / half as f64 } else { 0.0 })
+    }
+
+    /// <|c_k - c_(k + n/2)|^2> over the pairs of [`Self::snapshot`] (the Maxwell model's
+    /// random-pair zeta0 needs the second moment, not the third).
+    fn pair_g2(&self) -> f64 {
+        let half = self.n / 2;
+        let mut s = 0.0;
+        for k in 0..half {
+            for vk in &self.v {
+                let g = vk[k] - vk[k + half];
+                s += g * g;
+            }
+        }
+        if half > 0 {
+            s / half as f64
+        } else {
+            0.0
+        }
     }
 
     /// [`Self::snapshot`] without the pair moment: shift to zero momentum, measure a2, a3 (and
@@ -596,7 +693,12 @@ fn run_cell<const D: usize>(
     meas: usize,
 ) -> CellOut {
     let matching = matches!(cfg.scheme, Scheme::Matching { .. });
-    let mut cell = Cell::<D>::new(n, rng, matching);
+    let interaction = cfg.model.interaction(D).unwrap_or_default();
+    let mut cell = Cell::<D>::new(n, rng, matching).with_interaction(interaction);
+    let maxwell_nu = match interaction {
+        Interaction::Maxwell { nu } => Some(nu),
+        Interaction::HardSpheres => None,
+    };
     let per = ((cfg.sample_every * n as f64 / 2.0).round() as u64).max(1);
     let width = cfg.hist_max / cfg.hist_bins as f64;
     let df = D as f64;
@@ -640,7 +742,12 @@ fn run_cell<const D: usize>(
             out.a3.push(a3);
             out.nu.push(nu);
             out.zeta0.push(zeta0);
-            out.zpairs.push(zfac * g3);
+            out.zpairs.push(match maxwell_nu {
+                // the Maxwell model: zeta0 = (1 - alpha^2) nu_s <(s.g)^2>_s/2 per unit <c^2>,
+                // <(s.g)^2>_s = <g^2>/d, i.e. (1 - alpha^2) nu_s <g^2>/(2 d^2)
+                Some(nu) => (1.0 - cfg.alpha * cfg.alpha) * nu * cell.pair_g2() / (2.0 * df * df),
+                None => zfac * g3,
+            });
             out.measured_accepted += iv.accepted;
         } else {
             out.burn_a2.push(a2);
@@ -656,6 +763,16 @@ fn zeta0_of(t: &crate::hcs::CollisionTensor, a2: f64, a3: f64) -> f64 {
     let f = t.collision(&a);
     let g = t.drift(&a);
     2.0 * f[1] / g[1]
+}
+
+/// Why the Sonine coefficient a_k of the inelastic Maxwell model's cooling state has no value at
+/// (d, alpha): its tail F ~ c^(-d-2s), s = `tail` ([`crate::references::maxwell::tail_exponent`]),
+/// makes <c^(2k)> infinite for k >= s (docs/theory.md section 13.5).
+pub fn no_moment_reason(d: usize, alpha: f64, k: usize, tail: f64) -> String {
+    format!(
+        "no a{k}: the Maxwell-model cooling state at d = {d}, alpha = {alpha} has the tail F ~ c^(-d-2s) with s = {tail:.4}, so <c^{}> is infinite for k = {k} >= s; the sample value grows with the run and is not a coefficient",
+        2 * k
+    )
 }
 
 /// zeta0 (units v0/l) of the distribution M (1 + a2 S2 + a3 S3), exact in a2 and a3.
@@ -694,7 +811,21 @@ pub fn run(cfg: &HcsConfig) -> Result<HcsRun> {
             }
         })
         .collect();
-    let tensor = crate::hcs::CollisionTensor::new(cfg.d, cfg.alpha, 3, 1.0)?;
+    // zeta0 of chi = M (1 + a2 S2 + a3 S3): the exact hard-sphere collision integral; for the
+    // Maxwell model the exact integral of any isotropic chi, (1 - alpha^2) nu_s/(2d)
+    let tensor = match cfg.model {
+        Kernel::HardSpheres => Some(crate::hcs::CollisionTensor::new(cfg.d, cfg.alpha, 3, 1.0)?),
+        Kernel::Maxwell => None,
+    };
+    let maxwell = match cfg.model {
+        Kernel::Maxwell => Some(crate::references::maxwell::maxwell(cfg.d, cfg.alpha)?),
+        Kernel::HardSpheres => None,
+    };
+    let zeta0_model = |a2: f64, a3: f64| match (&tensor, &maxwell) {
+        (Some(t), _) => zeta0_of(t, a2, a3),
+        (None, Some(m)) => m.zeta0,
+        (None, None) => f64::NAN,
+    };
 
     let pick = |f: &dyn Fn(&CellOut) -> &Vec<f64>| average(&outs.iter().map(f).collect::<Vec<_>>());
     let a2s = pick(&|o| &o.a2);
@@ -716,7 +847,7 @@ pub fn run(cfg: &HcsConfig) -> Result<HcsRun> {
     let bzs: Vec<f64> = b2
         .iter()
         .zip(&b3)
-        .map(|(&x, &y)| zeta0_of(&tensor, x, y))
+        .map(|(&x, &y)| zeta0_model(x, y))
         .collect();
     let bdiff: Vec<f64> = bz.iter().zip(&bzs).map(|(a, b)| a - b).collect();
     let half = a2s.len() / 2;
@@ -803,6 +934,13 @@ pub fn run(cfg: &HcsConfig) -> Result<HcsRun> {
         mean_err(&bdiff),
         mean_err(&blocking.means(&zps)),
     );
+    let tail_exponent = maxwell.as_ref().and_then(|m| m.tail_exponent);
+    let sonine_no_value: Vec<Option<String>> = (2..=MAX_SONINE)
+        .map(|k| match tail_exponent {
+            Some(t) if k as f64 >= t => Some(no_moment_reason(cfg.d, cfg.alpha, k, t)),
+            _ => None,
+        })
+        .collect();
     let mut verdict = SimulationCheck::new();
     for (name, e) in [
         ("a2", &a2),
@@ -849,6 +987,8 @@ pub fn run(cfg: &HcsConfig) -> Result<HcsRun> {
         sonine_cells,
         sonine_tau_int,
         burn_in_sonine,
+        sonine_no_value,
+        tail_exponent,
         zeta0_cells: cell_mean(&|o| &o.zeta0),
         blocking,
         block_collisions: blocking.block_len as f64 * 2.0 * measured as f64 / pf / a2s.len() as f64,

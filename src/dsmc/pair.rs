@@ -64,6 +64,67 @@ pub fn scatter<const D: usize>(g: &[f64; D], g2: f64, rng: &mut Stream) -> ([f64
     }
 }
 
+/// A unit vector uniform on the sphere (d = 3, Marsaglia's method: two uniforms per trial
+/// point in the unit disk) or on the circle (d = 2, angle 2 pi u): the collision vector of the
+/// inelastic Maxwell model, whose rate does not depend on s (docs/theory.md section 13.1).
+#[inline(always)]
+pub fn uniform_direction<const D: usize>(rng: &mut Stream) -> [f64; D] {
+    let mut s = [0.0; D];
+    if D == 3 {
+        let (x1, x2, r2) = loop {
+            let x1 = 2.0 * rng.uniform() - 1.0;
+            let x2 = 2.0 * rng.uniform() - 1.0;
+            let r2 = x1 * x1 + x2 * x2;
+            if r2 < 1.0 {
+                break (x1, x2, r2);
+            }
+        };
+        let w = 2.0 * (1.0 - r2).sqrt();
+        s[0] = x1 * w;
+        s[1] = x2 * w;
+        s[2] = 1.0 - 2.0 * r2;
+    } else {
+        let (sn, cs) = (std::f64::consts::TAU * rng.uniform()).sin_cos();
+        s[0] = cs;
+        s[1] = sn;
+    }
+    s
+}
+
+/// One collision of the inelastic Maxwell model: the pair (i, j) always collides (the rate
+/// does not depend on g), with s uniform on the whole sphere ([`uniform_direction`]; the rule is
+/// even in s, so the whole sphere is twice the hemisphere s.g > 0), and
+/// v_i -= beta (s.g) s, v_j += beta (s.g) s. Returns (s.g)^2 and the larger post-collision
+/// speed squared ([`Collision`]).
+#[inline(always)]
+pub fn collide_maxwell<const D: usize>(
+    v: &mut [Vec<f64>; D],
+    i: usize,
+    j: usize,
+    beta: f64,
+    rng: &mut Stream,
+) -> Collision {
+    let s = uniform_direction::<D>(rng);
+    let mut gs = 0.0;
+    for k in 0..D {
+        gs += (v[k][i] - v[k][j]) * s[k];
+    }
+    let (mut s1, mut s2) = (0.0, 0.0);
+    for k in 0..D {
+        let dv = beta * gs * s[k];
+        let a = v[k][i] - dv;
+        let b = v[k][j] + dv;
+        v[k][i] = a;
+        v[k][j] = b;
+        s1 += a * a;
+        s2 += b * b;
+    }
+    Collision {
+        gs2: gs * gs,
+        speed2: s1.max(s2),
+    }
+}
+
 /// A candidate pair (i, j), i != j, uniform among the n particles first..first + n (n >= 2).
 #[inline(always)]
 pub fn pick(first: usize, n: usize, rng: &mut Stream) -> (usize, usize) {
@@ -235,6 +296,60 @@ mod tests {
                 "d = {d}: {m} vs {want} +- {err}"
             );
             assert!((m - b3_d(d) / kernel_hemisphere(d)).abs() < 4.0 * err);
+        }
+    }
+
+    /// The Maxwell-model collision vector is uniform: <(s.ghat)^2> = 1/d, <(s.ghat)^4> =
+    /// 3/(d(d+2)); the collision conserves momentum and removes (1 - alpha^2)(s.g)^2/2 of
+    /// sum v^2.
+    #[test]
+    fn maxwell_collision_vector_is_uniform() {
+        let mut r = streams(9, 1).pop().unwrap();
+        for d in [2usize, 3] {
+            let n = 400_000;
+            let (mut m2, mut m4, mut q2, mut q4) = (0.0, 0.0, 0.0, 0.0);
+            let beta = crate::model::beta(0.6);
+            for _ in 0..n {
+                let (x, p, e) = if d == 3 {
+                    let mut v: [Vec<f64>; 3] = [vec![0.3, -0.1], vec![-1.2, 0.4], vec![0.7, 0.2]];
+                    let g2: f64 = (0..3).map(|k| (v[k][0] - v[k][1]).powi(2)).sum();
+                    let e0: f64 = v.iter().map(|c| c[0] * c[0] + c[1] * c[1]).sum();
+                    let c = collide_maxwell::<3>(&mut v, 0, 1, beta, &mut r);
+                    let p: f64 = (0..3)
+                        .map(|k| (v[k][0] + v[k][1] - [0.2, -0.8, 0.9][k]).abs())
+                        .sum();
+                    let e1: f64 = v.iter().map(|c| c[0] * c[0] + c[1] * c[1]).sum();
+                    (c.gs2 / g2, p, e0 - e1 - 0.5 * (1.0 - 0.36) * c.gs2)
+                } else {
+                    let mut v: [Vec<f64>; 2] = [vec![0.3, -0.1], vec![-1.2, 0.4]];
+                    let g2: f64 = (0..2).map(|k| (v[k][0] - v[k][1]).powi(2)).sum();
+                    let e0: f64 = v.iter().map(|c| c[0] * c[0] + c[1] * c[1]).sum();
+                    let c = collide_maxwell::<2>(&mut v, 0, 1, beta, &mut r);
+                    let p: f64 = (0..2)
+                        .map(|k| (v[k][0] + v[k][1] - [0.2, -0.8][k]).abs())
+                        .sum();
+                    let e1: f64 = v.iter().map(|c| c[0] * c[0] + c[1] * c[1]).sum();
+                    (c.gs2 / g2, p, e0 - e1 - 0.5 * (1.0 - 0.36) * c.gs2)
+                };
+                assert!(
+                    p < 1e-14 && e.abs() < 1e-13,
+                    "d = {d}: momentum {p}, energy {e}"
+                );
+                m2 += x;
+                m4 += x * x;
+                q2 += x * x;
+                q4 += x.powi(4);
+            }
+            let nf = n as f64;
+            let df = d as f64;
+            let (m2, m4) = (m2 / nf, m4 / nf);
+            let e2 = ((q2 / nf - m2 * m2) / nf).sqrt();
+            let e4 = ((q4 / nf - m4 * m4) / nf).sqrt();
+            assert!((m2 - 1.0 / df).abs() < 4.0 * e2, "d = {d}: {m2} +- {e2}");
+            let want4 = 3.0 / (df * (df + 2.0));
+            assert!((m4 - want4).abs() < 4.0 * e4, "d = {d}: {m4} +- {e4}");
+            // the hard-sphere density |s.g| gives a larger <(s.ghat)^2>: the test can fail
+            assert!((b3_d(d) / kernel_hemisphere(d) - 1.0 / df).abs() > 20.0 * e2);
         }
     }
 

@@ -66,6 +66,7 @@ use super::green_kubo::{boltzmann_limit, running_integral, spectral, Spectral, T
 use super::hcs::Cell;
 use super::stats::{mean_err, SimulationCheck};
 use super::{check_particles, check_positive, streams, Stream};
+use crate::collision::{Interaction, Kernel};
 use crate::error::{Result, SonineError};
 use crate::model::{check_alpha, check_dim};
 use crate::references::{eta_tilde_0, kappa_tilde_0};
@@ -126,6 +127,11 @@ pub struct ResponseConfig {
     pub pool_refresh: f64,
     /// Random seed.
     pub seed: u64,
+    /// The collision model (hard spheres by default). With the inelastic Maxwell model every
+    /// candidate collides in every branch (rate n nu_s/2 in scaled time, s uniform) and the run
+    /// is held against the exact closed forms ([`measure`]). Not serialized for hard spheres.
+    #[serde(skip_serializing_if = "super::hcs::is_hard_spheres")]
+    pub model: Kernel,
 }
 
 /// Default replicas in dimension d (index d - 2).
@@ -152,6 +158,7 @@ impl ResponseConfig {
             pool_burn_in: 50.0,
             pool_refresh: 10.0,
             seed: 1,
+            model: Kernel::HardSpheres,
         }
     }
 
@@ -419,8 +426,9 @@ impl<const D: usize> Pool<D> {
     fn new(cfg: &ResponseConfig, rng: Stream) -> Self {
         let p = cfg.pool;
         let per = ((p as f64 / 2.0).round() as u64).max(1); // one collision per particle
+        let interaction = cfg.model.interaction(D).unwrap_or_default();
         let mut pool = Pool {
-            cell: Cell::<D>::new(p, rng, false),
+            cell: Cell::<D>::new(p, rng, false).with_interaction(interaction),
             per,
             moments: Vec::new(),
             accepted: 0,
@@ -716,6 +724,43 @@ fn run_replica<const D: usize>(
     };
     let e0 = df * nf / 2.0;
     let (mut accepted, mut candidates) = (0u64, 0u64);
+    if let Interaction::Maxwell { nu } = cfg.model.interaction(D).unwrap_or_default() {
+        // the Maxwell model: in scaled time every pair collides at the rate nu_s/(n - 1)
+        // (nu_s per particle), whatever its g, so all branches share one candidate stream at
+        // the rate n nu_s/2 and every candidate collides in every branch with the same uniform s
+        let rate = 0.5 * nf * nu;
+        for k in 1..=lags {
+            let mut elapsed = 0.0;
+            loop {
+                elapsed += -(1.0 - rng.uniform()).ln() / rate;
+                if elapsed >= cfg.step {
+                    break;
+                }
+                candidates += 1;
+                let (i, j) = super::pair::pick(0, n, &mut rng);
+                let s = super::pair::uniform_direction::<D>(&mut rng);
+                let (oi, oj) = (i * NB * D, j * NB * D);
+                for b in 0..NB {
+                    let (pi, pj) = (oi + b * D, oj + b * D);
+                    let mut gs = 0.0;
+                    for q in 0..D {
+                        gs += (v[pi + q] - v[pj + q]) * s[q];
+                    }
+                    for q in 0..D {
+                        let dv = beta * gs * s[q];
+                        v[pi + q] -= dv;
+                        v[pj + q] += dv;
+                    }
+                }
+                accepted += NB as u64;
+            }
+            for b in 0..NB {
+                rescale_branch::<D>(&mut v, n, NB, b);
+                obs[k][b] = heat[b] * observe_branch::<D>(&v, n, NB, b, b / 4);
+            }
+        }
+        return ReplicaCurves::new(&obs, cfg, initial, accepted, candidates, fold);
+    }
     for k in 1..=lags {
         // every branch starts the interval at <c^2> = d/2: physical velocities = scaled ones
         let mut gmax = 2.0 * vmax2.sqrt();
@@ -788,27 +833,42 @@ fn run_replica<const D: usize>(
             obs[k][b] = heat[b] * observe_branch::<D>(&v, n, NB, b, b / 4);
         }
     }
-    let mut r1: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(lags + 1));
-    let mut r2: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(lags + 1));
-    for o in &obs {
-        for q in 0..3 {
-            let kq = if q == 0 { 4.0 } else { 2.0 };
-            let (_, x1, x2) = combine(
-                [o[4 * q], o[4 * q + 1], o[4 * q + 2], o[4 * q + 3]],
-                amplitude_of(q, cfg.amplitude),
-                kq,
-            );
-            r1[q].push(x1);
-            r2[q].push(x2);
+    ReplicaCurves::new(&obs, cfg, initial, accepted, candidates, fold)
+}
+
+impl ReplicaCurves {
+    /// R(eps, s), R(2 eps, s) of every quantity from the branch observables ([`combine`]).
+    fn new(
+        obs: &[[f64; NB]],
+        cfg: &ResponseConfig,
+        initial: [f64; 5],
+        accepted: u64,
+        candidates: u64,
+        fold: Option<String>,
+    ) -> Self {
+        let lags = obs.len();
+        let mut r1: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(lags));
+        let mut r2: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(lags));
+        for o in obs {
+            for q in 0..3 {
+                let kq = if q == 0 { 4.0 } else { 2.0 };
+                let (_, x1, x2) = combine(
+                    [o[4 * q], o[4 * q + 1], o[4 * q + 2], o[4 * q + 3]],
+                    amplitude_of(q, cfg.amplitude),
+                    kq,
+                );
+                r1[q].push(x1);
+                r2[q].push(x2);
+            }
         }
-    }
-    ReplicaCurves {
-        r1,
-        r2,
-        initial,
-        accepted,
-        candidates,
-        fold,
+        ReplicaCurves {
+            r1,
+            r2,
+            initial,
+            accepted,
+            candidates,
+            fold,
+        }
     }
 }
 
@@ -1045,10 +1105,11 @@ pub struct ResponseComparison {
     pub run: ResponseRun,
     /// eta* by linear response.
     pub eta: ResponseValue,
-    /// kappa* by linear response.
-    pub kappa: ResponseValue,
-    /// mu* by linear response.
-    pub mu: ResponseValue,
+    /// kappa* by linear response; None (JSON null) where it does not exist (the Maxwell model
+    /// below alpha_c, reason in `maxwell.no_value_reason`).
+    pub kappa: Option<ResponseValue>,
+    /// mu* by linear response (None where it does not exist, as kappa).
+    pub mu: Option<ResponseValue>,
     /// Extrapolated s = 0 values of F, K3, K1 against the exact identities
     /// (1/2, (d+2)(1/2 + a2), -(d+2)(1/2 + 3 a2/4), a2 of each replica's drawn state):
     /// (value, identity) with the difference's bar, replica by replica.
@@ -1066,6 +1127,10 @@ pub struct ResponseComparison {
     pub verdict: SimulationCheck,
     /// Where the tails come from, stated with every result.
     pub tail_note: String,
+    /// The inelastic Maxwell model's exact closed forms the run is held against (absent for
+    /// hard spheres).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub maxwell: Option<crate::references::maxwell::MaxwellClosedForms>,
 }
 
 /// An s = 0 identity.
@@ -1204,7 +1269,15 @@ pub fn analyse(
     let d = run.config.d;
     let alpha = run.config.alpha;
     let rates = sp.rates;
-    crate::dsmc::green_kubo::check_tails(&rates, &sp.tail_bounds, "response")?;
+    let maxwell = match run.config.model {
+        Kernel::Maxwell => Some(crate::references::maxwell::maxwell(d, alpha)?),
+        Kernel::HardSpheres => None,
+    };
+    let exists = match &maxwell {
+        Some(m) => [true, m.kappa_star.is_some(), m.mu_star.is_some()],
+        None => [true; 3],
+    };
+    crate::dsmc::green_kubo::check_tails_where(&rates, &sp.tail_bounds, "response", exists)?;
     let k0 = kappa_tilde_0(d)?;
     let e0 = eta_tilde_0(d)?;
     let s = &run.s;
@@ -1223,6 +1296,10 @@ pub fn analyse(
         .collect();
     let mut values = Vec::with_capacity(3);
     for q in 0..3 {
+        if !exists[q] {
+            values.push(None);
+            continue;
+        }
         let est =
             |set: &[[Vec<f64>; 3]], lw: usize, zz: f64| -> (Statistic, Statistic, Statistic) {
                 let v: Vec<[f64; 2]> = set
@@ -1318,7 +1395,7 @@ pub fn analyse(
             }
         }
         verdict.require_bar(&format!("{}*", QUANTITIES[q]), &estimate);
-        values.push(ResponseValue {
+        values.push(Some(ResponseValue {
             estimate,
             reported,
             window: win,
@@ -1332,7 +1409,7 @@ pub fn analyse(
             eps2_coefficient: mean_err(&cdiff),
             measured_rate,
             spectral_rate,
-        });
+        }));
     }
     // s = 0 identities, replica by replica at the drawn state's a2
     let df = d as f64;
@@ -1383,9 +1460,11 @@ pub fn analyse(
     }
     let mut it = values.into_iter();
     let (eta, kappa, mu) = (
-        it.next().expect("eta"),
-        it.next().expect("kappa"),
-        it.next().expect("mu"),
+        it.next()
+            .flatten()
+            .ok_or_else(|| SonineError::NoCertifiedValue("no eta*".into()))?,
+        it.next().flatten(),
+        it.next().flatten(),
     );
     Ok(ResponseComparison {
         eta,
@@ -1397,7 +1476,12 @@ pub fn analyse(
         first_sonine: crate::references::first_sonine(d, alpha)?,
         modified_sonine: crate::references::modified_sonine(d, alpha)?,
         verdict,
-        tail_note: super::green_kubo::TAIL_NOTE.to_string(),
+        tail_note: if maxwell.is_some() {
+            super::green_kubo::MAXWELL_NOTE.to_string()
+        } else {
+            super::green_kubo::TAIL_NOTE.to_string()
+        },
+        maxwell,
         run,
     })
 }
@@ -1486,6 +1570,11 @@ pub fn measure(
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<ResponseComparison> {
     let r = run(cfg, progress)?;
+    if cfg.model == Kernel::Maxwell {
+        // the exact single-exponential curves and rates; no hard-sphere operator
+        let (sp, _) = super::green_kubo::spectral_maxwell(cfg.d, cfg.alpha, &r.s)?;
+        return analyse(r, sp, None);
+    }
     let sp = spectral(
         cfg.d,
         cfg.alpha,

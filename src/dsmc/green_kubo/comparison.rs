@@ -48,19 +48,35 @@ pub const FINITE_SIZE: [f64; 3] = [5.0, 8.0, 8.0];
 /// Refuse tails that cannot be added to a time integral (the `integral` named in the error,
 /// "Green-Kubo" or "response"): a spectral rate that does not decay, or a non-finite tail bound
 /// `[eta, kappa, mu]` (no spectral plateau to bound the tail against).
-pub(crate) fn check_tails(rates: &TailRates, bounds: &[f64; 3], integral: &str) -> Result<()> {
-    for (name, r) in [
+/// Only the quantities `[eta, kappa, mu]` marked in `exists` are checked (the Maxwell model has
+/// no kappa*, mu* below alpha_c, where their rates do not decay).
+pub(crate) fn check_tails_where(
+    rates: &TailRates,
+    bounds: &[f64; 3],
+    integral: &str,
+    exists: [bool; 3],
+) -> Result<()> {
+    for (q, (name, r)) in [
         ("eta", rates.eta),
         ("kappa", rates.kappa),
         ("mu", rates.mu_k1),
-    ] {
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        if !exists[q] {
+            continue;
+        }
         if !(r.is_finite() && r > 0.0) {
             return Err(SonineError::NoCertifiedValue(format!(
                 "no decaying spectral tail for {name} (rate {r}): the {integral} integral has no plateau"
             )));
         }
     }
-    for (name, b) in ["eta", "kappa", "mu"].iter().zip(bounds) {
+    for (q, (name, b)) in ["eta", "kappa", "mu"].iter().zip(bounds).enumerate() {
+        if !exists[q] {
+            continue;
+        }
         if !(b.is_finite() && *b >= 0.0) {
             return Err(SonineError::NoCertifiedValue(format!(
                 "the tail bound of {name} is not finite ({b}): the spectral curve has no plateau to bound the tail against"
@@ -79,7 +95,25 @@ pub fn coefficients(
     rates: &TailRates,
     bounds: [f64; 3],
 ) -> Result<[GreenKuboValue; 3]> {
-    check_tails(rates, &bounds, "Green-Kubo")?;
+    let [e, k, m] = coefficients_where(run, rates, bounds, [true; 3])?;
+    match (e, k, m) {
+        (Some(e), Some(k), Some(m)) => Ok([e, k, m]),
+        _ => Err(SonineError::NoCertifiedValue(
+            "a Green-Kubo coefficient was not formed".into(),
+        )),
+    }
+}
+
+/// [`coefficients`] for the quantities `[eta, kappa, mu]` marked in `exists` (None for the
+/// others, whose rates and bounds are not used): the Maxwell model below alpha_c has eta* but
+/// no kappa*, mu*.
+pub fn coefficients_where(
+    run: &GreenKuboRun,
+    rates: &TailRates,
+    bounds: [f64; 3],
+    exists: [bool; 3],
+) -> Result<[Option<GreenKuboValue>; 3]> {
+    check_tails_where(rates, &bounds, "Green-Kubo", exists)?;
     let d = run.config.d;
     let k0 = kappa_tilde_0(d)?;
     let e0 = eta_tilde_0(d)?;
@@ -123,6 +157,9 @@ pub fn coefficients(
         run.a3.stderr().unwrap_or(0.0),
     );
     Ok(std::array::from_fn(|q| {
+        if !exists[q] {
+            return None;
+        }
         let pick = |v: usize, part: &dyn Fn(&[f64; 2]) -> f64| {
             mean_err(&vals.iter().map(|x| part(&x[v][q])).collect::<Vec<_>>())
         };
@@ -146,13 +183,13 @@ pub fn coefficients(
             finite_size: Bound::new(FINITE_SIZE[q] / run.config.particles as f64 * tot.value.abs()),
             ..Default::default()
         };
-        GreenKuboValue {
+        Some(GreenKuboValue {
             reported: crate::uncertainty::Measured::new(tot.value, parts),
             estimate,
             window: win,
             tail,
             tail_bound: bounds[q],
-        }
+        })
     }))
 }
 
@@ -200,10 +237,12 @@ pub struct Spectral {
 pub struct Comparison {
     /// The simulation.
     pub run: GreenKuboRun,
-    /// kappa*, mu*, eta* from the simulation (window integral, spectral tail, error bars).
-    pub kappa: GreenKuboValue,
-    /// mu* from the simulation.
-    pub mu: GreenKuboValue,
+    /// kappa*, mu*, eta* from the simulation (window integral, spectral tail, error bars); None
+    /// (JSON null) where the coefficient does not exist (the Maxwell model below alpha_c: the
+    /// reason is `maxwell.no_value_reason`).
+    pub kappa: Option<GreenKuboValue>,
+    /// mu* from the simulation (None where it does not exist, as kappa).
+    pub mu: Option<GreenKuboValue>,
     /// eta* from the simulation.
     pub eta: GreenKuboValue,
     /// The spectral side.
@@ -216,6 +255,10 @@ pub struct Comparison {
     pub verdict: crate::dsmc::stats::SimulationCheck,
     /// Where the tails come from, stated with every result.
     pub tail_note: String,
+    /// The inelastic Maxwell model's exact closed forms the run is held against (absent for
+    /// hard spheres, whose `spectral` is the full operator).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub maxwell: Option<crate::references::maxwell::MaxwellClosedForms>,
 }
 
 /// The statement every Green-Kubo and response result carries about its tail.
@@ -226,7 +269,7 @@ pub const TAIL_NOTE: &str = "the tail beyond the window decays at the spectral o
 /// state), a coefficient without a bar.
 pub fn verdict(
     run: &GreenKuboRun,
-    values: [&GreenKuboValue; 3],
+    values: [Option<&GreenKuboValue>; 3],
 ) -> crate::dsmc::stats::SimulationCheck {
     let mut v = crate::dsmc::stats::SimulationCheck::new();
     for (name, e) in ["F(0)", "K3(0)", "K1(0)"].iter().zip(&run.equal_time) {
@@ -240,9 +283,122 @@ pub fn verdict(
         }
     }
     for (name, x) in ["eta*", "kappa*", "mu*"].iter().zip(values) {
-        v.require_bar(name, &x.estimate);
+        if let Some(x) = x {
+            v.require_bar(name, &x.estimate);
+        }
     }
     v
+}
+
+/// Where the Maxwell model's comparison values come from, stated in `Spectral::full_error`.
+pub const MAXWELL_NOTE: &str = "inelastic Maxwell model: the run is held against the exact closed forms (references::maxwell, docs/theory.md section 13), not the hard-sphere operator; the curves and tail rates are the exact single exponentials";
+
+/// The spectral side of the inelastic Maxwell model, exact: with zero total momentum the shear
+/// flux c_x c_y and the heat flux Sigma_z are left eigenfunctions of the linearised operator
+/// (docs/theory.md sections 13.3, 13.4), so every Green-Kubo integrand is one exponential:
+/// eta e^(-r_eta s), r_eta = (nu_eta* - zeta*/2) nu0; kappa e^(-r_kappa s),
+/// r_kappa = (nu_kappa* - 2 zeta*) nu0; the K1 part of mu e^(-r_mu s), r_mu = (nu_kappa* -
+/// 3 zeta*/2) nu0 (rates in v0/l, nu0 = [`crate::references::nu0`]). The reduced running curves
+/// on the grid `s` (units l/v0) are eta*(1 - e^(-r_eta s)), kappa*(1 - e^(-r_kappa s)) and
+/// mu~(s) = int_0^s (K1(0) e^(-r_mu s') + K3(0) e^(-r_kappa s')) ds'/kappa~0 with
+/// K1(0) = -(d+2)(2 + 3 a2)/4, K3(0) = (d+2)(1 + 2 a2)/2 (plateau mu*); the tail bounds are
+/// those of the single-exponential estimator on an exact exponential (rounding). Below alpha_c
+/// (kappa*, mu* do not exist) the kappa, mu curves are None and their plateaus NaN.
+///
+/// Errors: invalid d or alpha; an empty grid.
+pub fn spectral_maxwell(
+    d: usize,
+    alpha: f64,
+    s: &[f64],
+) -> Result<(Spectral, crate::references::maxwell::MaxwellClosedForms)> {
+    let m = crate::references::maxwell::maxwell(d, alpha)?;
+    let nu0 = crate::references::nu0(d)?;
+    let k0 = kappa_tilde_0(d)?;
+    let sw = *s.last().ok_or_else(|| {
+        SonineError::InvalidParameter("the spectral curves need a lag grid".into())
+    })?;
+    let df = d as f64;
+    let rates = TailRates {
+        eta: (m.nu_eta_star - 0.5 * m.zeta_star) * nu0,
+        kappa: (m.nu_kappa_star - 2.0 * m.zeta_star) * nu0,
+        mu_k1: (m.nu_kappa_star - 1.5 * m.zeta_star) * nu0,
+    };
+    let k3 = (df + 2.0) * (1.0 + 2.0 * m.a2) / 2.0;
+    let k1 = -(df + 2.0) * (2.0 + 3.0 * m.a2) / 4.0;
+    let ramp = |r: f64, t: f64| -(-r * t).exp_m1() / r;
+    let eta: Vec<f64> = s
+        .iter()
+        .map(|&t| m.eta_star * -(-rates.eta * t).exp_m1())
+        .collect();
+    let exists = m.kappa_star.is_some();
+    let (kappa, mu) = if exists {
+        (
+            Some(
+                s.iter()
+                    .map(|&t| 0.5 * k3 * ramp(rates.kappa, t) / k0)
+                    .collect::<Vec<f64>>(),
+            ),
+            Some(
+                s.iter()
+                    .map(|&t| (k1 * ramp(rates.mu_k1, t) + k3 * ramp(rates.kappa, t)) / k0)
+                    .collect::<Vec<f64>>(),
+            ),
+        )
+    } else {
+        (None, None)
+    };
+    let plateaus = [
+        m.eta_star,
+        m.kappa_star.unwrap_or(f64::NAN),
+        m.mu_star.unwrap_or(f64::NAN),
+    ];
+    // the tail estimator I(s_w) + I'(s_w)/r on an exact exponential: zero up to rounding
+    let end = |c: &Option<Vec<f64>>| c.as_ref().and_then(|c| c.last().copied());
+    let (ee, ke, me) = (end(&Some(eta.clone())), end(&kappa), end(&mu));
+    let tail_bounds = [
+        (plateaus[0] - ee.unwrap_or(f64::NAN) - m.eta_star * (-rates.eta * sw).exp()).abs(),
+        if exists {
+            (plateaus[1]
+                - ke.unwrap_or(f64::NAN)
+                - 0.5 * k3 * (-rates.kappa * sw).exp() / (rates.kappa * k0))
+                .abs()
+        } else {
+            f64::NAN
+        },
+        if exists {
+            (plateaus[2]
+                - me.unwrap_or(f64::NAN)
+                - (k1 * (-rates.mu_k1 * sw).exp() / rates.mu_k1
+                    + k3 * (-rates.kappa * sw).exp() / rates.kappa)
+                    / k0)
+                .abs()
+        } else {
+            f64::NAN
+        },
+    ];
+    let curves = crate::transport::Curves {
+        s: s.to_vec(),
+        kappa,
+        mu,
+        eta: Some(eta),
+    };
+    Ok((
+        Spectral {
+            a2: m.a2,
+            a3: f64::NAN,
+            zeta0: m.zeta0,
+            verdicts: Vec::new(),
+            full: Default::default(),
+            full_error: Some(MAXWELL_NOTE.to_string()),
+            l1_basis: [f64::NAN; 2],
+            l2_basis: [f64::NAN; 2],
+            curves,
+            rates,
+            tail_bounds,
+            plateaus,
+        },
+        m,
+    ))
 }
 
 use crate::model::reference::ReferenceState;
@@ -389,6 +545,26 @@ pub fn spectral(d: usize, alpha: f64, a2: f64, a3: f64, zeta0: f64, s: &[f64]) -
 pub fn compare(run: GreenKuboRun) -> Result<Comparison> {
     let d = run.config.d;
     let alpha = run.config.alpha;
+    if run.config.model == crate::collision::Kernel::Maxwell {
+        let (spectral, m) = spectral_maxwell(d, alpha, &run.s)?;
+        let exists = [true, m.kappa_star.is_some(), m.mu_star.is_some()];
+        let [eta, kappa, mu] =
+            coefficients_where(&run, &spectral.rates, spectral.tail_bounds, exists)?;
+        let eta = eta.ok_or_else(|| SonineError::NoCertifiedValue("no eta*".into()))?;
+        let verdict = verdict(&run, [Some(&eta), kappa.as_ref(), mu.as_ref()]);
+        return Ok(Comparison {
+            verdict,
+            tail_note: MAXWELL_NOTE.to_string(),
+            kappa,
+            mu,
+            eta,
+            spectral,
+            first_sonine: crate::references::first_sonine(d, alpha)?,
+            modified_sonine: crate::references::modified_sonine(d, alpha)?,
+            maxwell: Some(m),
+            run,
+        });
+    }
     let mut spectral = spectral(
         d,
         alpha,
@@ -417,13 +593,14 @@ pub fn compare(run: GreenKuboRun) -> Result<Comparison> {
         Err(e) => spectral.full_error = Some(e.to_string()),
     }
     let [eta, kappa, mu] = coefficients(&run, &spectral.rates, spectral.tail_bounds)?;
-    let verdict = verdict(&run, [&eta, &kappa, &mu]);
+    let verdict = verdict(&run, [Some(&eta), Some(&kappa), Some(&mu)]);
     Ok(Comparison {
         verdict,
         tail_note: TAIL_NOTE.to_string(),
-        kappa,
-        mu,
+        kappa: Some(kappa),
+        mu: Some(mu),
         eta,
+        maxwell: None,
         spectral,
         first_sonine: crate::references::first_sonine(d, alpha)?,
         modified_sonine: crate::references::modified_sonine(d, alpha)?,

@@ -55,6 +55,7 @@
 use super::hcs::Cell;
 use super::stats::mean_err;
 use super::{check_particles, check_positive, streams};
+use crate::collision::Kernel;
 use crate::error::{Result, SonineError};
 use crate::model::{check_alpha, check_dim};
 use crate::references::{eta_tilde_0, kappa_tilde_0};
@@ -65,10 +66,11 @@ use serde::Serialize;
 mod comparison;
 mod sums;
 mod weight;
-pub(crate) use comparison::check_tails;
+pub(crate) use comparison::check_tails_where;
 pub use comparison::{
-    coefficients, compare, spectral, verdict, Comparison, GreenKuboValue, Spectral, TailRates,
-    FINITE_SIZE, RATE_BASIS, RATE_THETA, TAIL_NOTE,
+    coefficients, coefficients_where, compare, spectral, spectral_maxwell, verdict, Comparison,
+    GreenKuboValue, Spectral, TailRates, FINITE_SIZE, MAXWELL_NOTE, RATE_BASIS, RATE_THETA,
+    TAIL_NOTE,
 };
 use sums::{observe, one_particle, shear_components, Scratch, ONE_PARTICLE_EVERY};
 pub use weight::Weight;
@@ -95,6 +97,10 @@ pub struct GreenKuboConfig {
     pub sample_every: f64,
     /// Random seed.
     pub seed: u64,
+    /// The collision model (hard spheres by default; the inelastic Maxwell model is compared
+    /// with its exact closed forms, [`compare`]). Not serialized for hard spheres.
+    #[serde(skip_serializing_if = "super::hcs::is_hard_spheres")]
+    pub model: Kernel,
 }
 
 impl Default for GreenKuboConfig {
@@ -129,6 +135,7 @@ impl GreenKuboConfig {
             window: 12.0,
             sample_every: 0.5,
             seed: 1,
+            model: Kernel::HardSpheres,
         }
     }
 
@@ -467,11 +474,12 @@ fn run_d<const D: usize>(
     let burn = ((cfg.burn_in / dc).round() as usize).max(2);
     let meas = (cfg.collisions / dc).round() as usize;
     let lags = cfg.lags();
+    let interaction = cfg.model.interaction(D)?;
     // burn-in: every replica from its Maxwellian; a2, a3 of the second half set the weight
     let mut cells: Vec<(Cell<D>, f64, f64, u64)> = streams(cfg.seed, cfg.replicas)
         .into_par_iter()
         .map(|rng| {
-            let mut cell = Cell::<D>::new(n, rng, false);
+            let mut cell = Cell::<D>::new(n, rng, false).with_interaction(interaction);
             let (mut a2, mut a3, mut k) = (0.0, 0.0, 0.0);
             for t in 0..burn {
                 cell.interval_sequential(per, cfg.alpha, 1.0);
