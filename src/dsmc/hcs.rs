@@ -33,6 +33,16 @@
 //!   zeta0 = (1 - alpha^2) B3_d <|c1 - c2|^3>/(2d) (`zeta0_pairs`);
 //! - the scaled speed distribution chi(c) (histogram over shells).
 //!
+//! **The inelastic Maxwell model** ([`HcsConfig::model`] = [`Kernel::Maxwell`]): every candidate
+//! collides (rate independent of g, s uniform, [`crate::dsmc::pair::collide_maxwell`]), so one
+//! collision per particle is a time 1/nu_s and nu = nu_s exactly
+//! ([`crate::model::maxwell_collision_frequency`], 10.026513 at d = 3, 5.0132565 at d = 2, units
+//! v0/l); zeta0 = nu_s (-ln T ratio)/C is then (1 - alpha^2) nu_s/(2d) n/(n - 1) in expectation
+//! for any distribution (a momentum-free cell of n particles has <g^2> = 2 E/(n - 1) over its
+//! pairs), `zeta0_sonine` is that closed form (the exact integral of any isotropic chi) and
+//! `zeta0_pairs` = (1 - alpha^2) nu_s <|c1 - c2|^2>/(2 d^2). The cooling state has the tail
+//! F ~ c^(-d-2s): a_k for k >= s(alpha) has no value ([`HcsRun::sonine_no_value`]).
+//!
 //! [`Scheme::Matching`] is the time-stepped alternative kept to show its bias: one random
 //! perfect matching per step, every pair accepted with probability q |g|/g_max, so a particle
 //! collides at most once per step.

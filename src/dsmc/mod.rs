@@ -17,6 +17,11 @@
 //! v1' = v1 - beta (s.g) s, v2' = v2 + beta (s.g) s, beta = (1 + alpha)/2, and the kinetic
 //! energy drops by (1 - alpha^2) m (s.g)^2 / 4.
 //!
+//! The inelastic Maxwell model (`--model maxwell` of the HCS, Green-Kubo and response scenes,
+//! not the vibrated gas): every candidate pair collides, s uniform, nu_s collisions per particle
+//! and unit scaled time ([`pair::collide_maxwell`]; docs/dsmc.md, "The inelastic Maxwell model
+//! in DSMC").
+//!
 //! Random streams: one `Xoshiro256PlusPlus` seeded with `seed_from_u64(seed)`, advanced by
 //! `jump()` (2^128 steps) between independent cells or replicas ([`streams`]). Every cell is
 //! simulated serially with its own stream and results are combined in cell order, so the

@@ -20,6 +20,14 @@
 //!   bound grows the remaining part of the step simply has more candidates, each accepted with
 //!   |g|/g_max(t): every pair collides at the exact rate r |g_ij(t)| for the whole step (the
 //!   candidate count is not fixed from the bound at the start of the step; docs/dsmc.md).
+//!
+//! The inelastic Maxwell model ([`collide_maxwell`], used by the HCS cell of
+//! [`crate::dsmc::hcs`] with `--model maxwell`) replaces the rate sigma^(d-1) b_d |g| by the
+//! constant nu_s/(n - 1) per pair (nu_s per particle, [`crate::model::maxwell_collision_frequency`]):
+//! every candidate collides, with s uniform on the whole sphere ([`uniform_direction`]). Another
+//! kernel (variable hard spheres, rate |g|^nu with s prop. to |s.g|: accept with
+//! (|g|/g_max)^nu, then [`scatter`]) is one more collision function here and one more arm in
+//! `Cell::interval_sequential`, selected by its [`crate::collision::Interaction`] variant.
 
 use super::Stream;
 

@@ -193,3 +193,32 @@ fn running_integral_of_known_functions() {
         assert!((r[k] - exact).abs() < tol * exact, "k = {k}");
     }
 }
+
+/// The Maxwell model's exact curves reach the closed forms: eta*, kappa*, and mu* =
+/// (K1(0)/r_mu + K3(0)/r_kappa)/kappa~0 with K1(0) = -(d+2)(2+3a2)/4, K3(0) = (d+2)(1+2a2)/2
+/// and the rates of docs/theory.md sections 13.3-13.4 (a check of those rates against the
+/// independent closed form of mu*); the single-exponential tail bounds vanish to rounding.
+#[test]
+fn spectral_maxwell_plateaus_are_the_closed_forms() {
+    let s: Vec<f64> = (0..=400).map(|k| k as f64).collect();
+    for d in [2usize, 3] {
+        for alpha in [0.95, 0.7, 0.5] {
+            let (sp, m) = spectral_maxwell(d, alpha, &s).unwrap();
+            let last = |c: &Option<Vec<f64>>| *c.as_ref().unwrap().last().unwrap();
+            let rel = |a: f64, b: f64| ((a - b) / b).abs();
+            assert!(rel(last(&sp.curves.eta), m.eta_star) < 1e-12);
+            assert!(rel(last(&sp.curves.kappa), m.kappa_star.unwrap()) < 1e-12);
+            assert!(rel(last(&sp.curves.mu), m.mu_star.unwrap()) < 1e-10);
+            assert!(
+                sp.tail_bounds.iter().all(|b| *b < 1e-12),
+                "{:?}",
+                sp.tail_bounds
+            );
+            assert!(sp.rates.eta > 0.0 && sp.rates.kappa > 0.0 && sp.rates.mu_k1 > 0.0);
+        }
+        // below alpha_c = (4-d)/(3d) kappa, mu have no curve and no plateau
+        let (sp, m) = spectral_maxwell(d, 0.1, &s).unwrap();
+        assert!(m.kappa_star.is_none() && sp.curves.kappa.is_none() && sp.plateaus[1].is_nan());
+        assert!(sp.rates.kappa <= 0.0);
+    }
+}
