@@ -310,8 +310,19 @@ pub fn map_jacobian(d: usize, q: usize, a: f64, c: &[f64]) -> f64 {
 /// maps det is about 1 - 4 eps |c| at the fastest particle (mu: (1 - a c_z)^(d-1) (1 - 2 a c_z)),
 /// so eps must stay below about 1/(4 c_max).
 pub fn check_maps<const D: usize>(v: &[Vec<f64>; D], eps: f64) -> Result<()> {
+    check_maps_where(v, eps, [true; 3])
+}
+
+/// [`check_maps`] for the maps of the quantities `[eta, kappa, mu]` marked in `needed` only:
+/// the maps of a coefficient that does not exist (kappa*, mu* of the Maxwell model below
+/// alpha_c) are run but not used, so their folding is harmless.
+pub fn check_maps_where<const D: usize>(
+    v: &[Vec<f64>; D],
+    eps: f64,
+    needed: [bool; 3],
+) -> Result<()> {
     let n = v[0].len();
-    for q in 0..3 {
+    for q in (0..3).filter(|&q| needed[q]) {
         let aq = amplitude_of(q, eps);
         for &a in &[2.0 * aq, -2.0 * aq] {
             for i in 0..n {
@@ -328,6 +339,20 @@ pub fn check_maps<const D: usize>(v: &[Vec<f64>; D], eps: f64) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The maps whose coefficient exists, `[eta, kappa, mu]`: all three for hard spheres; for the
+/// Maxwell model kappa*, mu* only above alpha_c ([`crate::references::maxwell::critical_alpha`]).
+fn needed_maps(cfg: &ResponseConfig) -> [bool; 3] {
+    match cfg.model {
+        Kernel::HardSpheres => [true; 3],
+        Kernel::Maxwell => {
+            let exists = crate::references::maxwell::maxwell(cfg.d, cfg.alpha)
+                .map(|m| m.kappa_star.is_some())
+                .unwrap_or(true);
+            [true, exists, exists]
+        }
+    }
 }
 
 /// Moments of the pool (the simulated cooling state the initial states are drawn from): a2, a3
@@ -677,13 +702,14 @@ fn run_replica<const D: usize>(
         [a, -a, 2.0 * a, -2.0 * a]
     };
     let mut fold = None;
+    let needed = needed_maps(cfg);
     let mut v = vec![0.0; n * NB * D];
     for i in 0..n {
         let c0: [f64; D] = std::array::from_fn(|k| b0[i * D + k]);
         for q in 0..3 {
             for (m, &a) in amps(q).iter().enumerate() {
                 let jac = map_jacobian(D, q, a, &c0);
-                if fold.is_none() && (jac.is_nan() || jac <= 0.0) {
+                if fold.is_none() && needed[q] && (jac.is_nan() || jac <= 0.0) {
                     let speed = c0.iter().map(|x| x * x).sum::<f64>().sqrt();
                     fold = Some(format!(
                         "the map amplitude eps = {} is too large: the {} map at amplitude {a} folds velocity space at a drawn velocity of speed {speed:.3} (the perturbed distribution must stay positive: det(I + 2 eps grad u) > 0, about eps < 1/(4 |c|) = {:.3} here)",
@@ -896,7 +922,7 @@ fn run_d<const D: usize>(
     let mut rngs = streams(cfg.seed, cfg.replicas + 2);
     let mut pool = Pool::<D>::new(cfg, rngs.remove(0));
     let mut pool_rng = rngs.remove(0);
-    check_maps::<D>(&pool.cell.v, cfg.amplitude)?;
+    check_maps_where::<D>(&pool.cell.v, cfg.amplitude, needed_maps(cfg))?;
     let per_epoch = (cfg.pool / n).max(1);
     let done = std::sync::atomic::AtomicUsize::new(0);
     let mut reps: Vec<ReplicaCurves> = Vec::with_capacity(cfg.replicas);
@@ -1216,7 +1242,14 @@ fn tail_bound_at(sp: &Spectral, q: usize, lw: usize, h: f64) -> f64 {
         get(&sp.curves.kappa),
         get(&sp.curves.mu),
     );
-    if ec.len() <= last || kc.len() <= last || mc.len() <= last || lw < 5 {
+    // the curves quantity q needs (eta: its own; kappa: kappa's; mu: mu's and kappa's)
+    let short = |c: &[f64]| c.len() <= last;
+    let missing = match q {
+        0 => short(&ec),
+        1 => short(&kc),
+        _ => short(&mc) || short(&kc),
+    };
+    if missing || lw < 5 {
         return f64::NAN;
     }
     let slope = |c: &[f64], k: usize| {
