@@ -124,6 +124,22 @@ fn sonine_coefficients_beyond_the_tail_have_no_value() {
             }
         }
     }
+    // the bars of the a_k that exist but whose estimator has no variance (2k >= s) are flagged:
+    // d = 3, alpha = 0.5 (s = 4.87): a3, a4; d = 3, alpha = 0.9: none
+    let r = hcs::run(&hcs_cfg(3, 0.5, 20_000, 20.0)).unwrap();
+    for k in [3, 4] {
+        assert!(
+            r.verdict
+                .flags
+                .iter()
+                .any(|f| f.contains(&format!("bar of a{k} is not reliable"))),
+            "{:?}",
+            r.verdict.flags
+        );
+    }
+    assert!(!r.verdict.flags.iter().any(|f| f.contains("bar of a2")));
+    let r = hcs::run(&hcs_cfg(3, 0.9, 20_000, 20.0)).unwrap();
+    assert!(!r.verdict.flags.iter().any(|f| f.contains("not reliable")));
     // hard spheres: every a_k exists
     let r = hcs::run(&HcsConfig {
         model: Kernel::HardSpheres,

@@ -963,6 +963,17 @@ pub fn run(cfg: &HcsConfig) -> Result<HcsRun> {
     ] {
         verdict.require_bar(name, e);
     }
+    // the algebraic tail: the bar of a sample mean of S_k(c^2) needs its variance, i.e. the
+    // moment <c^(4k)>, which is infinite for 2k >= s even where a_k itself exists
+    if let Some(t) = tail_exponent {
+        for k in (2..=MAX_SONINE).filter(|&k| (k as f64) < t && 2.0 * k as f64 >= t) {
+            verdict.flag(format!(
+                "the bar of a{k} is not reliable: it assumes a finite variance of S_{k}(c^2), which needs <c^{}>, infinite for the Maxwell-model tail F ~ c^(-d-2s) with s = {t:.4} <= {}",
+                4 * k,
+                2 * k
+            ));
+        }
+    }
     if blocking.short {
         verdict.flag(format!(
             "run too short: {} blocks of {} measurements, fewer than {} blocks of {} integrated autocorrelation times",
