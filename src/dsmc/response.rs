@@ -66,6 +66,7 @@ use super::green_kubo::{boltzmann_limit, running_integral, spectral, Spectral, T
 use super::hcs::Cell;
 use super::stats::{mean_err, SimulationCheck};
 use super::{check_particles, check_positive, streams, Stream};
+use crate::collision::{Interaction, Kernel};
 use crate::error::{Result, SonineError};
 use crate::model::{check_alpha, check_dim};
 use crate::references::{eta_tilde_0, kappa_tilde_0};
@@ -126,6 +127,11 @@ pub struct ResponseConfig {
     pub pool_refresh: f64,
     /// Random seed.
     pub seed: u64,
+    /// The collision model (hard spheres by default). With the inelastic Maxwell model every
+    /// candidate collides in every branch (rate n nu_s/2 in scaled time, s uniform) and the run
+    /// is held against the exact closed forms ([`measure`]). Not serialized for hard spheres.
+    #[serde(skip_serializing_if = "super::hcs::is_hard_spheres")]
+    pub model: Kernel,
 }
 
 /// Default replicas in dimension d (index d - 2).
@@ -152,6 +158,7 @@ impl ResponseConfig {
             pool_burn_in: 50.0,
             pool_refresh: 10.0,
             seed: 1,
+            model: Kernel::HardSpheres,
         }
     }
 
@@ -303,8 +310,19 @@ pub fn map_jacobian(d: usize, q: usize, a: f64, c: &[f64]) -> f64 {
 /// maps det is about 1 - 4 eps |c| at the fastest particle (mu: (1 - a c_z)^(d-1) (1 - 2 a c_z)),
 /// so eps must stay below about 1/(4 c_max).
 pub fn check_maps<const D: usize>(v: &[Vec<f64>; D], eps: f64) -> Result<()> {
+    check_maps_where(v, eps, [true; 3])
+}
+
+/// [`check_maps`] for the maps of the quantities `[eta, kappa, mu]` marked in `needed` only:
+/// the maps of a coefficient that does not exist (kappa*, mu* of the Maxwell model below
+/// alpha_c) are run but not used, so their folding is harmless.
+pub fn check_maps_where<const D: usize>(
+    v: &[Vec<f64>; D],
+    eps: f64,
+    needed: [bool; 3],
+) -> Result<()> {
     let n = v[0].len();
-    for q in 0..3 {
+    for q in (0..3).filter(|&q| needed[q]) {
         let aq = amplitude_of(q, eps);
         for &a in &[2.0 * aq, -2.0 * aq] {
             for i in 0..n {
@@ -321,6 +339,20 @@ pub fn check_maps<const D: usize>(v: &[Vec<f64>; D], eps: f64) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The maps whose coefficient exists, `[eta, kappa, mu]`: all three for hard spheres; for the
+/// Maxwell model kappa*, mu* only above alpha_c ([`crate::references::maxwell::critical_alpha`]).
+fn needed_maps(cfg: &ResponseConfig) -> [bool; 3] {
+    match cfg.model {
+        Kernel::HardSpheres => [true; 3],
+        Kernel::Maxwell => {
+            let exists = crate::references::maxwell::maxwell(cfg.d, cfg.alpha)
+                .map(|m| m.kappa_star.is_some())
+                .unwrap_or(true);
+            [true, exists, exists]
+        }
+    }
 }
 
 /// Moments of the pool (the simulated cooling state the initial states are drawn from): a2, a3
@@ -419,8 +451,9 @@ impl<const D: usize> Pool<D> {
     fn new(cfg: &ResponseConfig, rng: Stream) -> Self {
         let p = cfg.pool;
         let per = ((p as f64 / 2.0).round() as u64).max(1); // one collision per particle
+        let interaction = cfg.model.interaction(D).unwrap_or_default();
         let mut pool = Pool {
-            cell: Cell::<D>::new(p, rng, false),
+            cell: Cell::<D>::new(p, rng, false).with_interaction(interaction),
             per,
             moments: Vec::new(),
             accepted: 0,
@@ -669,13 +702,14 @@ fn run_replica<const D: usize>(
         [a, -a, 2.0 * a, -2.0 * a]
     };
     let mut fold = None;
+    let needed = needed_maps(cfg);
     let mut v = vec![0.0; n * NB * D];
     for i in 0..n {
         let c0: [f64; D] = std::array::from_fn(|k| b0[i * D + k]);
         for q in 0..3 {
             for (m, &a) in amps(q).iter().enumerate() {
                 let jac = map_jacobian(D, q, a, &c0);
-                if fold.is_none() && (jac.is_nan() || jac <= 0.0) {
+                if fold.is_none() && needed[q] && (jac.is_nan() || jac <= 0.0) {
                     let speed = c0.iter().map(|x| x * x).sum::<f64>().sqrt();
                     fold = Some(format!(
                         "the map amplitude eps = {} is too large: the {} map at amplitude {a} folds velocity space at a drawn velocity of speed {speed:.3} (the perturbed distribution must stay positive: det(I + 2 eps grad u) > 0, about eps < 1/(4 |c|) = {:.3} here)",
@@ -716,6 +750,43 @@ fn run_replica<const D: usize>(
     };
     let e0 = df * nf / 2.0;
     let (mut accepted, mut candidates) = (0u64, 0u64);
+    if let Interaction::Maxwell { nu } = cfg.model.interaction(D).unwrap_or_default() {
+        // the Maxwell model: in scaled time every pair collides at the rate nu_s/(n - 1)
+        // (nu_s per particle), whatever its g, so all branches share one candidate stream at
+        // the rate n nu_s/2 and every candidate collides in every branch with the same uniform s
+        let rate = 0.5 * nf * nu;
+        for k in 1..=lags {
+            let mut elapsed = 0.0;
+            loop {
+                elapsed += -(1.0 - rng.uniform()).ln() / rate;
+                if elapsed >= cfg.step {
+                    break;
+                }
+                candidates += 1;
+                let (i, j) = super::pair::pick(0, n, &mut rng);
+                let s = super::pair::uniform_direction::<D>(&mut rng);
+                let (oi, oj) = (i * NB * D, j * NB * D);
+                for b in 0..NB {
+                    let (pi, pj) = (oi + b * D, oj + b * D);
+                    let mut gs = 0.0;
+                    for q in 0..D {
+                        gs += (v[pi + q] - v[pj + q]) * s[q];
+                    }
+                    for q in 0..D {
+                        let dv = beta * gs * s[q];
+                        v[pi + q] -= dv;
+                        v[pj + q] += dv;
+                    }
+                }
+                accepted += NB as u64;
+            }
+            for b in 0..NB {
+                rescale_branch::<D>(&mut v, n, NB, b);
+                obs[k][b] = heat[b] * observe_branch::<D>(&v, n, NB, b, b / 4);
+            }
+        }
+        return ReplicaCurves::new(&obs, cfg, initial, accepted, candidates, fold);
+    }
     for k in 1..=lags {
         // every branch starts the interval at <c^2> = d/2: physical velocities = scaled ones
         let mut gmax = 2.0 * vmax2.sqrt();
@@ -788,27 +859,42 @@ fn run_replica<const D: usize>(
             obs[k][b] = heat[b] * observe_branch::<D>(&v, n, NB, b, b / 4);
         }
     }
-    let mut r1: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(lags + 1));
-    let mut r2: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(lags + 1));
-    for o in &obs {
-        for q in 0..3 {
-            let kq = if q == 0 { 4.0 } else { 2.0 };
-            let (_, x1, x2) = combine(
-                [o[4 * q], o[4 * q + 1], o[4 * q + 2], o[4 * q + 3]],
-                amplitude_of(q, cfg.amplitude),
-                kq,
-            );
-            r1[q].push(x1);
-            r2[q].push(x2);
+    ReplicaCurves::new(&obs, cfg, initial, accepted, candidates, fold)
+}
+
+impl ReplicaCurves {
+    /// R(eps, s), R(2 eps, s) of every quantity from the branch observables ([`combine`]).
+    fn new(
+        obs: &[[f64; NB]],
+        cfg: &ResponseConfig,
+        initial: [f64; 5],
+        accepted: u64,
+        candidates: u64,
+        fold: Option<String>,
+    ) -> Self {
+        let lags = obs.len();
+        let mut r1: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(lags));
+        let mut r2: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(lags));
+        for o in obs {
+            for q in 0..3 {
+                let kq = if q == 0 { 4.0 } else { 2.0 };
+                let (_, x1, x2) = combine(
+                    [o[4 * q], o[4 * q + 1], o[4 * q + 2], o[4 * q + 3]],
+                    amplitude_of(q, cfg.amplitude),
+                    kq,
+                );
+                r1[q].push(x1);
+                r2[q].push(x2);
+            }
         }
-    }
-    ReplicaCurves {
-        r1,
-        r2,
-        initial,
-        accepted,
-        candidates,
-        fold,
+        ReplicaCurves {
+            r1,
+            r2,
+            initial,
+            accepted,
+            candidates,
+            fold,
+        }
     }
 }
 
@@ -836,7 +922,7 @@ fn run_d<const D: usize>(
     let mut rngs = streams(cfg.seed, cfg.replicas + 2);
     let mut pool = Pool::<D>::new(cfg, rngs.remove(0));
     let mut pool_rng = rngs.remove(0);
-    check_maps::<D>(&pool.cell.v, cfg.amplitude)?;
+    check_maps_where::<D>(&pool.cell.v, cfg.amplitude, needed_maps(cfg))?;
     let per_epoch = (cfg.pool / n).max(1);
     let done = std::sync::atomic::AtomicUsize::new(0);
     let mut reps: Vec<ReplicaCurves> = Vec::with_capacity(cfg.replicas);
@@ -1045,10 +1131,11 @@ pub struct ResponseComparison {
     pub run: ResponseRun,
     /// eta* by linear response.
     pub eta: ResponseValue,
-    /// kappa* by linear response.
-    pub kappa: ResponseValue,
-    /// mu* by linear response.
-    pub mu: ResponseValue,
+    /// kappa* by linear response; None (JSON null) where it does not exist (the Maxwell model
+    /// below alpha_c, reason in `maxwell.no_value_reason`).
+    pub kappa: Option<ResponseValue>,
+    /// mu* by linear response (None where it does not exist, as kappa).
+    pub mu: Option<ResponseValue>,
     /// Extrapolated s = 0 values of F, K3, K1 against the exact identities
     /// (1/2, (d+2)(1/2 + a2), -(d+2)(1/2 + 3 a2/4), a2 of each replica's drawn state):
     /// (value, identity) with the difference's bar, replica by replica.
@@ -1066,6 +1153,10 @@ pub struct ResponseComparison {
     pub verdict: SimulationCheck,
     /// Where the tails come from, stated with every result.
     pub tail_note: String,
+    /// The inelastic Maxwell model's exact closed forms the run is held against (absent for
+    /// hard spheres).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub maxwell: Option<crate::references::maxwell::MaxwellClosedForms>,
 }
 
 /// An s = 0 identity.
@@ -1151,7 +1242,14 @@ fn tail_bound_at(sp: &Spectral, q: usize, lw: usize, h: f64) -> f64 {
         get(&sp.curves.kappa),
         get(&sp.curves.mu),
     );
-    if ec.len() <= last || kc.len() <= last || mc.len() <= last || lw < 5 {
+    // the curves quantity q needs (eta: its own; kappa: kappa's; mu: mu's and kappa's)
+    let short = |c: &[f64]| c.len() <= last;
+    let missing = match q {
+        0 => short(&ec),
+        1 => short(&kc),
+        _ => short(&mc) || short(&kc),
+    };
+    if missing || lw < 5 {
         return f64::NAN;
     }
     let slope = |c: &[f64], k: usize| {
@@ -1204,7 +1302,15 @@ pub fn analyse(
     let d = run.config.d;
     let alpha = run.config.alpha;
     let rates = sp.rates;
-    crate::dsmc::green_kubo::check_tails(&rates, &sp.tail_bounds, "response")?;
+    let maxwell = match run.config.model {
+        Kernel::Maxwell => Some(crate::references::maxwell::maxwell(d, alpha)?),
+        Kernel::HardSpheres => None,
+    };
+    let exists = match &maxwell {
+        Some(m) => [true, m.kappa_star.is_some(), m.mu_star.is_some()],
+        None => [true; 3],
+    };
+    crate::dsmc::green_kubo::check_tails_where(&rates, &sp.tail_bounds, "response", exists)?;
     let k0 = kappa_tilde_0(d)?;
     let e0 = eta_tilde_0(d)?;
     let s = &run.s;
@@ -1223,6 +1329,10 @@ pub fn analyse(
         .collect();
     let mut values = Vec::with_capacity(3);
     for q in 0..3 {
+        if !exists[q] {
+            values.push(None);
+            continue;
+        }
         let est =
             |set: &[[Vec<f64>; 3]], lw: usize, zz: f64| -> (Statistic, Statistic, Statistic) {
                 let v: Vec<[f64; 2]> = set
@@ -1318,7 +1428,7 @@ pub fn analyse(
             }
         }
         verdict.require_bar(&format!("{}*", QUANTITIES[q]), &estimate);
-        values.push(ResponseValue {
+        values.push(Some(ResponseValue {
             estimate,
             reported,
             window: win,
@@ -1332,7 +1442,7 @@ pub fn analyse(
             eps2_coefficient: mean_err(&cdiff),
             measured_rate,
             spectral_rate,
-        });
+        }));
     }
     // s = 0 identities, replica by replica at the drawn state's a2
     let df = d as f64;
@@ -1383,9 +1493,11 @@ pub fn analyse(
     }
     let mut it = values.into_iter();
     let (eta, kappa, mu) = (
-        it.next().expect("eta"),
-        it.next().expect("kappa"),
-        it.next().expect("mu"),
+        it.next()
+            .flatten()
+            .ok_or_else(|| SonineError::NoCertifiedValue("no eta*".into()))?,
+        it.next().flatten(),
+        it.next().flatten(),
     );
     Ok(ResponseComparison {
         eta,
@@ -1397,7 +1509,12 @@ pub fn analyse(
         first_sonine: crate::references::first_sonine(d, alpha)?,
         modified_sonine: crate::references::modified_sonine(d, alpha)?,
         verdict,
-        tail_note: super::green_kubo::TAIL_NOTE.to_string(),
+        tail_note: if maxwell.is_some() {
+            super::green_kubo::MAXWELL_NOTE.to_string()
+        } else {
+            super::green_kubo::TAIL_NOTE.to_string()
+        },
+        maxwell,
         run,
     })
 }
@@ -1486,6 +1603,11 @@ pub fn measure(
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<ResponseComparison> {
     let r = run(cfg, progress)?;
+    if cfg.model == Kernel::Maxwell {
+        // the exact single-exponential curves and rates; no hard-sphere operator
+        let (sp, _) = super::green_kubo::spectral_maxwell(cfg.d, cfg.alpha, &r.s)?;
+        return analyse(r, sp, None);
+    }
     let sp = spectral(
         cfg.d,
         cfg.alpha,
