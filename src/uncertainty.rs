@@ -10,11 +10,15 @@
 //! - rounding: the solves' condition number times the measured rounding per condition ([`Bound`]);
 //! - statistical: one standard error of a mean over independent samples ([`StdError`]; for the
 //!   full operator, the measured moments' bars of a `moments:` reference propagated);
-//! - finite size: the simulation's measured O(1/n) bias ([`Bound`]).
+//! - finite size: the simulation's measured O(1/n) bias ([`Bound`]);
+//! - estimator spread: how far different estimators of the same quantity from the same data
+//!   disagree, (max - min)/2 over the estimators and fit windows ([`Bound`]; the vibrated gas's
+//!   mu* at the temperature minimum, [`crate::dsmc::vibrated`]).
 //!
 //! The total is
 //!
-//!   total = truncation + reference + rounding + finite_size + [`COVERAGE_FACTOR`] x statistical,
+//!   total = truncation + reference + rounding + finite_size + estimator_spread
+//!           + [`COVERAGE_FACTOR`] x statistical,
 //!
 //! the bounds added (each is meant to hold on its own, so their sum holds whatever their signs) and
 //! the standard error widened to a two-sided 95 % interval of a normal mean. The total is what every
@@ -97,6 +101,10 @@ pub struct Uncertainty {
     pub statistical: Option<StdError>,
     /// A simulation's finite-size part.
     pub finite_size: Option<Bound>,
+    /// Spread of different estimators of the same quantity from the same data (omitted from the
+    /// JSON where it does not apply).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub estimator_spread: Option<Bound>,
     /// Parts that apply but are not known (for example "reference": the neighbouring reference
     /// states could not be built); empty when the total covers every part.
     pub missing: Vec<String>,
@@ -127,6 +135,7 @@ impl Uncertainty {
             self.reference,
             self.rounding,
             self.finite_size,
+            self.estimator_spread,
         ];
         let any = bounds.iter().any(Option::is_some) || self.statistical.is_some();
         any.then(|| {
@@ -242,10 +251,11 @@ mod tests {
             rounding: Bound::new(1e-12),
             statistical: StdError::new(5e-4),
             finite_size: None,
+            estimator_spread: Bound::new(3e-4),
             missing: vec![],
         };
         let t = u.total().unwrap();
-        assert!((t - (1e-3 + 2e-3 + 1e-12 + 2.0 * 5e-4)).abs() < 1e-15);
+        assert!((t - (1e-3 + 2e-3 + 1e-12 + 3e-4 + 2.0 * 5e-4)).abs() < 1e-15);
         assert!(u.complete());
         assert_eq!(Uncertainty::default().total(), None);
         assert!(Measured::new(1.0, Uncertainty::default()).is_none());

@@ -12,11 +12,16 @@
 //!   less when dz is halved than T_m scaled by the lowest cell's T0
 //!   (`wall_temperature_scale_does_not_move_with_the_grid`); a grid that does not resolve the
 //!   mean free path is flagged (`coarse_grid_is_flagged`); bad input is a one-line error.
+//! - The Navier-Stokes validity criterion (Kn at the minimum) is the library's and reaches the
+//!   verdict (`knudsen_criterion_flags_the_collapsed_layer`,
+//!   `verdict_flags_a_minimum_outside_the_navier_stokes_regime`); the estimator spread is part of
+//!   mu*'s bar (`mu_star_bar_carries_the_estimator_spread`); the scaled profile is what the units
+//!   string says (`scaled_units_are_the_wall_temperature_scaling`).
 
 use sonine::dsmc::streams;
 use sonine::dsmc::vibrated::{
-    self, knudsen, mfp_constant, CellProfile, MinimumPlan, VibratedConfig, Wall, ESTIMATORS,
-    MAIN_WINDOW, MAX_DZ_OVER_MFP,
+    self, knudsen, mfp_constant, mu_star_bar, navier_stokes_validity, CellProfile, MinimumPlan,
+    VibratedConfig, Wall, ESTIMATORS, MAIN_WINDOW, MAX_DZ_OVER_MFP, MAX_KNUDSEN_AT_MINIMUM,
 };
 use sonine::profile::{solve, Boundary, Parameters};
 use sonine::uncertainty::Statistic;
@@ -246,4 +251,125 @@ fn heat_flux_at_the_wall_is_the_injected_power() {
         eprintln!("{wall:?}: q(wall)/injected - 1 = {} +- {}", b.value, err(b));
         assert!(b.value.abs() < 0.005 && err(b) < 0.002, "{wall:?}: {b:?}");
     }
+}
+
+/// The Navier-Stokes validity criterion is the library's: Kn(z_m) above
+/// [`MAX_KNUDSEN_AT_MINIMUM`] is flagged, at or below it is not, and an unmeasured Kn (no
+/// interior minimum) is neither. The collapsed layer of the committed scan (d = 3, alpha = 0.9,
+/// Nz = 7: Kn = 2.50 +- 0.55, notebooks/data/vibrated_scan) is outside; the thick d = 2 columns
+/// (Kn 0.27-0.32 at Nz = 7) are inside.
+#[test]
+fn knudsen_criterion_flags_the_collapsed_layer() {
+    let collapsed = navier_stokes_validity(Statistic::new(2.5028, 0.5505));
+    assert_eq!(collapsed.within, Some(false));
+    let f = collapsed.flag().expect("the collapsed layer is flagged");
+    assert!(
+        f.contains("outside the Navier-Stokes regime") && f.contains("2.503"),
+        "{f}"
+    );
+    let thick = navier_stokes_validity(Statistic::new(0.298, 0.006));
+    assert_eq!(thick.within, Some(true));
+    assert!(thick.flag().is_none());
+    let edge = navier_stokes_validity(Statistic::without_bar(MAX_KNUDSEN_AT_MINIMUM));
+    assert_eq!(edge.within, Some(true));
+    let above = navier_stokes_validity(Statistic::without_bar(MAX_KNUDSEN_AT_MINIMUM * 1.001));
+    assert_eq!(above.within, Some(false));
+    let none = navier_stokes_validity(Statistic::without_bar(f64::NAN));
+    assert_eq!(none.within, None);
+    assert!(none.flag().is_none());
+}
+
+/// The criterion reaches the verdict of a run: a thin column (d = 2, alpha = 0.7, Nz = 1, whose
+/// minimum sits at Kn about 0.8, scan point d2_a0.7_nz1_thermal) is flagged as outside the
+/// Navier-Stokes regime; a thick one (Nz = 7, alpha = 0.9, Kn about 0.3) is not flagged for it.
+#[test]
+fn verdict_flags_a_minimum_outside_the_navier_stokes_regime() {
+    let flagged = |r: &vibrated::VibratedRun| {
+        r.verdict
+            .flags
+            .iter()
+            .any(|f| f.contains("outside the Navier-Stokes regime"))
+    };
+    let thin = vibrated::run(&VibratedConfig {
+        alpha: 0.7,
+        time: 20.0,
+        ..quick(2, 1.0)
+    })
+    .unwrap();
+    assert_eq!(thin.minimum_issue, None);
+    let kn = thin.navier_stokes_validity.kn.value;
+    assert!(kn > MAX_KNUDSEN_AT_MINIMUM, "Nz = 1: Kn(z_m) = {kn}");
+    assert_eq!(thin.navier_stokes_validity.within, Some(false));
+    assert!(flagged(&thin) && !thin.verdict.ok, "{:?}", thin.verdict);
+    let thick = vibrated::run(&VibratedConfig {
+        time: 20.0,
+        ..quick(2, 7.0)
+    })
+    .unwrap();
+    assert_eq!(thick.minimum_issue, None);
+    let kn = thick.navier_stokes_validity.kn.value;
+    assert!(kn < MAX_KNUDSEN_AT_MINIMUM, "Nz = 7: Kn(z_m) = {kn}");
+    assert!(!flagged(&thick), "{:?}", thick.verdict);
+}
+
+/// The estimator spread is part of mu*'s printed bar: total = spread + 2 standard errors
+/// (the crate's one rule), with both parts kept; a missing part is named, not dropped.
+#[test]
+fn mu_star_bar_carries_the_estimator_spread() {
+    let b = mu_star_bar(&Statistic::new(0.2, 0.01), 0.03).unwrap();
+    assert!((b.total - (0.03 + 2.0 * 0.01)).abs() < 1e-15, "{b:?}");
+    assert_eq!(b.parts.estimator_spread.map(|x| x.get()), Some(0.03));
+    assert_eq!(b.parts.statistical.map(|x| x.get()), Some(0.01));
+    assert!(b.parts.complete());
+    let no_spread = mu_star_bar(&Statistic::new(0.2, 0.01), f64::NAN).unwrap();
+    assert!((no_spread.total - 0.02).abs() < 1e-15 && !no_spread.parts.complete());
+    assert!(mu_star_bar(&Statistic::new(f64::NAN, 0.01), 0.03).is_none());
+    // on a run: the bar of the main estimate with its run's spread
+    let r = vibrated::run(&VibratedConfig {
+        time: 20.0,
+        ..quick(2, 7.0)
+    })
+    .unwrap();
+    let b = r.mu_star_bar.as_ref().expect("a mu* with its bar");
+    let (stat, spread) = (err(&r.mu_star), r.mu_star_estimates.systematic);
+    assert!(spread > 0.0);
+    assert_eq!(b.value, r.mu_star.value);
+    assert!((b.total - (spread + 2.0 * stat)).abs() < 1e-12 * b.total);
+    assert!(b.total > 2.0 * stat);
+}
+
+/// The scaled profile is what [`vibrated::SCALED_UNITS`] says: z~ = z/T_wall,
+/// n~ = n T_wall, T~ = T/T_wall, q~ = q/(kappa~0 sqrt(2 T_wall)) (m = g = sigma = 1), with
+/// T_wall the extrapolated wall temperature of the run, not T0 of the lowest cell (the
+/// string said T0 before).
+#[test]
+fn scaled_units_are_the_wall_temperature_scaling() {
+    let r = vibrated::run(&VibratedConfig {
+        time: 20.0,
+        ..quick(2, 4.0)
+    })
+    .unwrap();
+    let tw = r.t_wall.value;
+    assert!(
+        (tw - r.t0.value).abs() > 1e-6,
+        "T_wall = T0: the test cannot tell them apart"
+    );
+    let k0 = sonine::references::kappa_tilde_0(2).unwrap() * (2.0 * tw).sqrt();
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1e-300);
+    for (s, p) in r.scaled.iter().zip(&r.profile) {
+        assert!(close(s.z, p.z / tw) && close(s.z_hi, p.z_hi / tw));
+        assert!(close(s.n, p.n * tw) && close(s.t, p.t / tw) && close(s.q, p.q / k0));
+    }
+    assert!(close(r.z_m_scaled.value, r.z_m.value / tw));
+    assert!(close(r.t_m_scaled.value, r.t_m.value / tw));
+    let u = vibrated::SCALED_UNITS;
+    for part in [
+        "z~ = z m g/T_wall",
+        "n~ = n sigma^(d-1) T_wall/(m g)",
+        "T~ = T/T_wall",
+        "q~ = q/(kappa0(T_wall) m g)",
+    ] {
+        assert!(u.contains(part), "units string lacks `{part}`");
+    }
+    assert!(!u.contains("T0"), "{u}");
 }

@@ -508,6 +508,12 @@ struct DsmcVibratedOut {
     mu_star_err: Option<f64>,
     mu_star_windows: Vec<(String, usize, Statistic)>,
     mu_star_estimates: sonine::dsmc::vibrated::MuStarEstimates,
+    /// mu* with its printed bar: the estimator spread + 2 x `mu_star_err` (`parts` keeps both;
+    /// null without a measured mu*).
+    mu_star_bar: Option<sonine::uncertainty::Measured>,
+    /// Kn = l m g/T_m at the minimum against the Navier-Stokes threshold (a flag of the verdict
+    /// when above).
+    navier_stokes_validity: sonine::dsmc::vibrated::NavierStokesValidity,
     mu_star_regression: Statistic,
     kappa_star_regression: Statistic,
     /// Local Knudsen numbers, anisotropy and a2 at z_m and along the profile (heights in
@@ -586,7 +592,7 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
         particles: a.particles,
         replicas: a.replicas,
         seed: a.seed,
-        units: "profile_raw: m = g = sigma = 1 and T_w = 1 (thermal) or m V_w^2 = 1 (sawtooth); profile: z~ = z m g/T0, n~ = n sigma^(d-1) T0/(m g), T~ = T/T0, q~ = q/(kappa0(T0) m g)",
+        units: sonine::dsmc::vibrated::SCALED_UNITS,
         t0_definition: "T0 = gas temperature in the lowest cell (grid dependent, a diagnostic); the scaled profile uses T_wall = T extrapolated to the wall (quadratic over one mean free path)",
         grid: r.grid,
         t0: r.t0.value,
@@ -608,6 +614,8 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
         mu_star_err: r.mu_star.stderr(),
         mu_star_windows: r.mu_star_windows.clone(),
         mu_star_estimates: r.mu_star_estimates.clone(),
+        mu_star_bar: r.mu_star_bar.clone(),
+        navier_stokes_validity: r.navier_stokes_validity,
         local_m: r.local_m,
         local: r.local.clone(),
         mu_star_regression: r.mu_star_regression,
@@ -695,6 +703,17 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
             .map(|v| num(v, 4))
             .unwrap_or_else(|_| NO_VALUE.into())
     );
+    let nsv = &r.navier_stokes_validity;
+    let _ = writeln!(
+        s,
+        "Navier-Stokes    Kn(z_m) {} the threshold {}",
+        match nsv.within {
+            Some(true) => "within",
+            Some(false) => "ABOVE",
+            None => "not measured against",
+        },
+        nsv.max_kn
+    );
     let me = &r.mu_star_estimates;
     let _ = writeln!(
         s,
@@ -705,6 +724,13 @@ fn run_vibrated(a: &DsmcVibratedArgs) -> Result<String> {
         me.halves,
         num(me.cells_per_scale, 3)
     );
+    if let Some(b) = &r.mu_star_bar {
+        let _ = writeln!(
+            s,
+            "mu* with its bar {} (estimator spread + 2 standard errors)",
+            with_err(b.value, b.total)
+        );
+    }
     for (name, v) in [
         ("local", &me.local),
         ("band (5.2)", &me.band),

@@ -306,7 +306,8 @@ impl Observables<Statistic> {
     /// resolve the mean free path (`dz_over_mfp` > [`MAX_DZ_OVER_MFP`]) or the layer at the
     /// minimum (fewer than [`MIN_CELLS_PER_SCALE`] cells per local scale height), and a heat
     /// flux at the wall that misses the injected power by more than 3 error bars and
-    /// [`MAX_WALL_FLUX_MISS`].
+    /// [`MAX_WALL_FLUX_MISS`], and a temperature minimum outside the Navier-Stokes regime
+    /// (Kn = l m g/T_m above [`super::MAX_KNUDSEN_AT_MINIMUM`], [`super::navier_stokes_validity`]).
     pub fn verdict(
         &self,
         minimum: Option<&MinimumIssue>,
@@ -317,6 +318,11 @@ impl Observables<Statistic> {
         let mut verdict = SimulationCheck::new();
         if let Some(issue) = minimum {
             verdict.flag(issue.describe());
+        }
+        if minimum.is_none() {
+            if let Some(f) = super::navier_stokes_validity(self.local_m[0]).flag() {
+                verdict.flag(f);
+            }
         }
         if dz_over_mfp > MAX_DZ_OVER_MFP {
             verdict.flag(format!(

@@ -35,7 +35,8 @@
 //! half-widths are w = clamp(round(f h/dz), [`MIN_HALF`], [`MAX_HALF`]) for f in
 //! [`WINDOW_FRACTIONS`]. The main estimate is the local one at f = 1; the spread of the three
 //! estimators over the three windows, (max - min)/2, is the systematic error of the
-//! extraction (reported next to the statistical bar, never added to it).
+//! extraction, the `estimator_spread` part of the printed bar ([`super::mu_star_bar`]:
+//! spread + 2 standard errors; the statistical bar alone is kept next to it).
 
 use super::minimum::{coldest_cell, fit_minimum, linear_fit, poly_eval, poly_fit, MinimumIssue};
 use crate::error::{Result, SonineError};

@@ -36,7 +36,10 @@
 //! kappa0(T) = kappa~0 sqrt(2T/m)/sigma^(d-1). At the temperature minimum three estimators of
 //! mu* over windows adapted to the local scale height ([`MinimumPlan`]; the main one:
 //! mu* = q_z(z_m) sigma^(d-1)/(kappa~0 v0(T_m) m g), v0 = sqrt(2T/m), from cubic fits of T and
-//! ln q_z), their spread the systematic error, and the local Knudsen numbers ([`LocalPoint`]).
+//! ln q_z), their spread, (max - min)/2, part of the printed bar ([`mu_star_bar`]:
+//! spread + 2 standard errors), and the local Knudsen numbers ([`LocalPoint`]). The Navier-Stokes
+//! validity criterion, Kn = l m g/T_m at the minimum at most [`MAX_KNUDSEN_AT_MINIMUM`], is part
+//! of the verdict ([`navier_stokes_validity`]).
 //! A profile without an interior minimum gives no mu* (NaN, JSON null) and says why
 //! ([`MinimumIssue`], the verdict). Error bars: jackknife over blocks (chunks of the run merged
 //! to at least ten integrated autocorrelation times of the kinetic energy and the centre of
@@ -56,7 +59,8 @@ mod local;
 mod minimum;
 
 pub use comparison::{
-    interior_start, mu_star_references, InteriorStart, MuStarReferences, NS_START_MEAN_FREE_PATHS,
+    interior_start, mu_star_bar, mu_star_references, navier_stokes_validity, InteriorStart,
+    MuStarReferences, NavierStokesValidity, MAX_KNUDSEN_AT_MINIMUM, NS_START_MEAN_FREE_PATHS,
 };
 pub use estimators::{MAX_DZ_OVER_MFP, MIN_CELLS_PER_SCALE};
 pub use local::{
@@ -70,11 +74,16 @@ use super::{check_particles, check_positive, streams};
 use crate::error::{Result, SonineError};
 use crate::model::basis::kernel_hemisphere;
 use crate::model::{check_alpha, check_dim};
-use crate::uncertainty::Statistic;
+use crate::uncertainty::{Measured, Statistic};
 use estimators::{Analysis, ReplicaOut, Sums};
 use gas::{Gas, Params};
 use rayon::prelude::*;
 use serde::Serialize;
+
+/// What the units of a [`VibratedRun`] are, as the code computes them (the `units` of the JSON
+/// of `sonine dsmc vibrated`): `profile` (simulation units) against `scaled` (the wall
+/// temperature T_wall, [`VibratedRun::t_wall`], as the temperature unit).
+pub const SCALED_UNITS: &str = "profile_raw, the heights of local and local_m, z_m, t_m, q_m, t_wall, q_wall and the powers: simulation units m = g = sigma = 1 and T_w = 1 (thermal wall) or m V_w^2 = 1 (sawtooth wall); profile and ns_profile: scaled with T_wall = t_wall (T extrapolated to z = 0 over one mean free path, in simulation units): z~ = z m g/T_wall, n~ = n sigma^(d-1) T_wall/(m g), T~ = T/T_wall, q~ = q/(kappa0(T_wall) m g) with kappa0(T) = kappa~0 sqrt(2T/m)/sigma^(d-1); z_m_scaled = z_m m g/T_wall, t_m_scaled = T_m/T_wall";
 
 /// Energy-injecting bottom wall.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -276,7 +285,8 @@ pub struct MuStarEstimates {
     pub gradients: Vec<Statistic>,
     /// kappa* of the gradient fit at the main window.
     pub kappa_gradients: Statistic,
-    /// (max - min)/2 over every estimator and window: the systematic error of the extraction.
+    /// (max - min)/2 over every estimator and window: the systematic error of the extraction,
+    /// the `estimator_spread` part of [`VibratedRun::mu_star_bar`].
     pub systematic: f64,
 }
 
@@ -339,6 +349,11 @@ pub struct VibratedRun {
     pub mu_star_windows: Vec<(String, usize, Statistic)>,
     /// The estimators, windows and systematic spread.
     pub mu_star_estimates: MuStarEstimates,
+    /// mu* with its printed bar: spread of the estimators + 2 standard errors ([`mu_star_bar`]);
+    /// None without a measured mu*.
+    pub mu_star_bar: Option<Measured>,
+    /// Kn at the minimum against [`MAX_KNUDSEN_AT_MINIMUM`] (a flag of the verdict when above).
+    pub navier_stokes_validity: NavierStokesValidity,
     /// mu* as the intercept at T' = 0 of the straight line
     /// q/(kappa0(T) m g) = mu* - (kappa* - mu*) T'/(m g) (Navier-Stokes) fitted over the window.
     pub mu_star_regression: Statistic,
@@ -540,7 +555,9 @@ fn run_replicas<const D: usize>(cfg: &VibratedConfig) -> Result<VibratedRun> {
         mu_star_regression: est.mu_star_regression,
         kappa_star_regression: est.kappa_star_regression,
         mu_star_windows,
+        mu_star_bar: mu_star_bar(&est.mu_star, mu_star_estimates.systematic),
         mu_star_estimates,
+        navier_stokes_validity: navier_stokes_validity(local_m.kn),
         power_injected: est.power_injected,
         power_dissipated: est.power_dissipated,
         imbalance: est.imbalance,
