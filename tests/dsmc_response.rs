@@ -16,7 +16,8 @@
 //!   pair correlation (about 6 % at alpha = 0.3, physics notes section 16) is resolved.
 //!
 //! Behaviour: the same bytes with 1 and 2 threads; one-line typed errors for eps <= 0, an
-//! eps that folds velocity space, and a pool smaller than a replica.
+//! eps that folds velocity space, and a pool smaller than a replica; `--green-kubo` adds the
+//! Green-Kubo scene at the same n, unchanged (`cli_green_kubo_column_is_the_green_kubo_scene_at_the_same_n`).
 
 use sonine::dsmc::response::{self, combine, ResponseComparison, ResponseConfig, ResponseValue};
 use sonine::transport::Quantity;
@@ -248,6 +249,104 @@ fn cli_bad_input_is_one_line() {
             "--pool",
             "2000",
             "--quiet",
+        ],
+    ] {
+        let (code, out, err) = common::run(common::SONINE, args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(out.is_empty(), "{args:?}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    }
+}
+
+/// `--green-kubo` puts the n-particle Green-Kubo scene at the same n next to the response: its
+/// JSON key `green_kubo` is byte for byte what `sonine dsmc green-kubo` gives at the same
+/// dimension, alpha, particles and seed, the rest of the output is the response's alone (the
+/// same as without the option), and the table gains the column. Its own bad input is refused
+/// before anything runs, in one line.
+#[test]
+fn cli_green_kubo_column_is_the_green_kubo_scene_at_the_same_n() {
+    let json = |args: &[&str]| -> serde_json::Value {
+        let (code, out, err) = common::run(common::SONINE, args);
+        assert_eq!(code, 0, "{args:?}: {err}");
+        serde_json::from_str(&out).expect("JSON")
+    };
+    let resp = [
+        "dsmc",
+        "response",
+        "--dim",
+        "3",
+        "--alpha",
+        "0.7",
+        "--particles",
+        "200",
+        "--replicas",
+        "4",
+        "--pool",
+        "2000",
+        "--no-default-reference",
+        "--quiet",
+    ];
+    let gk_opts = [
+        "--green-kubo",
+        "--green-kubo-replicas",
+        "4",
+        "--green-kubo-time",
+        "300",
+    ];
+    let with: Vec<&str> = resp
+        .iter()
+        .chain(&gk_opts)
+        .chain(&["--json"])
+        .copied()
+        .collect();
+    let without: Vec<&str> = resp.iter().chain(&["--json"]).copied().collect();
+    let mut a = json(&with);
+    let b = json(&without);
+    let gk = json(&[
+        "dsmc",
+        "green-kubo",
+        "--dim",
+        "3",
+        "--alpha",
+        "0.7",
+        "--particles",
+        "200",
+        "--replicas",
+        "4",
+        "--time",
+        "300",
+        "--seed",
+        "1",
+        "--quiet",
+        "--json",
+    ]);
+    let got = a
+        .as_object_mut()
+        .unwrap()
+        .remove("green_kubo")
+        .expect("green_kubo key");
+    assert_eq!(got, gk);
+    assert!(b.get("green_kubo").is_none());
+    assert_eq!(a, b);
+    let table: Vec<&str> = resp.iter().chain(&gk_opts).copied().collect();
+    let (code, out, err) = common::run(common::SONINE, &table);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("Green-Kubo (same n)"), "{out}");
+    for args in [
+        &["dsmc", "response", "--green-kubo-replicas", "4"][..],
+        &[
+            "dsmc",
+            "response",
+            "--green-kubo",
+            "--green-kubo-replicas",
+            "1",
+        ],
+        &[
+            "dsmc",
+            "response",
+            "--green-kubo",
+            "--green-kubo-time",
+            "-5",
         ],
     ] {
         let (code, out, err) = common::run(common::SONINE, args);

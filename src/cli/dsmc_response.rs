@@ -5,6 +5,8 @@
 
 use super::format::{num, pm, with_err, NO_VALUE};
 use clap::Args;
+use serde::Serialize;
+use sonine::dsmc::green_kubo::{self, GreenKuboConfig};
 use sonine::dsmc::response::{measure, ResponseComparison, ResponseConfig, ResponseValue};
 use sonine::error::Result;
 use sonine::transport::Quantity;
@@ -43,6 +45,20 @@ pub struct DsmcResponseArgs {
     /// Skip the full operator at the default reference (the transport report's study).
     #[arg(long)]
     no_default_reference: bool,
+    /// Also run the n-particle Green-Kubo scene (`sonine dsmc green-kubo`) at the same
+    /// dimension, alpha, particles and seed, and print its eta*, kappa*, mu* next to the
+    /// response (JSON key `green_kubo`: that scene's whole output). Costly: at the Green-Kubo
+    /// defaults (128 replicas x 6000 collisions per particle at d = 3, 256 x 8000 at d = 2) about
+    /// ten times a default response run.
+    #[arg(long)]
+    green_kubo: bool,
+    /// Replicas of the Green-Kubo run [default: the green-kubo scene's].
+    #[arg(long, requires = "green_kubo")]
+    green_kubo_replicas: Option<usize>,
+    /// Measured collisions per particle of each Green-Kubo replica [default: the green-kubo
+    /// scene's].
+    #[arg(long, requires = "green_kubo", allow_negative_numbers = true)]
+    green_kubo_time: Option<f64>,
     /// JSON output (curves, coefficients, spectral values, verdict).
     #[arg(long)]
     json: bool,
@@ -67,6 +83,22 @@ pub fn run_response(a: &DsmcResponseArgs) -> Result<String> {
         ..base
     };
     cfg.validate()?;
+    // the Green-Kubo run at the same n, validated before anything runs
+    let gk_cfg = if a.green_kubo {
+        let gk = GreenKuboConfig::for_dim(a.dim);
+        let g = GreenKuboConfig {
+            alpha: a.alpha,
+            particles: a.particles,
+            replicas: a.green_kubo_replicas.unwrap_or(gk.replicas),
+            collisions: a.green_kubo_time.unwrap_or(gk.collisions),
+            seed: a.seed,
+            ..gk
+        };
+        g.validate()?;
+        Some(g)
+    } else {
+        None
+    };
     let pb = super::common::progress(cfg.replicas, a.quiet, "dsmc response replicas");
     let start = std::time::Instant::now();
     let c = measure(&cfg, !a.no_default_reference, &|k| {
@@ -81,10 +113,47 @@ pub fn run_response(a: &DsmcResponseArgs) -> Result<String> {
             num(c.run.accepted as f64 / wall.max(1e-9), 3)
         );
     }
+    let gk = match gk_cfg {
+        Some(g) => {
+            let pb = super::common::progress(g.replicas, a.quiet, "dsmc green-kubo replicas");
+            let start = std::time::Instant::now();
+            let r = green_kubo::run(&g, &|k| pb.set_position(k as u64))?;
+            pb.finish_and_clear();
+            if !a.quiet {
+                eprintln!(
+                    "dsmc green-kubo (same n): {} s wall time",
+                    num(start.elapsed().as_secs_f64(), 3)
+                );
+            }
+            Some(green_kubo::compare(r)?)
+        }
+        None => None,
+    };
+    let out = ResponseOut {
+        response: &c,
+        green_kubo: gk.as_ref(),
+    };
     if a.json {
-        return super::common::to_json(&c);
+        return super::common::to_json(&out);
     }
-    Ok(table(&c))
+    Ok(table(&out))
+}
+
+/// The response output, and the n-particle Green-Kubo run at the same n when asked
+/// (`--green-kubo`; absent from the JSON otherwise, which is then the response's alone).
+#[derive(Serialize)]
+struct ResponseOut<'a> {
+    #[serde(flatten)]
+    response: &'a ResponseComparison,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    green_kubo: Option<&'a green_kubo::Comparison>,
+}
+
+/// The Green-Kubo value with its printed total bar (or one standard error without it).
+fn gk_reported(m: &green_kubo::GreenKuboValue) -> String {
+    m.reported
+        .as_ref()
+        .map_or_else(|| pm(&m.estimate), |r| with_err(r.value, r.total))
 }
 
 fn reported(m: &ResponseValue) -> String {
@@ -93,7 +162,8 @@ fn reported(m: &ResponseValue) -> String {
         .map_or_else(|| pm(&m.estimate), |r| with_err(r.value, r.total))
 }
 
-fn table(c: &ResponseComparison) -> String {
+fn table(out: &ResponseOut) -> String {
+    let c = out.response;
     let r = &c.run;
     let cfg = &r.config;
     let mut s = String::new();
@@ -111,7 +181,7 @@ fn table(c: &ResponseComparison) -> String {
         pm(&r.pool.nu),
         r.pool.epochs
     );
-    let _ = writeln!(
+    let _ = write!(
         s,
         "{:<6} {:>22} {:>10} {:>6} {:>10} {:>22} {:>22} {:>10} {:>10}",
         "",
@@ -124,6 +194,11 @@ fn table(c: &ResponseComparison) -> String {
         "1st Son.",
         "mod. Son."
     );
+    let gk_col = |x: String| match out.green_kubo {
+        Some(_) => format!(" {x:>22}\n"),
+        None => "\n".into(),
+    };
+    s.push_str(&gk_col("Green-Kubo (same n)".into()));
     let full_pool = |q: Quantity| {
         c.spectral
             .verdicts
@@ -169,7 +244,7 @@ fn table(c: &ResponseComparison) -> String {
     .into_iter()
     .enumerate()
     {
-        let _ = writeln!(
+        let _ = write!(
             s,
             "{:<6} {:>22} {:>10} {:>6} {:>10} {:>22} {:>22} {:>10} {:>10}",
             name,
@@ -182,11 +257,27 @@ fn table(c: &ResponseComparison) -> String {
             num(fs, 6),
             num(ms, 6)
         );
+        let g = out
+            .green_kubo
+            .map(|g| gk_reported([&g.eta, &g.kappa, &g.mu][k]))
+            .unwrap_or_default();
+        s.push_str(&gk_col(g));
     }
     let _ = writeln!(
         s,
         "response +- is the total: tail bound + finite-size bound (C/n, C = 5 eta, 8 kappa, mu) + 2 standard errors"
     );
+    if let Some(g) = out.green_kubo {
+        let gc = &g.run.config;
+        let _ = writeln!(
+            s,
+            "Green-Kubo (same n): the n-particle collective correlations of `dsmc green-kubo`, {} replicas x {} particles, {} collisions per particle, +- its total (tail bound + finite-size bound + 2 standard errors); verdict: {}",
+            gc.replicas,
+            gc.particles,
+            gc.collisions,
+            if g.verdict.ok { "ok".to_string() } else { g.verdict.flags.join("; ") }
+        );
+    }
     let _ = writeln!(s, "tail: {}", c.tail_note);
     let _ = writeln!(
         s,
