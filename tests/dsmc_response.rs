@@ -354,4 +354,10 @@ fn cli_green_kubo_column_is_the_green_kubo_scene_at_the_same_n() {
         assert!(out.is_empty(), "{args:?}");
         assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
     }
+    // the one line names what is missing (clap's list after "not provided:" was dropped)
+    let (_, _, err) = common::run(
+        common::SONINE,
+        &["dsmc", "response", "--green-kubo-time", "5"],
+    );
+    assert!(err.contains("not provided: --green-kubo"), "{err}");
 }

@@ -3,7 +3,7 @@ homogeneous cooling state, solved by a spectral Sonine (Laguerre) Galerkin metho
 
 Scenes (keyword options as in the ``sonine`` command line, same defaults and verdicts):
 ``transport``, ``converge``, ``spectrum``, ``hcs``, ``profile``, ``modes``, ``dsmc_hcs``,
-``dsmc_green_kubo``, ``dsmc_vibrated``.
+``dsmc_green_kubo``, ``dsmc_response``, ``dsmc_vibrated``.
 The operator itself as numpy arrays (blocks, eigenvectors, Green-Kubo vectors, basis):
 ``operator``, ``radial_functions`` (module ``sonine.operator``).
 Sweeps through dask.distributed: ``sweep``, ``dsmc_replicas`` (module ``sonine.sweep``).
@@ -22,6 +22,7 @@ from .scenes import (
     Converge,
     DsmcGreenKubo,
     DsmcHcs,
+    DsmcResponse,
     DsmcVibrated,
     Hcs,
     Modes,
@@ -32,6 +33,7 @@ from .scenes import (
     converge,
     dsmc_green_kubo,
     dsmc_hcs,
+    dsmc_response,
     dsmc_vibrated,
     hcs,
     modes,
@@ -44,9 +46,9 @@ from .sweep import Combined, Replicas, Sweep, combine, dsmc_replicas, sweep
 
 __all__ = [
     "__version__", "Estimate", "build_args", "run_text",
-    "Block", "Branch", "Coefficient", "Converge", "DsmcGreenKubo", "DsmcHcs", "DsmcVibrated", "Hcs", "Modes", "Profile",
+    "Block", "Branch", "Coefficient", "Converge", "DsmcGreenKubo", "DsmcHcs", "DsmcResponse", "DsmcVibrated", "Hcs", "Modes", "Profile",
     "Spectrum", "Transport", "TransportPoint",
-    "converge", "dsmc_green_kubo", "dsmc_hcs", "dsmc_vibrated", "hcs", "modes", "profile", "spectrum", "transport",
+    "converge", "dsmc_green_kubo", "dsmc_hcs", "dsmc_response", "dsmc_vibrated", "hcs", "modes", "profile", "spectrum", "transport",
     "GreenKuboVectors", "Operator", "OperatorBlock", "operator", "radial_functions",
     "Combined", "Replicas", "Sweep", "combine", "dsmc_replicas", "sweep",
 ]

@@ -1,4 +1,5 @@
-"""The scenes: transport, spectrum, hcs, profile, modes, dsmc_hcs, dsmc_vibrated.
+"""The scenes: transport, spectrum, hcs, profile, modes, dsmc_hcs, dsmc_vibrated,
+dsmc_green_kubo, dsmc_response.
 
 Each function takes the command line's options as keyword arguments (``auto_max=16`` is
 ``--auto-max 16``; ``True`` for a flag), runs the library in-process with the CLI's defaults
@@ -6,7 +7,9 @@ Each function takes the command line's options as keyword arguments (``auto_max=
 the library's: reduced transport coefficients kappa* = kappa/kappa0, mu* = n mu/(T kappa0),
 eta* = eta/eta0 (docs/theory.md); rates in units of v0/l (v0 = sqrt(2T/m), l the mean free path of the seed's (2.7); not the
 collision frequency nu0); profiles in
-the scaled variables z~ = z m g/T0, T~ = T/T0, n~ = n sigma^(d-1) T0/(m g), q~ = q/(kappa0 m g).
+the scaled variables z~ = z m g/T0, T~ = T/T0, n~ = n sigma^(d-1) T0/(m g), q~ = q/(kappa0 m g)
+(T0 the wall's temperature; the simulated vibrated gas scales with T_wall, the temperature
+extrapolated to its wall, as its ``units`` say).
 """
 
 from __future__ import annotations
@@ -410,6 +413,39 @@ class DsmcGreenKubo:
 def dsmc_green_kubo(dim: int = 3, alpha: float = 0.8, **options: Any) -> DsmcGreenKubo:
     """Green-Kubo DSMC (``sonine dsmc green-kubo``); options as in its ``--help``."""
     doc = run_json(["dsmc", "green-kubo"], {"dim": dim, "alpha": alpha, **options})
+    return _green_kubo_result(doc, dim, alpha)
+
+
+@dataclass(frozen=True)
+class DsmcResponse:
+    """DSMC linear response from molecularly chaotic states (``sonine dsmc response``): the
+    Boltzmann ``eta``, ``kappa``, ``mu`` as Estimates with the printed total bar (tail bound +
+    finite-size bound + 2 standard errors) and ``stderr`` with one standard error; ``full`` the
+    full operator around the pool's measured moments and ``full_default`` at the default reference
+    (empty with ``no_default_reference=True``), both with their total bars; ``first_sonine`` and
+    ``modified_sonine`` the closed forms; ``curves`` the measured mean-relaxation integrands
+    (``s`` in units l/v0; ``eta``, ``kappa``, ``mu`` and their ``*_err``) and ``spectral`` the
+    spectral curves on the same grid; ``green_kubo`` the n-particle Green-Kubo scene at the same n
+    when asked (``green_kubo=True``), else None; the ``verdict``."""
+
+    dim: int
+    alpha: float
+    eta: Estimate
+    kappa: Estimate
+    mu: Estimate
+    stderr: Dict[str, Estimate]
+    full: Dict[str, Estimate]
+    full_default: Dict[str, Estimate]
+    first_sonine: Dict[str, float]
+    modified_sonine: Dict[str, float]
+    curves: Dict[str, np.ndarray]
+    spectral: Dict[str, np.ndarray]
+    green_kubo: Optional[DsmcGreenKubo]
+    verdict: Dict[str, Any]
+    raw: Dict[str, Any] = field(repr=False, compare=False)
+
+
+def _green_kubo_result(doc: Dict[str, Any], dim: int, alpha: float) -> DsmcGreenKubo:
     run = doc["run"]
 
     def total(q: str) -> Estimate:
@@ -425,5 +461,42 @@ def dsmc_green_kubo(dim: int = 3, alpha: float = 0.8, **options: Any) -> DsmcGre
         Estimate(run["a2"]["value"], run["a2"]["error"]),
         Estimate(run["a3"]["value"], run["a3"]["error"]),
         Estimate(run["zeta0"]["value"], run["zeta0"]["error"]),
+        doc,
+    )
+
+
+def dsmc_response(dim: int = 3, alpha: float = 0.8, **options: Any) -> DsmcResponse:
+    """DSMC linear response (``sonine dsmc response``); options as in its ``--help``
+    (``particles``, ``replicas``, ``amplitude``, ``time``, ``step``, ``pool``, ``seed``,
+    ``no_default_reference``, ``green_kubo``, ``green_kubo_replicas``, ``green_kubo_time``)."""
+    doc = run_json(["dsmc", "response"], {"dim": dim, "alpha": alpha, **options})
+    run = doc["run"]
+
+    def total(q: str) -> Estimate:
+        r = doc[q].get("reported") or {}
+        return Estimate(r.get("value", doc[q]["estimate"]["value"]), r.get("total"))
+
+    full = {v["quantity"]: Estimate(v.get("value"), v.get("error")) for v in doc["spectral"].get("verdicts") or []}
+    full_default = {
+        q: Estimate(v.get("value"), v.get("error"))
+        for q, v in zip(("eta", "kappa", "mu"), doc.get("full_default") or [])
+    }
+    curves: Dict[str, np.ndarray] = {"s": np.array(run["s"], dtype=float)}
+    for q in ("eta", "kappa", "mu"):
+        c = run[f"{q}_curve"]
+        curves[q] = np.array([nan(p.get("value")) for p in c])
+        curves[q + "_err"] = np.array([nan(p.get("error")) for p in c])
+    spectral = {k: np.array([nan(x) for x in v]) for k, v in (doc["spectral"].get("curves") or {}).items()}
+    gk = doc.get("green_kubo")
+    return DsmcResponse(
+        run["config"]["d"], run["config"]["alpha"],
+        total("eta"), total("kappa"), total("mu"),
+        {q: Estimate(doc[q]["estimate"]["value"], doc[q]["estimate"]["error"]) for q in ("eta", "kappa", "mu")},
+        full, full_default,
+        {k: v for k, v in doc["first_sonine"].items() if k.endswith("_star")},
+        {k: v for k, v in doc["modified_sonine"].items() if k.endswith("_star")},
+        curves, spectral,
+        None if gk is None else _green_kubo_result(gk, dim, alpha),
+        doc.get("verdict") or {},
         doc,
     )

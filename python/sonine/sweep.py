@@ -29,6 +29,7 @@ SCENES: Dict[str, Callable[..., Any]] = {
     "transport": scenes.transport,
     "converge": scenes.converge,
     "dsmc_green_kubo": scenes.dsmc_green_kubo,
+    "dsmc_response": scenes.dsmc_response,
     "spectrum": scenes.spectrum,
     "hcs": scenes.hcs,
     "profile": scenes.profile,

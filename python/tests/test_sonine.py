@@ -249,3 +249,55 @@ def test_converge_and_green_kubo_scenes_equal_the_binary():
         assert g.full[q].error is not None
     c = sonine.converge(dim=3, alpha=0.8)
     assert set(c.verdicts) == {"kappa", "mu", "eta"} and c.note
+
+
+RESPONSE = dict(dim=3, alpha=0.7, particles=200, replicas=4, pool=2000, no_default_reference=True)
+
+
+def test_dsmc_response_scene():
+    r = sonine.dsmc_response(**RESPONSE)
+    assert (r.dim, r.alpha) == (3, 0.7)
+    for q in ("eta", "kappa", "mu"):
+        # the printed bar is the total: tail bound + finite-size bound + 2 standard errors
+        parts = r.raw[q]["reported"]["parts"]
+        want = parts["truncation"] + parts["finite_size"] + 2 * r.stderr[q].error
+        assert getattr(r, q).error == pytest.approx(want, rel=1e-12)
+        assert getattr(r, q).value == r.raw[q]["reported"]["value"]
+        assert r.full[q].value is not None and r.full[q].error is not None
+        n = len(r.raw["run"]["s"])
+        assert r.curves[q].shape == r.curves[q + "_err"].shape == r.spectral[q].shape == (n,)
+    # no_default_reference: the default reference's full operator is not computed
+    assert r.full_default == {} and r.raw["full_default"] is None
+    assert r.green_kubo is None and "green_kubo" not in r.raw
+    assert set(r.first_sonine) >= {"eta_star", "kappa_star", "mu_star"}
+    # seeded: the same numbers again
+    assert sonine.dsmc_response(**RESPONSE).raw == r.raw
+
+
+@pytest.mark.skipif(not pathlib.Path(BIN).exists(), reason="release binary not built")
+def test_dsmc_response_scene_equals_the_binary():
+    r = sonine.dsmc_response(**RESPONSE)
+    args = sonine.build_args(["dsmc", "response"], dict(RESPONSE, json=True, quiet=True))
+    out = subprocess.run([BIN, *args], capture_output=True, check=True).stdout
+    assert r.raw == json.loads(out)
+
+
+def test_dsmc_response_green_kubo_is_the_green_kubo_scene_at_the_same_n():
+    r = sonine.dsmc_response(green_kubo=True, green_kubo_replicas=4, green_kubo_time=300, **RESPONSE)
+    g = sonine.dsmc_green_kubo(dim=3, alpha=0.7, particles=200, replicas=4, time=300)
+    assert r.green_kubo == g and r.green_kubo.raw == g.raw
+    assert {k: v for k, v in r.raw.items() if k != "green_kubo"} == sonine.dsmc_response(**RESPONSE).raw
+
+
+def test_dsmc_response_errors_name_keyword_arguments():
+    # the library's one-line refusals, as ValueError
+    with pytest.raises(ValueError, match="amplitude eps must be finite and positive"):
+        sonine.dsmc_response(amplitude=-0.1)
+    with pytest.raises(ValueError, match="pool"):
+        sonine.dsmc_response(particles=500, pool=400)
+    # flags of the command line are named as the keyword arguments that set them
+    for bad, name in ((dict(bogus_option=1), "bogus_option="), (dict(green_kubo_replicas=4), "green_kubo=")):
+        with pytest.raises(ValueError) as e:
+            sonine.dsmc_response(**bad)
+        msg = str(e.value)
+        assert name in msg and "--" not in msg, msg

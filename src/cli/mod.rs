@@ -72,10 +72,19 @@ fn fail(e: impl std::fmt::Display) -> i32 {
 }
 
 /// The first line of a message followed by its `tip:` and `[possible values: ..]` lines,
-/// `first ([possible values: ..]; tip: ...)`.
+/// `first ([possible values: ..]; tip: ...)`. A first line that ends in `:` introduces a list
+/// (clap's "the following required arguments were not provided:" and its indented `--flag`
+/// lines up to the blank line): the list is kept on that line, `first: --a, --b`.
 fn one_line(msg: &str) -> String {
-    let mut lines = msg.lines().map(str::trim).filter(|l| !l.is_empty());
-    let first = lines.next().unwrap_or("unknown error").to_string();
+    let mut raw = msg.lines().map(str::trim).skip_while(|l| l.is_empty());
+    let mut first = raw.next().unwrap_or("unknown error").to_string();
+    if first.ends_with(':') {
+        let items: Vec<&str> = raw.by_ref().take_while(|l| !l.is_empty()).collect();
+        if !items.is_empty() {
+            first = format!("{first} {}", items.join(", "));
+        }
+    }
+    let lines = raw.filter(|l| !l.is_empty());
     let tips: Vec<&str> = lines
         .filter(|l| l.starts_with("tip:") || l.starts_with("[possible values:"))
         .collect();
