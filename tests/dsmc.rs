@@ -627,10 +627,18 @@ fn cli_vibrated_json_has_the_verdict_and_the_navier_stokes_profile() {
         "ns_profile",
         "minimum_issue",
         "verdict",
+        "mu_star_bar",
+        "navier_stokes_validity",
+        "units",
     ] {
         assert!(v.get(k).is_some(), "missing {k}");
     }
     assert!(v["references"]["full_operator"].is_number());
+    assert_eq!(
+        v["units"].as_str(),
+        Some(sonine::dsmc::vibrated::SCALED_UNITS)
+    );
+    assert_eq!(v["navier_stokes_validity"]["max_kn"].as_f64(), Some(0.45));
     assert!(v["energy"]["imbalance_err"].is_number());
     // (estimator, half-width in cells, {value, error})
     assert!(v["mu_star_windows"][0][0].is_string());
