@@ -149,6 +149,28 @@ pub fn parse_reference(spec: &str, d: usize, alpha: f64) -> Result<ReferenceStat
     )
 }
 
+/// The reference state of `--reference` under `--model`: hard spheres parse it
+/// ([`parse_reference`]); the inelastic Maxwell model linearises around its exact a2 and zeta0
+/// (docs/theory.md section 13) and accepts only the default `sonine1` spelling of the flag.
+pub fn model_reference(
+    model: sonine::collision::Kernel,
+    spec: &str,
+    d: usize,
+    alpha: f64,
+) -> Result<ReferenceState> {
+    match model {
+        sonine::collision::Kernel::HardSpheres => parse_reference(spec, d, alpha),
+        sonine::collision::Kernel::Maxwell => {
+            if spec != "sonine1" {
+                return Err(SonineError::InvalidParameter(
+                    "--model maxwell linearises around its exact a2 and zeta0 (docs/theory.md section 13): leave --reference at its default".into(),
+                ));
+            }
+            Ok(sonine::report::reference::maxwell(d, alpha)?.state)
+        }
+    }
+}
+
 /// Parse a grid specification: a number, a comma list or `start:stop:step` (stop included, at
 /// most `max_points` points; values rounded to 1e-12 so that 0.1 steps land on decimals).
 /// `what` names the option in errors.

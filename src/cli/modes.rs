@@ -37,6 +37,10 @@ pub struct ModesArgs {
     /// CSV on stdout (one line per branch and k) instead of a table.
     #[arg(long, conflicts_with = "json")]
     csv: bool,
+    /// Collision model: `hard-spheres` or `maxwell` (the inelastic Maxwell model, linearised
+    /// around its exact a2 and zeta0, docs/theory.md section 13).
+    #[arg(long, default_value = "hard-spheres", value_parser = super::common::kernel)]
+    pub model: sonine::collision::Kernel,
 }
 
 /// The default k grid: 0:K:0.05 with K the smallest multiple of 0.5 that is >= 1.5 and
@@ -90,7 +94,7 @@ pub fn run_modes(a: &ModesArgs, engine: &dyn CollisionEngine) -> Result<String> 
     require_exact(engine, "following hydrodynamic branches in k")?;
     let ks = a.k.as_deref().map(parse_ks).transpose()?;
     modes::run::check_request(a.basis, a.lmax, ks.as_deref().unwrap_or(&[]))?;
-    let reference = parse_reference(&c.reference, c.dim, a.alpha)?;
+    let reference = super::common::model_reference(a.model, &c.reference, c.dim, a.alpha)?;
     let pb = progress(if a.study { 2 } else { 1 }, c.quiet, "modes");
     let follow = FollowOptions::default();
     let asm = sonine::collision::assemble(

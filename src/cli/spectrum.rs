@@ -7,7 +7,7 @@
 //! eigenvalues, vectors and matrices are those of the batch-mean block.
 
 use super::common::{
-    parse_reference, progress, to_csv, EngineArgs, MonteCarloSettings, DEFAULT_ALPHA, DEFAULT_THETA,
+    progress, to_csv, EngineArgs, MonteCarloSettings, DEFAULT_ALPHA, DEFAULT_THETA,
 };
 use super::format::{csv_num, csv_opt, num, with_err, NOT_REQUESTED};
 use clap::Args;
@@ -35,6 +35,10 @@ pub struct SpectrumArgs {
     /// Reference state: `sonine1` (the seed's first-Sonine chi) or `hcs:K` (self-consistent HCS with K Sonine terms).
     #[arg(long, default_value = "sonine1")]
     pub reference: String,
+    /// Collision model: `hard-spheres` or `maxwell` (the inelastic Maxwell model, linearised
+    /// around its exact a2 and zeta0; its blocks are lower triangular, docs/theory.md section 13).
+    #[arg(long, default_value = "hard-spheres", value_parser = super::common::kernel)]
+    pub model: sonine::collision::Kernel,
     /// Blocks (angular momenta) to compute, comma separated.
     #[arg(long, default_value = "0,1,2", value_delimiter = ',')]
     pub blocks: Vec<usize>,
@@ -148,7 +152,8 @@ fn rows(m: &faer::Mat<f64>) -> Vec<Vec<f64>> {
 /// Run `spectrum` and return its output (table or JSON).
 pub fn run_spectrum(a: &SpectrumArgs) -> Result<String> {
     let mc = a.engine.monte_carlo()?;
-    let reference = parse_reference(&a.reference, a.dim, a.alpha)?;
+    let reference = super::common::model_reference(a.model, &a.reference, a.dim, a.alpha)?;
+    let interaction = a.model.interaction(a.dim)?;
     let req = AssemblyRequest {
         d: a.dim,
         alpha: a.alpha,
@@ -178,12 +183,14 @@ pub fn run_spectrum(a: &SpectrumArgs) -> Result<String> {
     // the assembly (batch mean for Monte Carlo) and, per block, eigenvalue errors and modes
     let (asm, stats, engine_name): (Assembly, Option<Vec<_>>, &str) = match &mc {
         None => {
-            let engine = GaussEngine::default();
+            let engine = GaussEngine::with_interaction(interaction);
             (assemble(&req, &engine)?, None, engine.name())
         }
         Some(m) => {
             let pb = progress(m.batches, a.quiet, "spectrum (Monte Carlo batches)");
-            let make = |b: usize| -> Box<dyn CollisionEngine> { Box::new(m.batch(b)) };
+            let make = |b: usize| -> Box<dyn CollisionEngine> {
+                Box::new(m.batch(b).with_interaction(interaction))
+            };
             let bs =
                 spectrum::batch_eigenvalues_with_progress(&req, m.batches, &make, &|| pb.inc(1))?;
             pb.finish_and_clear();
