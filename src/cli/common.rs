@@ -149,6 +149,15 @@ pub fn parse_reference(spec: &str, d: usize, alpha: f64) -> Result<ReferenceStat
     )
 }
 
+/// The reference's name in the output: `--reference` for hard spheres, `maxwell-exact` (the
+/// model's closed-form a2 and zeta0) for the Maxwell model.
+pub fn reference_label(model: sonine::collision::Kernel, spec: &str) -> String {
+    match model {
+        sonine::collision::Kernel::HardSpheres => spec.to_string(),
+        sonine::collision::Kernel::Maxwell => "maxwell-exact".to_string(),
+    }
+}
+
 /// The reference state of `--reference` under `--model`: hard spheres parse it
 /// ([`parse_reference`]); the inelastic Maxwell model linearises around its exact a2 and zeta0
 /// (docs/theory.md section 13) and accepts only the default `sonine1` spelling of the flag.
