@@ -1,4 +1,4 @@
-//! The example of the README's "Library" section: the report `sonine transport --dim 3
+//! The example of the "Library" section of docs/architecture.md: the report `sonine transport --dim 3
 //! --alpha 0.8` prints, built by the library (the same numbers: `tests/report.rs` compares the
 //! serialised report with the command's JSON). Run with `cargo run --release --example library`.
 use sonine::report::{transport_report, TransportRequest};

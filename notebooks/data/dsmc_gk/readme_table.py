@@ -1,4 +1,4 @@
-"""Prints the README's Green-Kubo table (between <!-- data --> and <!-- /data -->) from the
+"""Prints the Green-Kubo table of docs/dsmc.md (between <!-- data --> and <!-- /data -->) from the
 committed runs in this folder: python3 notebooks/data/dsmc_gk/readme_table.py"""
 import json
 import math

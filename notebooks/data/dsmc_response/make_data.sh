@@ -1,5 +1,5 @@
 #!/bin/sh
-# Regenerates the committed DSMC linear-response results (issue 29; README "DSMC linear response").
+# Regenerates the committed DSMC linear-response results (issue 29; docs/dsmc.md "DSMC linear response").
 # Run from the repository root after `cargo build --release`. Each run is one
 # `sonine dsmc response` (REPLICAS replicas x 2000 particles from a pool of 100000, eps = 0.05,
 # default window), THREADS threads (default 1); the wall time is in NAME.log. A run that fails

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The README table of `sonine dsmc response` (notebooks/data/dsmc_response/make_data.sh) next to the
+"""The table of `sonine dsmc response` in docs/dsmc.md (notebooks/data/dsmc_response/make_data.sh) next to the
 n-particle Green-Kubo runs (notebooks/data/dsmc_gk) and the full operator around the pool's measured
 moments. Run from the repository root: python3 notebooks/data/dsmc_response/readme_table.py"""
 import json, os, re
