@@ -458,56 +458,70 @@ fn report_with_the_maxwell_kernel_and_the_monte_carlo_engine() {
 }
 
 /// `spectrum --model maxwell` and `modes --model maxwell`: the exact IMM reference (printed as
-/// `maxwell-exact`) and the Maxwell engine; the l = 1 block's momentum eigenvalue is +zeta0/2 and
-/// the l = 2 block has the exact shear eigenvalue -(nu_eta - zeta) of docs/theory.md 13.3 (the
-/// right eigenvalue of the triangular block's first diagonal element), to 1e-10; the l = 0 caveat
-/// is printed and in the JSON; bad input (unknown model, another reference) is a one-line error.
+/// `maxwell-exact`) and the Maxwell engine. The l = 1 block's momentum eigenvalue is +zeta0/2, the
+/// l = 2 block has the exact shear eigenvalue -(nu_eta - zeta) of docs/theory.md 13.3, and the
+/// l = 0 block, with the temperature term of the rate nu ~ T^(1/2) (section 13.8), has the density
+/// 0 and the temperature -zeta0/2, at theta = 1 and 2, to 1e-10. Bad input (unknown model,
+/// another reference) is a one-line error.
 #[test]
 fn spectrum_and_modes_take_the_maxwell_model() {
-    let (d, alpha) = (3usize, 0.5);
-    let cf = maxwell(d, alpha).unwrap();
-    let out = common::sonine_ok(
-        &[
-            "spectrum", "--dim", "3", "--alpha", "0.5", "--basis", "6", "--model", "maxwell",
-            "--json",
-        ],
-        &[],
-    );
-    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    assert_eq!(v["engine"], "gauss:maxwell");
-    assert_eq!(v["reference"], "maxwell-exact");
-    assert!(v["model_note"].as_str().unwrap().contains("l = 0"));
-    let z = v["zeta0"].as_f64().unwrap();
-    assert!(rel(z, cf.zeta0) < 1e-14);
-    let nu0 = cf.zeta0 / cf.zeta_star;
-    let shear = (cf.zeta_star - cf.nu_eta_star) * nu0;
-    let eig = |l: usize| -> Vec<[f64; 2]> {
-        let b = v["blocks"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|b| b["l"] == l)
-            .unwrap();
-        serde_json::from_value(b["eigenvalues"].clone()).unwrap()
-    };
-    let near = |l: usize, x: f64| {
-        eig(l)
-            .iter()
-            .map(|e| (e[0] - x).abs() + e[1].abs())
-            .fold(f64::INFINITY, f64::min)
-    };
-    assert!(near(1, 0.5 * z) < 1e-10, "momentum");
-    assert!(near(2, shear) < 1e-10, "shear {shear}: {:?}", eig(2));
+    for (d, alpha, theta) in [
+        (3usize, 0.5, "1"),
+        (3, 0.5, "2"),
+        (2, 0.7, "1"),
+        (2, 0.3, "1.5"),
+    ] {
+        let cf = maxwell(d, alpha).unwrap();
+        let (ds, als) = (d.to_string(), alpha.to_string());
+        let out = common::sonine_ok(
+            &[
+                "spectrum", "--dim", &ds, "--alpha", &als, "--basis", "6", "--theta", theta,
+                "--model", "maxwell", "--json",
+            ],
+            &[],
+        );
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(v["engine"], "gauss:maxwell");
+        assert_eq!(v["reference"], "maxwell-exact");
+        let z = v["zeta0"].as_f64().unwrap();
+        assert!(rel(z, cf.zeta0) < 1e-14);
+        let nu0 = cf.zeta0 / cf.zeta_star;
+        let shear = (cf.zeta_star - cf.nu_eta_star) * nu0;
+        let eig = |l: usize| -> Vec<[f64; 2]> {
+            let b = v["blocks"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|b| b["l"] == l)
+                .unwrap();
+            serde_json::from_value(b["eigenvalues"].clone()).unwrap()
+        };
+        let near = |l: usize, x: f64| {
+            eig(l)
+                .iter()
+                .map(|e| (e[0] - x).abs() + e[1].abs())
+                .fold(f64::INFINITY, f64::min)
+        };
+        let what = format!("d {d} alpha {alpha} theta {theta}");
+        assert!(near(0, 0.0) < 1e-10, "{what}: density {:?}", eig(0));
+        assert!(
+            near(0, -0.5 * z) < 1e-10,
+            "{what}: temperature {:?}",
+            eig(0)
+        );
+        assert!(near(1, 0.5 * z) < 1e-10, "{what}: momentum");
+        assert!(
+            near(2, shear) < 1e-10,
+            "{what}: shear {shear}: {:?}",
+            eig(2)
+        );
+    }
     let txt = common::sonine_ok(
         &[
             "modes", "--dim", "3", "--alpha", "0.7", "--model", "maxwell", "--basis", "4",
             "--lmax", "3",
         ],
         &[],
-    );
-    assert!(
-        txt.contains("inelastic Maxwell model: the l = 0 block"),
-        "{txt}"
     );
     assert!(txt.contains("reference = maxwell-exact"), "{txt}");
     for args in [

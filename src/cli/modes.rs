@@ -73,9 +73,6 @@ struct Transport {
 
 #[derive(Serialize)]
 struct ModesOut {
-    /// The collision model's caveat (the Maxwell model's l = 0 block); absent for hard spheres.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    model_note: Option<&'static str>,
     dim: usize,
     alpha: f64,
     basis: usize,
@@ -139,8 +136,6 @@ pub fn run_modes(a: &ModesArgs, engine: &dyn CollisionEngine) -> Result<String> 
     };
     pb.finish_and_clear();
     let out = ModesOut {
-        model_note: (a.model == sonine::collision::Kernel::Maxwell)
-            .then_some(super::spectrum::MAXWELL_L0_NOTE),
         dim: r.d,
         alpha: r.alpha,
         basis: r.basis,
@@ -239,9 +234,6 @@ fn table(r: &ModesOut) -> String {
         r.reference,
         num(r.zeta0, 10)
     );
-    if let Some(n) = r.model_note {
-        let _ = writeln!(s, "# {n}");
-    }
     match &r.ns_input {
         Some(t) => {
             let _ = writeln!(

@@ -130,14 +130,8 @@ struct SpectrumOut {
     engine: String,
     #[serde(skip_serializing_if = "Option::is_none")]
     monte_carlo: Option<MonteCarloSettings>,
-    /// A caveat of the collision model (the Maxwell model's l = 0 block); absent for hard spheres.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    model_note: Option<&'static str>,
     blocks: Vec<BlockOut>,
 }
-
-/// The caveat `spectrum` and `modes` print for the inelastic Maxwell model.
-pub const MAXWELL_L0_NOTE: &str = "inelastic Maxwell model: the l = 0 block leaves out the T^(1/2) of its collision frequency (docs/theory.md section 13.8), so its temperature mode is not the model's; density, momentum, l >= 1 and kappa*, mu*, eta* are exact";
 
 fn columns(m: &faer::Mat<faer::c64>) -> Vec<Vec<[f64; 2]>> {
     (0..m.ncols())
@@ -273,8 +267,6 @@ pub fn run_spectrum(a: &SpectrumArgs) -> Result<String> {
         zeta0: asm.zeta0,
         engine: engine_name.to_string(),
         monte_carlo: mc,
-        model_note: (a.model == sonine::collision::Kernel::Maxwell && a.blocks.contains(&0))
-            .then_some(MAXWELL_L0_NOTE),
         blocks: out,
     };
     if a.json {
@@ -515,9 +507,6 @@ fn spectrum_table(r: &SpectrumOut) -> String {
         ),
         &a,
     ));
-    if let Some(n) = r.model_note {
-        let _ = writeln!(s, "# {n}");
-    }
     if let Some(m) = &r.monte_carlo {
         let _ = writeln!(
             s,

@@ -723,6 +723,10 @@ impl CollisionEngine for GaussEngine {
         format!("x{}", self.extra_nodes)
     }
 
+    fn interaction(&self) -> Interaction {
+        self.interaction
+    }
+
     fn kind(&self) -> super::EngineKind {
         super::EngineKind::Exact
     }

@@ -312,6 +312,11 @@ pub trait CollisionEngine: Sync {
     }
     /// Exact or statistical. Statistical engines return standard errors with every matrix.
     fn kind(&self) -> EngineKind;
+    /// The collision kernel the engine integrates (hard spheres unless it says otherwise);
+    /// [`assemble`] adds the Maxwell model's temperature term to its l = 0 block.
+    fn interaction(&self) -> Interaction {
+        Interaction::HardSpheres
+    }
     /// For each Sonine index in `chi`, the first/second collision matrices of block `spec`,
     /// and the quadrature orders used (None if the engine has none).
     fn components(
@@ -557,6 +562,12 @@ pub fn assemble(req: &AssemblyRequest, engine: &dyn CollisionEngine) -> Result<A
             combine_block(&spec, &comps, engine, req.reference.zeta0)
         })
         .collect();
+    let mut blocks = blocks?;
+    if matches!(engine.interaction(), Interaction::Maxwell { .. }) {
+        for b in blocks.iter_mut().filter(|b| b.l == 0) {
+            maxwell_temperature_term(b, req)?;
+        }
+    }
     Ok(Assembly {
         d: req.d,
         alpha: req.alpha,
@@ -564,8 +575,54 @@ pub fn assemble(req: &AssemblyRequest, engine: &dyn CollisionEngine) -> Result<A
         basis: req.basis,
         zeta0: req.reference.zeta0,
         engine: engine.name(),
-        blocks: blocks?,
+        blocks,
     })
+}
+
+/// The Maxwell model's collision rate nu ~ n T^(1/2) in the l = 0 block (docs/theory.md section
+/// 13.8). A perturbation h of the scaled distribution changes the temperature by
+/// delta(h) = (2/d) int c^2 h - int h (relative), and with it the rate of the collisions of the
+/// reference, so the linearised operator gains (delta(h)/2) J[chi, chi], a term the hard-sphere
+/// kernel carries in its |g| and a speed-independent kernel does not. In the basis: the test
+/// coefficients of J[chi, chi] are j = (1/2) A x (x the trial coefficients of chi, x_m =
+/// int phi_m chi; exact for the triangular Maxwell block, whose row n needs x_m for m <= n
+/// only), and delta(psi_n') = t_n' with t = (theta - 1, theta sqrt(2/d), 0, ...) from
+/// (2/d) c^2 - 1 = (theta - 1) phi_0 + theta sqrt(2/d) phi_1 (phi_0 = 1,
+/// phi_1 = (c^2/theta - d/2)/sqrt(d/2)). A += (1/2) j t^T, Lambda recomputed. Then the l = 0
+/// block has the temperature eigenvalue -zeta0/2 beside the density's 0 (tests/maxwell.rs).
+fn maxwell_temperature_term(b: &mut Block, req: &AssemblyRequest) -> Result<()> {
+    let n = req.basis;
+    let d = req.d;
+    let refs = &req.reference;
+    let a = d as f64 / 2.0 - 1.0;
+    let comps = refs.components();
+    let kmax = comps.iter().map(|c| c.0).max().unwrap_or(0);
+    let rule = crate::quadrature::gauss_laguerre(n + kmax + 2, a)?;
+    let table = crate::model::basis::RecurrenceTable::new(d, 0, n);
+    let mut s = vec![0.0; kmax + 1];
+    let mut x = vec![0.0; n];
+    for (u, w) in rule.nodes.iter().zip(&rule.weights) {
+        crate::model::reference::sonine_values(d, *u, &mut s);
+        let chihat: f64 = comps.iter().map(|&(k, ak)| ak * s[k]).sum();
+        table.accumulate(refs.theta * u / req.theta, w * chihat, &mut x);
+    }
+    let norm = libm::tgamma(d as f64 / 2.0).sqrt().recip();
+    x.iter_mut().for_each(|v| *v *= norm);
+    let j: Vec<f64> = (0..n)
+        .map(|r| 0.5 * (0..n).map(|c| b.collision[(r, c)] * x[c]).sum::<f64>())
+        .collect();
+    let mut t = vec![0.0; n];
+    t[0] = req.theta - 1.0;
+    if n > 1 {
+        t[1] = req.theta * (2.0 / d as f64).sqrt();
+    }
+    for r in 0..n {
+        for c in 0..n {
+            b.collision[(r, c)] += 0.5 * j[r] * t[c];
+        }
+    }
+    b.lambda = combine(&b.collision, &b.drift, req.reference.zeta0, 0)?;
+    Ok(())
 }
 
 /// Lambda = A + (zeta0/2) D for block l, refusing non-finite elements.

@@ -463,6 +463,10 @@ impl CollisionEngine for MonteCarloEngine {
         }
     }
 
+    fn interaction(&self) -> Interaction {
+        self.interaction
+    }
+
     fn kind(&self) -> super::EngineKind {
         super::EngineKind::Statistical
     }
