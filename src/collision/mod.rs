@@ -616,9 +616,9 @@ fn maxwell_temperature_term(b: &mut Block, req: &AssemblyRequest) -> Result<()> 
     if n > 1 {
         t[1] = req.theta * (2.0 / d as f64).sqrt();
     }
-    for r in 0..n {
-        for c in 0..n {
-            b.collision[(r, c)] += 0.5 * j[r] * t[c];
+    for (r, jr) in j.iter().enumerate() {
+        for (c, tc) in t.iter().enumerate() {
+            b.collision[(r, c)] += 0.5 * jr * tc;
         }
     }
     b.lambda = combine(&b.collision, &b.drift, req.reference.zeta0, 0)?;
