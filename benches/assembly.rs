@@ -42,10 +42,11 @@ fn bench_assembly_l0to8(c: &mut Criterion) {
     g.finish();
 }
 
-/// Large bases: one block l = 0, 1, 2 at a time, N = 24, 32, 48, d = 2, 3, theta = 3 (the
-/// scale strong-dissipation studies use). Expensive at d = 3 (the work grows like N^6: about
-/// 2 s at N = 24 and 110 s at N = 48 per block on one core); filter with e.g.
-/// `cargo bench --bench assembly -- large/d2 --quick`.
+/// One block l = 0, 1, 2 at a time, N = 8, 16, 24, 32, 48, d = 2, 3, theta = 3 (the scale
+/// strong-dissipation studies use), first-Sonine chi at alpha = 0.5 (the benches of issue 27;
+/// docs/performance.md). With the polar perpendicular rule the d = 3 work grows like N^6 at about
+/// a quarter of the tensor rule's constant: 0.3 s at N = 24 and about 15 s at N = 48 per block
+/// on one core; filter with e.g. `cargo bench --bench assembly -- large/d2 --quick`.
 fn bench_assembly_large(c: &mut Criterion) {
     faer::set_global_parallelism(faer::Par::Seq);
     let mut g = c.benchmark_group("large");
@@ -53,7 +54,7 @@ fn bench_assembly_large(c: &mut Criterion) {
         .warm_up_time(Duration::from_millis(100))
         .measurement_time(Duration::from_secs(1));
     for d in [2usize, 3] {
-        for n in [24usize, 32, 48] {
+        for n in [8usize, 16, 24, 32, 48] {
             for l in [0usize, 1, 2] {
                 let mut req = AssemblyRequest::first_sonine(d, 0.5, &[l], n).unwrap();
                 req.theta = 3.0;

@@ -100,7 +100,7 @@ fn table_code_hash() -> u64 {
 /// recorded here. A regression pin by design: its expected values are this code's own.
 #[test]
 fn table_revision_follows_the_table_building_code() {
-    const PINNED: (u32, u64) = (4, 0xa086_5c26_373b_4393);
+    const PINNED: (u32, u64) = (5, 0x53d0_4d4b_593c_86fb);
     let h = table_code_hash();
     assert_eq!(
         (sonine::collision::tabulation::TABLE_VERSION, h),

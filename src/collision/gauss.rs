@@ -1,23 +1,32 @@
 //! Exact Gauss assembly of the collision matrices (docs/theory.md section 5).
 //!
 //! Every integrand is a polynomial times a Gaussian, so Gauss rules of sufficient order are exact.
-//! For a pair with Gaussian e^(-a c1^2 - b c2^2) (a, b = 1 or 1/theta) we use
+//! Both orderings of J are integrated over the pair Gaussian e^(-a c1^2 - b c2^2) with chi at c1
+//! (a = 1/theta_chi) and the trial function at c2 (b = 1/theta): <phi, J[chi, psi]> with the test
+//! function at c1' = c1 - beta (s.g) s, and <phi, J[psi, chi]>, after the exchange c1 <-> c2,
+//! s -> -s, with the test function at c2' = c2 + beta (s.g) s. We use
 //! c1 = G' + (1/2 - gamma) g, c2 = G' - (1/2 + gamma) g, gamma = (a-b)/(2(a+b)), weight
 //! e^(-(a+b) G'^2) e^(-kappa g^2), kappa = ab/(a+b). After the m-average the integrand is invariant
 //! under joint rotations, so g is fixed along one axis and, for d = 3, the impact vector s in a
-//! plane containing g. After the G' integral the integrand is a polynomial in |g|^2 and (s.g)^2 only,
-//! which is what the node counts below exploit:
+//! plane containing g. With D = 4(N-1) + 2l + 2K the total polynomial degree (K = highest Sonine
+//! index of chi):
 //!
-//! - G': tensor Gauss-Hermite, `hermite` = floor(D/2)+1 nodes per in-plane component; for d = 3 the
-//!   out-of-plane component is even, so the positive half of a 2*`hermite_half`-node rule
-//!   (`hermite_half` = floor(D/4)+1) is exact;
+//! - G' along g: Gauss-Hermite, `hermite` = floor(D/2)+1 nodes;
+//! - G' perpendicular to g: chi and the trial function depend on it only through its square, the
+//!   test function also through its direction. For d = 3, polar coordinates: Gauss-Laguerre in
+//!   the squared radius (`hermite_half` = floor(D/4)+1 nodes) times a trapezoidal rule in the
+//!   angle with ceil((N+l)/2) nodes on (0, pi) (the angle enters through the test function
+//!   alone, a polynomial of degree N-1+l in its cosine); for d = 2, the Gauss-Hermite nodes +-x
+//!   of the perpendicular component paired;
 //! - |g|: generalized Gauss-Laguerre in y = kappa g^2 with exponent (d-1)/2, floor(D/4)+1 nodes;
 //! - s: Gauss-Legendre in mu^2 on [0, 1] (d = 3) or the positive half of a Legendre rule in
-//!   t = sin(angle) (d = 2), floor(D/4)+1 nodes,
+//!   t = sin(angle) (d = 2), floor(D/4)+1 nodes.
 //!
-//! with D = 4(N-1) + 2l + 2K the total polynomial degree (K = highest Sonine index of chi). The
-//! gain minus loss of one G' point is accumulated into a test vector Z (N values), so the work per
-//! point is O(N) and the N x N matrix is a dense product Z W V^T per chunk of points.
+//! An outer node is (|g|, G'_par, |G'_perp|): its trial values V (N values) and chi weights W are
+//! computed once, and its test vector Z (N values) sums the gain minus loss of every inner lane
+//! (perpendicular direction x impact node x ordering) by the O(N) recurrence, four groups of
+//! eight lanes at a time. The N x N matrix of a chunk of outer nodes is then one dense product
+//! Z W V^T; the work is dominated by the recurrences (docs/performance.md).
 
 use super::{
     check_chi, BlockSpec, CollisionEngine, ComponentMatrices, Interaction, QuadratureOrders,
@@ -62,10 +71,19 @@ pub fn exact_orders(l: usize, n: usize, kmax: usize, extra: usize) -> Quadrature
     }
 }
 
+/// The nodes of one pass. The centre-of-mass rule is split into the component of G' along g
+/// (`par`) and the components perpendicular to it: the trial values and chi weights depend on
+/// those only through |G'_perp|^2, so they are computed once per outer node `perp`, and the test
+/// vector is summed over that node's inner lanes (x, y^2, weight) before the dense product
+/// (docs/theory.md section 5).
 struct Nodes {
-    /// Centre-of-mass points [perp, par, normal] and weights.
-    pts: Vec<[f64; 3]>,
-    wts: Vec<f64>,
+    /// G' component along g: (z, weight).
+    par: Vec<(f64, f64)>,
+    /// Outer nodes of G'_perp: (|G'_perp|^2, first inner lane, end of its inner lanes).
+    perp: Vec<(f64, usize, usize)>,
+    /// Inner lanes [x, y^2, weight]: x the in-plane component perpendicular to g, y the
+    /// component normal to the collision plane (0 for d = 2).
+    inner: Vec<[f64; 3]>,
     /// |g| values and weights.
     radial: Vec<(f64, f64)>,
     /// (s_perp, s_par, weight) of the impact direction; weights sum to b_d.
@@ -79,41 +97,67 @@ struct Nodes {
 /// Gauss-Chebyshev rule in t (d = 2, d(angle) = dt/sqrt(1 - t^2)). After the G' integral the
 /// integrand is an even polynomial in mu (or t) of the same degree for both, so the node counts
 /// of [`exact_orders`] are exact for both.
-fn nodes(d: usize, a: f64, b: f64, ord: &QuadratureOrders, kernel: &Interaction) -> Result<Nodes> {
+///
+/// G'_perp: for d = 3 polar coordinates (rho, phi) in the plane perpendicular to g: Gauss-Laguerre
+/// in u = (a + b) rho^2 (`hermite_half` nodes, exact to degree D/2 + 1 in rho^2) times the
+/// trapezoidal rule of M = 2 `phi` equally spaced angles (2j + 1) pi/M, folded by the symmetry
+/// y -> -y to the `phi` angles in (0, pi). chi and the trial function depend on rho and
+/// G'_par only, so the angle enters through the test function alone: |e|^2 and e.c2 are linear
+/// in cos(phi), p_n(|e|^2) has degree n <= N-1 in it and the zonal factor degree l, and the
+/// trapezoidal rule, exact for trigonometric polynomials of degree < M, needs only
+/// M >= N + l (not the D + 1 of a rule for the whole integrand). For d = 2 the Gauss-Hermite
+/// rule of the perpendicular component, its nodes +-x paired into one outer node.
+fn nodes(
+    d: usize,
+    a: f64,
+    b: f64,
+    ord: &QuadratureOrders,
+    phi: usize,
+    kernel: &Interaction,
+) -> Result<Nodes> {
     let s = a + b;
     let kap = a * b / s;
     let sc = 1.0 / s.sqrt();
     let h = quadrature::gauss_hermite(ord.hermite)?;
-    let full: Vec<(f64, f64)> = h
+    let par: Vec<(f64, f64)> = h
         .nodes
         .iter()
         .zip(&h.weights)
         .map(|(x, w)| (x * sc, w * sc))
         .collect();
-    let (mut pts, mut wts) = (Vec::new(), Vec::new());
+    let (mut perp, mut inner) = (Vec::new(), Vec::new());
     if d == 3 {
-        let hh = quadrature::gauss_hermite(2 * ord.hermite_half)?;
-        let half: Vec<(f64, f64)> = hh
-            .nodes
-            .iter()
-            .zip(&hh.weights)
-            .filter(|(x, _)| **x > 0.0)
-            .map(|(x, w)| (x * sc, 2.0 * w * sc))
+        let lag = quadrature::gauss_laguerre(ord.hermite_half, 0.0)?;
+        let m = phi.max(1);
+        let angles: Vec<(f64, f64)> = (0..m)
+            .map(|j| {
+                let phi = (2 * j + 1) as f64 * PI / (2 * m) as f64;
+                (phi.cos(), phi.sin())
+            })
             .collect();
-        for &(x, wx) in &full {
-            for &(z, wz) in &full {
-                for &(y, wy) in &half {
-                    pts.push([x, z, y]);
-                    wts.push(wx * wy * wz);
-                }
+        for (u, wu) in lag.nodes.iter().zip(&lag.weights) {
+            let r2 = u / s;
+            let r = r2.sqrt();
+            let w = PI * wu / (s * m as f64);
+            let start = inner.len();
+            for &(c, sn) in &angles {
+                let y = r * sn;
+                inner.push([r * c, y * y, w]);
             }
+            perp.push((r2, start, inner.len()));
         }
     } else {
-        for &(x, wx) in &full {
-            for &(z, wz) in &full {
-                pts.push([x, z, 0.0]);
-                wts.push(wx * wz);
+        // ascending and exactly symmetric: the upper half holds x >= 0 (x = 0 once if odd)
+        let n = par.len();
+        for &(x, w) in &par[n / 2..] {
+            let start = inner.len();
+            if x == 0.0 {
+                inner.push([0.0, 0.0, w]);
+            } else {
+                inner.push([x, 0.0, w]);
+                inner.push([-x, 0.0, w]);
             }
+            perp.push((x * x, start, inner.len()));
         }
     }
     let gp = kernel.speed_power();
@@ -147,8 +191,9 @@ fn nodes(d: usize, a: f64, b: f64, ord: &QuadratureOrders, kernel: &Interaction)
             .collect()
     };
     Ok(Nodes {
-        pts,
-        wts,
+        par,
+        perp,
+        inner,
         radial,
         angular,
     })
@@ -180,17 +225,22 @@ fn uniform_impact(d: usize, n: usize) -> Result<Vec<(f64, f64, f64)>> {
     }
 }
 
-const CHUNK: usize = 2048;
-/// Number of task groups the quadrature points are split into (fixed, so that the order of the
+/// Outer nodes (|g|, G'_par, |G'_perp|) per dense product.
+const CHUNK: usize = 64;
+/// Number of task groups the chunks are split into (fixed, so that the order of the
 /// floating-point sums is the same for any number of threads).
 const GROUPS: usize = 64;
+/// Lanes of the hot loop: four independent recurrences of eight lanes each.
+const BLOCK: usize = 32;
 
 /// Which of the two orderings of J a matrix belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Order {
-    /// <phi, J[chi, psi]>: chi at c1, trial at c2.
+    /// <phi, J[chi, psi]>: chi at c1, trial at c2, test at c1' = c1 - beta (s.g) s.
     First,
-    /// <phi, J[psi, chi]>: trial at c1, chi at c2.
+    /// <phi, J[psi, chi]>: by the exchange c1 <-> c2, s -> -s the same as chi at c1, trial at c2
+    /// and the test function at c2' = c2 + beta (s.g) s (loss at c2), so both orderings share
+    /// one pass, its trial values and its chi weights.
     Second,
 }
 
@@ -246,148 +296,64 @@ struct Pass<'a> {
     /// Impact nodes followed by the loss node (no momentum transfer, weight -b_d), as
     /// concatenated arrays s_perp, s_par, weight.
     angular: Vec<f64>,
-    /// Lane count of one group (a multiple of 8, at most [`MAX_LANES`]).
-    lanes: usize,
-    /// Orderings computed together (one, or both when the trial and chi Gaussians agree).
+    /// Orderings computed (test function at c1' for First, at c2' for Second).
     orders: Vec<Order>,
-    outputs: Vec<&'a Output>,
+    /// The orderings of every slot: one test vector per slot, each summed over its orderings
+    /// (one slot when every output has its mirror in the other ordering).
+    slots: Vec<Vec<Order>>,
+    /// Slot of every output; None for the second of a mirrored pair (its first carries the sum).
+    slot_of: Vec<Option<usize>>,
+    outputs: &'a [Output],
 }
 
-/// Per-worker buffers, allocated once per rayon split.
+/// Per-worker buffers, allocated once per task group (nothing is allocated in the kernel).
 struct Scratch {
+    /// Lanes of one slot: test-function argument, weight, and the zonal work arrays.
+    xe: Vec<f64>,
+    wq: Vec<f64>,
+    sd: Vec<f64>,
+    rr: Vec<f64>,
+    qm: Vec<f64>,
+    q: Vec<f64>,
+    /// Test vectors (slot, outer node, k), trial values, weighted trial values.
     z: Vec<f64>,
     v: Vec<f64>,
     vw: Vec<f64>,
+    /// chi weight of every output and outer node.
     w: Vec<f64>,
+    /// |c2|^2/theta of every outer node of the chunk.
+    x2: Vec<f64>,
     sk: Vec<f64>,
-    acc: Vec<f64>,
-    /// c1 (3 values), |c1|^2, |c2|^2 of every point of the chunk.
-    pos: Vec<[f64; 5]>,
+    vsp: Vec<f64>,
+    vpar: Vec<f64>,
+    acc: Vec<[f64; 8]>,
 }
 
 impl Scratch {
     fn new(p: &Pass) -> Self {
-        let (n, r) = (p.n, p.orders.len());
+        let n = p.n;
+        let na = p.angular.len() / 3;
+        let inner = p.nodes.perp.iter().map(|x| x.2 - x.1).max().unwrap_or(0);
+        let per_slot = p.slots.iter().map(|s| s.len()).max().unwrap_or(1);
+        let lanes = (per_slot * inner * na).div_ceil(BLOCK) * BLOCK;
         Scratch {
-            z: vec![0.0; r * n * CHUNK],
-            v: vec![0.0; r * n * CHUNK],
+            xe: vec![0.0; lanes],
+            wq: vec![0.0; lanes],
+            sd: vec![0.0; lanes],
+            rr: vec![0.0; lanes],
+            qm: vec![0.0; lanes],
+            q: vec![0.0; lanes],
+            z: vec![0.0; p.slots.len() * n * CHUNK],
+            v: vec![0.0; n * CHUNK],
             vw: vec![0.0; n * CHUNK],
             w: vec![0.0; p.outputs.len() * CHUNK],
+            x2: vec![0.0; CHUNK],
             sk: vec![0.0; p.kmax + 1],
-            acc: vec![0.0; r * n * MAX_LANES],
-            pos: vec![[0.0; 5]; CHUNK],
+            vsp: vec![0.0; na],
+            vpar: vec![0.0; na],
+            acc: vec![[0.0; 8]; n],
         }
     }
-}
-
-#[inline(always)]
-fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-/// Largest lane group: the impact nodes of one point (plus the loss lane) are processed in
-/// groups of at most this many lanes.
-const MAX_LANES: usize = 64;
-
-/// Zonal function of M lanes at once (see [`zonal`]), without divisions.
-#[inline(always)]
-fn zonal_lanes<A: Arith, const M: usize>(p: &Pass, s: &[f64; M], r: &[f64; M]) -> [f64; M] {
-    match p.l {
-        0 => [1.0; M],
-        1 => *s,
-        _ => {
-            let (mut qm, mut q) = ([1.0; M], *s);
-            for k in 1..p.l {
-                let (a, b) = (p.za[k], p.zb[k]);
-                let mut qn = [0.0; M];
-                for j in 0..M {
-                    qn[j] = A::fma(a * s[j], q[j], -(b * r[j] * qm[j]));
-                }
-                qm = q;
-                q = qn;
-            }
-            q
-        }
-    }
-}
-
-/// Gain minus loss of one point for M lanes of impact nodes (the loss is the lane with no
-/// momentum transfer and weight -b_d): acc[(o n + k) M + j] += w_j Q_o(e_j . ct_o) p_k(|e_j|^2/theta),
-/// e_j = c1 - beta (s_j.g) s_j.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn gain_lanes<A: Arith, const M: usize, const FIRST: bool>(
-    p: &Pass,
-    vsp: &[f64; M],
-    vpar: &[f64; M],
-    ws: &[f64; M],
-    c1: &[f64; 3],
-    ct: &[[f64; 3]; 2],
-    ct2: &[f64; 2],
-    acc: &mut [f64],
-) {
-    let n = p.n;
-    let r = p.orders.len();
-    let z2 = c1[2] * c1[2];
-    let mut e0 = [0.0; M];
-    let mut e1 = [0.0; M];
-    let mut e2 = [0.0; M];
-    let mut x = [0.0; M];
-    for j in 0..M {
-        e0[j] = c1[0] - vsp[j];
-        e1[j] = c1[1] - vpar[j];
-        e2[j] = A::fma(e0[j], e0[j], A::fma(e1[j], e1[j], z2));
-        x[j] = e2[j] * p.inv_th;
-    }
-    let mut w = [[0.0; M]; 2];
-    for o in 0..r {
-        let t = ct[o];
-        let mut sd = [0.0; M];
-        let mut rr = [0.0; M];
-        for j in 0..M {
-            sd[j] = A::fma(e0[j], t[0], A::fma(e1[j], t[1], c1[2] * t[2]));
-            rr[j] = e2[j] * ct2[o];
-        }
-        let q = zonal_lanes::<A, M>(p, &sd, &rr);
-        for j in 0..M {
-            w[o][j] = ws[j] * q[j];
-        }
-    }
-    let mut pm = [0.0; M];
-    let mut pc = [p.p0; M];
-    for k in 0..n {
-        if k > 0 {
-            let st = p.steps[k - 1];
-            let mut pn = [0.0; M];
-            for j in 0..M {
-                pn[j] = A::fma(x[j] - st[0], pc[j], -(st[1] * pm[j])) * st[2];
-            }
-            pm = pc;
-            pc = pn;
-        }
-        for o in 0..r {
-            let a = &mut acc[(o * n + k) * M..(o * n + k + 1) * M];
-            for j in 0..M {
-                a[j] = if FIRST {
-                    w[o][j] * pc[j]
-                } else {
-                    A::fma(w[o][j], pc[j], a[j])
-                };
-            }
-        }
-    }
-}
-
-/// Sum of M lanes (M a multiple of 8): vertical adds into 8 partial sums, then a tree.
-#[inline(always)]
-fn hsum<const M: usize>(t: &[f64; M]) -> f64 {
-    let mut part = [0.0; 8];
-    for c in t.chunks_exact(8) {
-        for j in 0..8 {
-            part[j] += c[j];
-        }
-    }
-    ((part[0] + part[4]) + (part[1] + part[5])) + ((part[2] + part[6]) + (part[3] + part[7]))
 }
 
 /// p_k(x_j), k < N, for 8 points at once into out[k][j].
@@ -407,116 +373,219 @@ fn laguerre_lanes<A: Arith>(p: &Pass, x: &[f64; 8], out: &mut [[f64; 8]]) {
     }
 }
 
-/// One chunk of centre-of-mass points at radial node `ri`: accumulates every output of the pass.
+/// The lanes of one ordering at one outer node, from `pos` on: for every inner lane (x, y^2, w)
+/// and impact node j (the last one the loss), the test-function argument |e|^2/theta and the
+/// weight w w_j e.ct-part, e = c1 - v_j (FIRST) or c2 + v_j, with v_j = beta (s_j.g) s_j; the
+/// zonal factor's arguments s = e.c2, r = |e|^2 |c2|^2 go to `sd`, `rr`. Returns the new end.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn lanes_of<A: Arith, const FIRST: bool>(
+    p: &Pass,
+    inner: &[[f64; 3]],
+    cz: f64,
+    c2z: f64,
+    sc: &mut Scratch,
+    mut pos: usize,
+) -> usize {
+    let na = sc.vsp.len();
+    let ws = &p.angular[2 * na..3 * na];
+    for &[x, y2, w] in inner {
+        let c2sq = A::fma(x, x, A::fma(c2z, c2z, y2));
+        let xe = &mut sc.xe[pos..pos + na];
+        let wq = &mut sc.wq[pos..pos + na];
+        let sd = &mut sc.sd[pos..pos + na];
+        let rr = &mut sc.rr[pos..pos + na];
+        for j in 0..na {
+            let (e0, e1) = if FIRST {
+                (x - sc.vsp[j], cz - sc.vpar[j])
+            } else {
+                (x + sc.vsp[j], cz + sc.vpar[j])
+            };
+            let e2 = A::fma(e0, e0, A::fma(e1, e1, y2));
+            xe[j] = e2 * p.inv_th;
+            wq[j] = w * ws[j];
+            sd[j] = A::fma(e0, x, A::fma(e1, c2z, y2));
+            rr[j] = e2 * c2sq;
+        }
+        pos += na;
+    }
+    pos
+}
+
+/// Multiply the lane weights `wq[..m]` by the zonal factor Q_l(s, r).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // the recurrence indexes four arrays in step
+fn zonal_lanes<A: Arith>(p: &Pass, sc: &mut Scratch, m: usize) {
+    match p.l {
+        0 => {}
+        1 => {
+            for (w, s) in sc.wq[..m].iter_mut().zip(&sc.sd[..m]) {
+                *w *= s;
+            }
+        }
+        _ => {
+            let (sd, rr) = (&sc.sd[..m], &sc.rr[..m]);
+            let (qm, q) = (&mut sc.qm[..m], &mut sc.q[..m]);
+            qm.fill(1.0);
+            q.copy_from_slice(sd);
+            for k in 1..p.l {
+                let (a, b) = (p.za[k], p.zb[k]);
+                for j in 0..m {
+                    let qn = A::fma(a * sd[j], q[j], -(b * rr[j] * qm[j]));
+                    qm[j] = q[j];
+                    q[j] = qn;
+                }
+            }
+            for (w, x) in sc.wq[..m].iter_mut().zip(q.iter()) {
+                *w *= x;
+            }
+        }
+    }
+}
+
+/// The hot loop: acc[k][i] += sum over the lanes j = i (mod 8) of wq_j p_k(xe_j), k < N, four
+/// independent recurrences of eight lanes at a time (their latencies overlap). The lane count
+/// is a multiple of [`BLOCK`]; padding lanes have weight 0.
+#[inline(always)]
+fn test_sums<A: Arith>(p: &Pass, xe: &[f64], wq: &[f64], acc: &mut [[f64; 8]]) {
+    for a in acc.iter_mut() {
+        *a = [0.0; 8];
+    }
+    for (xb, wb) in xe.chunks_exact(BLOCK).zip(wq.chunks_exact(BLOCK)) {
+        let x: [[f64; 8]; 4] = std::array::from_fn(|g| std::array::from_fn(|j| xb[8 * g + j]));
+        let w: [[f64; 8]; 4] = std::array::from_fn(|g| std::array::from_fn(|j| wb[8 * g + j]));
+        let mut pm = [[0.0; 8]; 4];
+        let mut pc = [[p.p0; 8]; 4];
+        {
+            let a = &mut acc[0];
+            for j in 0..8 {
+                a[j] = A::fma(
+                    w[0][j],
+                    pc[0][j],
+                    A::fma(
+                        w[1][j],
+                        pc[1][j],
+                        A::fma(w[2][j], pc[2][j], A::fma(w[3][j], pc[3][j], a[j])),
+                    ),
+                );
+            }
+        }
+        for (st, a) in p.steps.iter().zip(acc[1..].iter_mut()) {
+            for g in 0..4 {
+                for j in 0..8 {
+                    let pn = A::fma(x[g][j] - st[0], pc[g][j], -(st[1] * pm[g][j])) * st[2];
+                    pm[g][j] = pc[g][j];
+                    pc[g][j] = pn;
+                }
+            }
+            for j in 0..8 {
+                a[j] = A::fma(
+                    w[0][j],
+                    pc[0][j],
+                    A::fma(
+                        w[1][j],
+                        pc[1][j],
+                        A::fma(w[2][j], pc[2][j], A::fma(w[3][j], pc[3][j], a[j])),
+                    ),
+                );
+            }
+        }
+    }
+}
+
+/// Sum of 8 lanes (a fixed tree).
+#[inline(always)]
+fn hsum8(a: &[f64; 8]) -> f64 {
+    ((a[0] + a[4]) + (a[1] + a[5])) + ((a[2] + a[6]) + (a[3] + a[7]))
+}
+
+/// One chunk of outer nodes: accumulates every output of the pass.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)] // lane loops index several arrays in step
-fn chunk_body<A: Arith, const M: usize>(
-    p: &Pass,
-    ri: usize,
-    ci: usize,
-    sc: &mut Scratch,
-    acc: &mut [Mat<f64>],
-) {
+fn chunk_body<A: Arith>(p: &Pass, ci: usize, sc: &mut Scratch, acc: &mut [Mat<f64>]) {
     let (n, d) = (p.n, p.d);
-    let r = p.orders.len();
-    let (g, wr) = p.nodes.radial[ri];
-    let lo = ci * CHUNK;
-    let hi = (lo + CHUNK).min(p.nodes.pts.len());
-    let np = hi - lo;
-    let off1 = (0.5 - p.gam) * g;
-    let off2 = -(0.5 + p.gam) * g;
-    // lane arrays of the momentum transfer beta (s.g) s at this |g|, padded to groups of M
     let na = p.angular.len() / 3;
-    let groups = na.div_ceil(M);
-    let mut vsp = vec![[0.0; M]; groups];
-    let mut vpar = vec![[0.0; M]; groups];
-    let mut ws = vec![[0.0; M]; groups];
-    for i in 0..na {
-        let (sp, spar, w) = (p.angular[i], p.angular[na + i], p.angular[2 * na + i]);
-        let vv = p.beta * g * spar;
-        vsp[i / M][i % M] = vv * sp;
-        vpar[i / M][i % M] = vv * spar;
-        ws[i / M][i % M] = w;
-    }
-    // positions and chi weights
+    let (nz, nr) = (p.nodes.par.len(), p.nodes.perp.len());
+    let total = p.nodes.radial.len() * nz * nr;
+    let lo = ci * CHUNK;
+    let hi = (lo + CHUNK).min(total);
+    let np = hi - lo;
+    let mut last_g = usize::MAX;
     for ip in 0..np {
-        let q = p.nodes.pts[lo + ip];
-        let c1 = [q[0], q[1] + off1, q[2]];
-        let c2 = [q[0], q[1] + off2, q[2]];
-        let (c12, c22) = (dot3(&c1, &c1), dot3(&c2, &c2));
-        sc.pos[ip] = [c1[0], c1[1], c1[2], c12, c22];
-        let wpt = p.nodes.wts[lo + ip] * wr;
-        for &ord in &p.orders {
-            let cx2 = if ord == Order::First { c12 } else { c22 };
-            sonine_values(d, cx2 * p.inv_thc, &mut sc.sk);
-            for (m, out) in p.outputs.iter().enumerate() {
-                if out.order == ord {
-                    let chi: f64 = out.coef.iter().zip(&sc.sk).map(|(a, s)| a * s).sum();
-                    sc.w[m * CHUNK + ip] = wpt * chi;
-                }
+        let o = lo + ip;
+        let (ig, iz, ir) = (o / (nz * nr), (o / nr) % nz, o % nr);
+        let (g, wg) = p.nodes.radial[ig];
+        if ig != last_g {
+            // the momentum transfer beta (s.g) s of every impact node at this |g|
+            for j in 0..na {
+                let (sp, spar) = (p.angular[j], p.angular[na + j]);
+                let vv = p.beta * g * spar;
+                sc.vsp[j] = vv * sp;
+                sc.vpar[j] = vv * spar;
+            }
+            last_g = ig;
+        }
+        let (zp, wz) = p.nodes.par[iz];
+        let (r2, a, b) = p.nodes.perp[ir];
+        let c1z = zp + (0.5 - p.gam) * g;
+        let c2z = zp - (0.5 + p.gam) * g;
+        let c12 = r2 + c1z * c1z;
+        let c22 = r2 + c2z * c2z;
+        // chi weights (chi at c1) and the trial argument (trial at c2)
+        sonine_values(d, c12 * p.inv_thc, &mut sc.sk);
+        let wpt = wz * wg;
+        for (m, out) in p.outputs.iter().enumerate() {
+            let chi: f64 = out.coef.iter().zip(&sc.sk).map(|(a, s)| a * s).sum();
+            sc.w[m * CHUNK + ip] = wpt * chi;
+        }
+        sc.x2[ip] = c22 * p.inv_th;
+        // the test vectors of every slot, summed over the inner lanes of this outer node
+        let inner = &p.nodes.inner[a..b];
+        for (si, orders) in p.slots.iter().enumerate() {
+            let mut m = 0;
+            for &ord in orders {
+                m = if ord == Order::First {
+                    lanes_of::<A, true>(p, inner, c1z, c2z, sc, m)
+                } else {
+                    lanes_of::<A, false>(p, inner, c2z, c2z, sc, m)
+                };
+            }
+            zonal_lanes::<A>(p, sc, m);
+            let padded = m.div_ceil(BLOCK) * BLOCK;
+            sc.xe[m..padded].fill(0.0);
+            sc.wq[m..padded].fill(0.0);
+            test_sums::<A>(p, &sc.xe[..padded], &sc.wq[..padded], &mut sc.acc);
+            let zo = &mut sc.z[(si * CHUNK + ip) * n..(si * CHUNK + ip + 1) * n];
+            for (zk, a) in zo.iter_mut().zip(&sc.acc) {
+                *zk = hsum8(a);
             }
         }
     }
-    // trial values of each ordering, 8 points at a time: p_k(|c2|^2/theta) (first),
-    // p_k(|c1|^2/theta) (second)
+    // trial values p_k(|c2|^2/theta), 8 outer nodes at a time
     let mut vals = [[0.0; 8]; MAX_BASIS];
-    for (o, &ord) in p.orders.iter().enumerate() {
-        let col = if ord == Order::First { 4 } else { 3 };
-        let mut ip0 = 0;
-        while ip0 < np {
-            let x: [f64; 8] =
-                std::array::from_fn(|j| sc.pos[(ip0 + j).min(np - 1)][col] * p.inv_th);
-            laguerre_lanes::<A>(p, &x, &mut vals[..n]);
-            for j in 0..8.min(np - ip0) {
-                let base = o * n * CHUNK + (ip0 + j) * n;
-                for k in 0..n {
-                    sc.v[base + k] = vals[k][j];
-                }
-            }
-            ip0 += 8;
-        }
-    }
-    // gain minus loss of every point
-    let accn = r * n * M;
-    for ip in 0..np {
-        let [x0, x1, x2, c12, c22] = sc.pos[ip];
-        let c1 = [x0, x1, x2];
-        let c2 = [x0, x1 - off1 + off2, x2];
-        let mut ct = [[0.0; 3]; 2];
-        let mut ct2 = [0.0; 2];
-        for (o, &ord) in p.orders.iter().enumerate() {
-            (ct[o], ct2[o]) = if ord == Order::First {
-                (c2, c22)
-            } else {
-                (c1, c12)
-            };
-        }
-        let a = &mut sc.acc[..accn];
-        gain_lanes::<A, M, true>(p, &vsp[0], &vpar[0], &ws[0], &c1, &ct, &ct2, a);
-        for gi in 1..groups {
-            gain_lanes::<A, M, false>(p, &vsp[gi], &vpar[gi], &ws[gi], &c1, &ct, &ct2, a);
-        }
-        for o in 0..r {
-            let zo = &mut sc.z[o * n * CHUNK + ip * n..o * n * CHUNK + (ip + 1) * n];
-            for (k, zk) in zo.iter_mut().enumerate() {
-                let lanes: &[f64; M] = a[(o * n + k) * M..(o * n + k + 1) * M]
-                    .try_into()
-                    .expect("M lanes");
-                *zk = hsum(lanes);
+    let mut ip0 = 0;
+    while ip0 < np {
+        let x: [f64; 8] = std::array::from_fn(|j| sc.x2[(ip0 + j).min(np - 1)]);
+        laguerre_lanes::<A>(p, &x, &mut vals[..n]);
+        for j in 0..8.min(np - ip0) {
+            for k in 0..n {
+                sc.v[(ip0 + j) * n + k] = vals[k][j];
             }
         }
+        ip0 += 8;
     }
     for (m, out) in p.outputs.iter().enumerate() {
-        let o = p.orders.iter().position(|&x| x == out.order).unwrap_or(0);
-        let v = &sc.v[o * n * CHUNK..o * n * CHUNK + n * np];
+        let Some(si) = p.slot_of[m] else {
+            continue;
+        };
         for ip in 0..np {
             let w = sc.w[m * CHUNK + ip];
             for k in 0..n {
-                sc.vw[ip * n + k] = v[ip * n + k] * w;
+                sc.vw[ip * n + k] = sc.v[ip * n + k] * w;
             }
         }
         let zm =
-            MatRef::from_column_major_slice(&sc.z[o * n * CHUNK..o * n * CHUNK + n * np], n, np);
+            MatRef::from_column_major_slice(&sc.z[si * CHUNK * n..si * CHUNK * n + n * np], n, np);
         let vm = MatRef::from_column_major_slice(&sc.vw[..n * np], n, np);
         matmul(
             acc[out.target].as_mut(),
@@ -529,57 +598,42 @@ fn chunk_body<A: Arith, const M: usize>(
     }
 }
 
-/// The chunk kernel with the lane count M chosen for the pass (all impact nodes of a point in
-/// one group where possible).
-#[inline(always)]
-fn chunk_lanes<A: Arith>(p: &Pass, ri: usize, ci: usize, sc: &mut Scratch, acc: &mut [Mat<f64>]) {
-    match p.lanes {
-        8 => chunk_body::<A, 8>(p, ri, ci, sc, acc),
-        16 => chunk_body::<A, 16>(p, ri, ci, sc, acc),
-        24 => chunk_body::<A, 24>(p, ri, ci, sc, acc),
-        32 => chunk_body::<A, 32>(p, ri, ci, sc, acc),
-        40 => chunk_body::<A, 40>(p, ri, ci, sc, acc),
-        48 => chunk_body::<A, 48>(p, ri, ci, sc, acc),
-        56 => chunk_body::<A, 56>(p, ri, ci, sc, acc),
-        _ => chunk_body::<A, MAX_LANES>(p, ri, ci, sc, acc),
-    }
-}
-
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2,fma")]
-unsafe fn chunk_avx512(p: &Pass, ri: usize, ci: usize, sc: &mut Scratch, acc: &mut [Mat<f64>]) {
-    chunk_lanes::<Fused>(p, ri, ci, sc, acc)
+unsafe fn chunk_avx512(p: &Pass, ci: usize, sc: &mut Scratch, acc: &mut [Mat<f64>]) {
+    chunk_body::<Fused>(p, ci, sc, acc)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn chunk_avx2(p: &Pass, ri: usize, ci: usize, sc: &mut Scratch, acc: &mut [Mat<f64>]) {
-    chunk_lanes::<Fused>(p, ri, ci, sc, acc)
+unsafe fn chunk_avx2(p: &Pass, ci: usize, sc: &mut Scratch, acc: &mut [Mat<f64>]) {
+    chunk_body::<Fused>(p, ci, sc, acc)
 }
 
 /// The widest variant of the chunk kernel this CPU runs (detected at run time).
-fn chunk(p: &Pass, ri: usize, ci: usize, sc: &mut Scratch, acc: &mut [Mat<f64>]) {
+fn chunk(p: &Pass, ci: usize, sc: &mut Scratch, acc: &mut [Mat<f64>]) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f")
             && std::arch::is_x86_feature_detected!("fma")
         {
             // SAFETY: the CPU supports every feature the variant was compiled for.
-            return unsafe { chunk_avx512(p, ri, ci, sc, acc) };
+            return unsafe { chunk_avx512(p, ci, sc, acc) };
         }
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
         {
             // SAFETY: as above.
-            return unsafe { chunk_avx2(p, ri, ci, sc, acc) };
+            return unsafe { chunk_avx2(p, ci, sc, acc) };
         }
     }
-    chunk_lanes::<Plain>(p, ri, ci, sc, acc)
+    chunk_body::<Plain>(p, ci, sc, acc)
 }
 
 /// Accumulate `outputs` (gain minus loss of their ordering, weighted by their chi) into
-/// `ntargets` matrices. Both orderings share one pass (the same points, test functions at c1 and
-/// c1') when the trial and chi Gaussians have the same scale; otherwise each ordering has its
-/// own centre-of-mass rule.
+/// `ntargets` matrices, in one pass over the rule of the pair Gaussian e^(-c1^2/theta_chi -
+/// c2^2/theta) (chi at c1, trial at c2; the second ordering with its test function at c2',
+/// see [`Order::Second`]). Outputs of the two orderings with the same chi and target share one
+/// test vector (its gain and loss summed before the dense product).
 fn run(
     kernel: &Interaction,
     spec: &BlockSpec,
@@ -591,17 +645,33 @@ fn run(
     kernel.validate()?;
     let (d, l, n, th, beta) = (spec.d(), spec.l(), spec.n(), spec.theta(), spec.beta());
     let thc = spec.chi_theta();
-    let mut wanted: Vec<Order> = Vec::new();
+    let mut orders: Vec<Order> = Vec::new();
     for o in outputs {
-        if !wanted.contains(&o.order) {
-            wanted.push(o.order);
+        if !orders.contains(&o.order) {
+            orders.push(o.order);
         }
     }
-    let passes: Vec<Vec<Order>> = if wanted.len() == 2 && th == thc {
-        vec![vec![Order::First, Order::Second]]
+    // one slot when every output has its mirror (same chi and target, other ordering)
+    let mirrored = outputs.iter().all(|o| {
+        outputs
+            .iter()
+            .any(|m| m.order != o.order && m.target == o.target && m.coef == o.coef)
+    });
+    let slots: Vec<Vec<Order>> = if mirrored {
+        vec![orders.clone()]
     } else {
-        wanted.iter().map(|&o| vec![o]).collect()
+        orders.iter().map(|&o| vec![o]).collect()
     };
+    let slot_of: Vec<Option<usize>> = outputs
+        .iter()
+        .map(|o| {
+            if mirrored && orders.len() == 2 && o.order == Order::Second {
+                None
+            } else {
+                slots.iter().position(|s| s.contains(&o.order))
+            }
+        })
+        .collect();
     let rec = RecurrenceTable::new(d, l, n);
     let (p0, steps) = rec.steps();
     let (za, zb): (Vec<f64>, Vec<f64>) = (0..l.max(1))
@@ -614,80 +684,72 @@ fn run(
             }
         })
         .unzip();
-    let mut total: Vec<Mat<f64>> = vec![Mat::zeros(n, n); ntargets];
-    for orders in passes {
-        // Gaussians e^(-a c1^2 - b c2^2): chi's and the trial's scales at their positions
-        let (a, b) = match orders[0] {
-            Order::First => (1.0 / thc, 1.0 / th),
-            Order::Second => (1.0 / th, 1.0 / thc),
-        };
-        let nodes = nodes(d, a, b, ord, kernel)?;
-        // the loss lane's weight: the hemisphere integral of the kernel's angular factor
-        let bd = if kernel.angular_power() == 0 {
-            crate::model::basis::sphere_area(d) / 2.0
-        } else if d == 3 {
-            PI
-        } else {
-            2.0
-        };
-        let mut ang = nodes.angular.clone();
-        ang.push((0.0, 0.0, -bd));
-        let lanes = ang.len().div_ceil(8).clamp(1, MAX_LANES / 8) * 8;
-        let angular: Vec<f64> = ang
-            .iter()
-            .map(|x| x.0)
-            .chain(ang.iter().map(|x| x.1))
-            .chain(ang.iter().map(|x| x.2))
-            .collect();
-        let pass = Pass {
-            d,
-            l,
-            n,
-            beta,
-            inv_th: 1.0 / th,
-            inv_thc: 1.0 / thc,
-            lanes,
-            gam: (a - b) / (2.0 * (a + b)),
-            kmax,
-            p0,
-            steps: steps.clone(),
-            za: za.clone(),
-            zb: zb.clone(),
-            angular,
-            outputs: outputs
-                .iter()
-                .filter(|o| orders.contains(&o.order))
-                .collect(),
-            orders,
-            nodes,
-        };
-        let nchunks = pass.nodes.pts.len().div_ceil(CHUNK);
-        let tasks: Vec<(usize, usize)> = (0..pass.nodes.radial.len())
-            .flat_map(|r| (0..nchunks).map(move |c| (r, c)))
-            .collect();
-        // Fixed groups of consecutive tasks, each summed sequentially with its own scratch, then
-        // the group sums added in order: the result does not depend on the thread count or on
-        // rayon's scheduling (a fold/reduce would add partial sums in a run-dependent order).
-        let group = tasks.len().div_ceil(GROUPS).max(1);
-        let parts: Vec<Vec<Mat<f64>>> = tasks
-            .par_chunks(group)
-            .map(|g| {
-                let mut acc = vec![Mat::<f64>::zeros(n, n); ntargets];
-                let mut sc = Scratch::new(&pass);
-                for &(r, c) in g {
-                    chunk(&pass, r, c, &mut sc, &mut acc);
-                }
-                acc
-            })
-            .collect();
-        let mut part = vec![Mat::<f64>::zeros(n, n); ntargets];
-        for p in parts {
-            for (a, b) in part.iter_mut().zip(p) {
-                *a += b;
+    // Gaussians e^(-a c1^2 - b c2^2): chi at c1, the trial at c2
+    let (a, b) = (1.0 / thc, 1.0 / th);
+    // angles of the d = 3 perpendicular rule: M = 2 phi >= N + l, plus the extra nodes of `ord`
+    let extra = ord
+        .hermite
+        .saturating_sub(exact_orders(l, n, kmax, 0).hermite);
+    let phi = (n + l).div_ceil(2) + extra;
+    let nodes = nodes(d, a, b, ord, phi, kernel)?;
+    // the loss lane's weight: the hemisphere integral of the kernel's angular factor
+    let bd = if kernel.angular_power() == 0 {
+        crate::model::basis::sphere_area(d) / 2.0
+    } else if d == 3 {
+        PI
+    } else {
+        2.0
+    };
+    let mut ang = nodes.angular.clone();
+    ang.push((0.0, 0.0, -bd));
+    let angular: Vec<f64> = ang
+        .iter()
+        .map(|x| x.0)
+        .chain(ang.iter().map(|x| x.1))
+        .chain(ang.iter().map(|x| x.2))
+        .collect();
+    let pass = Pass {
+        d,
+        l,
+        n,
+        beta,
+        inv_th: 1.0 / th,
+        inv_thc: 1.0 / thc,
+        gam: (a - b) / (2.0 * (a + b)),
+        kmax,
+        p0,
+        steps,
+        za,
+        zb,
+        angular,
+        outputs,
+        orders,
+        slots,
+        slot_of,
+        nodes,
+    };
+    debug_assert!(!pass.orders.is_empty());
+    let total = pass.nodes.radial.len() * pass.nodes.par.len() * pass.nodes.perp.len();
+    let tasks: Vec<usize> = (0..total.div_ceil(CHUNK)).collect();
+    // Fixed groups of consecutive chunks, each summed sequentially with its own scratch, then
+    // the group sums added in order: the result does not depend on the thread count or on
+    // rayon's scheduling (a fold/reduce would add partial sums in a run-dependent order).
+    let group = tasks.len().div_ceil(GROUPS).max(1);
+    let parts: Vec<Vec<Mat<f64>>> = tasks
+        .par_chunks(group)
+        .map(|g| {
+            let mut acc = vec![Mat::<f64>::zeros(n, n); ntargets];
+            let mut sc = Scratch::new(&pass);
+            for &c in g {
+                chunk(&pass, c, &mut sc, &mut acc);
             }
-        }
-        for (t, m) in total.iter_mut().zip(part) {
-            *t += m;
+            acc
+        })
+        .collect();
+    let mut total: Vec<Mat<f64>> = vec![Mat::zeros(n, n); ntargets];
+    for p in parts {
+        for (a, b) in total.iter_mut().zip(p) {
+            *a += b;
         }
     }
     let df = d as f64;

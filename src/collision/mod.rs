@@ -182,10 +182,11 @@ pub fn check_chi(chi: &[usize]) -> Result<usize> {
 /// Quadrature orders actually used for one block (docs/theory.md section 5).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 pub struct QuadratureOrders {
-    /// Gauss-Hermite nodes per full centre-of-mass component.
+    /// Gauss-Hermite nodes of the centre-of-mass component along g (and, for d = 2, of the
+    /// perpendicular one).
     pub hermite: usize,
-    /// Positive Gauss-Hermite nodes for the centre-of-mass component normal to the collision
-    /// plane (d = 3 only; the integrand is even in it). 0 for d = 2.
+    /// d = 3: Gauss-Laguerre nodes in the squared centre-of-mass radius perpendicular to g
+    /// (the integrand is a polynomial of degree D/2 in it after the angle; module `gauss`).
     pub hermite_half: usize,
     /// Generalized Gauss-Laguerre nodes in y = kappa |g|^2 (the integrand is polynomial in |g|^2).
     pub radial: usize,

@@ -422,7 +422,7 @@ impl ComponentPool {
 /// the quadrature rules, the basis, the tabulation): part of every cache key, so that stale
 /// tables are rebuilt, never read. `tests/tables.rs` pins a hash of that code to this revision
 /// and fails when the code changes without a bump.
-pub const TABLE_VERSION: u32 = 4;
+pub const TABLE_VERSION: u32 = 5;
 
 impl BetaTable {
     /// The key naming this table: dimension, block, N, scales, Sonine components, engine and
