@@ -289,6 +289,12 @@ struct Pass<'a> {
     /// p_0 and the recurrence steps (shift, b_(k-1), 1/b_k), k = 1..N-1.
     p0: f64,
     steps: Vec<[f64; 3]>,
+    /// The same polynomials monic: q_0 = 1, q_k = (x - shift) q_(k-1) - b_(k-1)^2 q_(k-2), with
+    /// p_k = scale[k] q_k (three operations per step instead of four; the scale is applied once
+    /// per outer node). No overflow: |q_k| stays below 1e150 and scale[k] above 1e-80 for
+    /// N <= 48, l <= 12 at the arguments of the rules.
+    monic: Vec<[f64; 2]>,
+    scale: Vec<f64>,
     /// Zonal recurrence Q_(k+1) = za[k] s Q_k - zb[k] r Q_(k-1) (no division in the loop).
     za: Vec<f64>,
     zb: Vec<f64>,
@@ -443,7 +449,8 @@ fn zonal_lanes<A: Arith>(p: &Pass, sc: &mut Scratch, m: usize) {
     }
 }
 
-/// The hot loop: acc[k][i] += sum over the lanes j = i (mod 8) of wq_j p_k(xe_j), k < N, four
+/// The hot loop: acc[k][i] += sum over the lanes j = i (mod 8) of wq_j q_k(xe_j), k < N (the
+/// monic polynomials, p_k = scale[k] q_k), four
 /// independent recurrences of eight lanes at a time (their latencies overlap). The lane count
 /// is a multiple of [`BLOCK`]; padding lanes have weight 0.
 #[inline(always)]
@@ -455,7 +462,7 @@ fn test_sums<A: Arith>(p: &Pass, xe: &[f64], wq: &[f64], acc: &mut [[f64; 8]]) {
         let x: [[f64; 8]; 4] = std::array::from_fn(|g| std::array::from_fn(|j| xb[8 * g + j]));
         let w: [[f64; 8]; 4] = std::array::from_fn(|g| std::array::from_fn(|j| wb[8 * g + j]));
         let mut pm = [[0.0; 8]; 4];
-        let mut pc = [[p.p0; 8]; 4];
+        let mut pc = [[1.0; 8]; 4];
         {
             let a = &mut acc[0];
             for j in 0..8 {
@@ -470,10 +477,10 @@ fn test_sums<A: Arith>(p: &Pass, xe: &[f64], wq: &[f64], acc: &mut [[f64; 8]]) {
                 );
             }
         }
-        for (st, a) in p.steps.iter().zip(acc[1..].iter_mut()) {
+        for (st, a) in p.monic.iter().zip(acc[1..].iter_mut()) {
             for g in 0..4 {
                 for j in 0..8 {
-                    let pn = A::fma(x[g][j] - st[0], pc[g][j], -(st[1] * pm[g][j])) * st[2];
+                    let pn = A::fma(x[g][j] - st[0], pc[g][j], -(st[1] * pm[g][j]));
                     pm[g][j] = pc[g][j];
                     pc[g][j] = pn;
                 }
@@ -556,8 +563,8 @@ fn chunk_body<A: Arith>(p: &Pass, ci: usize, sc: &mut Scratch, acc: &mut [Mat<f6
             sc.wq[m..padded].fill(0.0);
             test_sums::<A>(p, &sc.xe[..padded], &sc.wq[..padded], &mut sc.acc);
             let zo = &mut sc.z[(si * CHUNK + ip) * n..(si * CHUNK + ip + 1) * n];
-            for (zk, a) in zo.iter_mut().zip(&sc.acc) {
-                *zk = hsum8(a);
+            for ((zk, a), c) in zo.iter_mut().zip(&sc.acc).zip(&p.scale) {
+                *zk = c * hsum8(a);
             }
         }
     }
@@ -674,6 +681,13 @@ fn run(
         .collect();
     let rec = RecurrenceTable::new(d, l, n);
     let (p0, steps) = rec.steps();
+    let monic: Vec<[f64; 2]> = steps.iter().map(|st| [st[0], st[1] * st[1]]).collect();
+    let scale: Vec<f64> = std::iter::once(p0)
+        .chain(steps.iter().scan(p0, |c, st| {
+            *c *= st[2];
+            Some(*c)
+        }))
+        .collect();
     let (za, zb): (Vec<f64>, Vec<f64>) = (0..l.max(1))
         .map(|k| {
             let kf = k as f64;
@@ -719,6 +733,8 @@ fn run(
         kmax,
         p0,
         steps,
+        monic,
+        scale,
         za,
         zb,
         angular,
