@@ -1,7 +1,8 @@
-//! Times (and optionally dumps) single collision blocks of the exact Gauss engine: one
-//! `collision_matrix` (the study's call) and one `summed_components` (the tabulation's call) per
-//! (d, l, N, theta), around the first-Sonine reference of alpha = 0.5 (K = 2) or a
-//! self-consistent hcs:6 one.
+//! Times (and optionally dumps) one collision block of the exact Gauss engine: `summed_components`
+//! (the call the beta tables make) of block (d, l, N, theta) for every Sonine component of the
+//! self-consistent hcs:6 reference at alpha = 0.5 (theta_chi = 1), `reps` times; prints the median
+//! and the minimum. With a dump file, writes the matrices (column-major little-endian f64, one
+//! N x N matrix per component) for comparing engines (docs/performance.md).
 //!
 //! `cargo run --release --example block_timing -- d l n theta [reps] [dump-file]`
 use sonine::collision::{gauss::GaussEngine, BlockSpec, CollisionEngine};

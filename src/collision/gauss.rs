@@ -744,7 +744,6 @@ fn run(
         slot_of,
         nodes,
     };
-    debug_assert!(!pass.orders.is_empty());
     let total = pass.nodes.radial.len() * pass.nodes.par.len() * pass.nodes.perp.len();
     let tasks: Vec<usize> = (0..total.div_ceil(CHUNK)).collect();
     // Fixed groups of consecutive chunks, each summed sequentially with its own scratch, then
