@@ -302,8 +302,6 @@ struct Pass<'a> {
     /// Impact nodes followed by the loss node (no momentum transfer, weight -b_d), as
     /// concatenated arrays s_perp, s_par, weight.
     angular: Vec<f64>,
-    /// Orderings computed (test function at c1' for First, at c2' for Second).
-    orders: Vec<Order>,
     /// The orderings of every slot: one test vector per slot, each summed over its orderings
     /// (one slot when every output has its mirror in the other ordering).
     slots: Vec<Vec<Order>>,
@@ -739,7 +737,6 @@ fn run(
         zb,
         angular,
         outputs,
-        orders,
         slots,
         slot_of,
         nodes,
