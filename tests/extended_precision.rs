@@ -956,8 +956,9 @@ fn compare(
 /// radial value comes from an N-step recurrence, and the matrix element is a sum of products
 /// of such values; a worst-case accumulation of one rounding per step of the longest
 /// recurrence gives N eps sum|terms|, while the Gauss rules themselves (relative errors of a
-/// few eps on nodes and weights) add O(1) eps sum|terms|. Measured: at most 23 (N = 32), 18
-/// (N = 40), 12 (N = 48), so the bound is not reached but is of the observed order.
+/// few eps on nodes and weights) add O(1) eps sum|terms|. Measured with the polar rule of
+/// issue 27: at most 25.1 (N = 32), 19.9 (N = 40), 27.5 (N = 48; the tensor rule before it: 23, 18,
+/// 12), so the bound is not reached but is of the observed order.
 fn bound(n: usize) -> f64 {
     n as f64
 }
