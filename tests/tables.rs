@@ -100,7 +100,7 @@ fn table_code_hash() -> u64 {
 /// recorded here. A regression pin by design: its expected values are this code's own.
 #[test]
 fn table_revision_follows_the_table_building_code() {
-    const PINNED: (u32, u64) = (5, 0x8feb_60e8_0705_d748);
+    const PINNED: (u32, u64) = (6, 0x6865_e0a7_0292_5d1f);
     let h = table_code_hash();
     assert_eq!(
         (sonine::collision::tabulation::TABLE_VERSION, h),

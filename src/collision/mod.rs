@@ -566,7 +566,7 @@ pub fn assemble(req: &AssemblyRequest, engine: &dyn CollisionEngine) -> Result<A
     let mut blocks = blocks?;
     if matches!(engine.interaction(), Interaction::Maxwell { .. }) {
         for b in blocks.iter_mut().filter(|b| b.l == 0) {
-            maxwell_temperature_term(b, req)?;
+            maxwell_temperature_term(b, &req.reference, req.basis, req.theta)?;
         }
     }
     Ok(Assembly {
@@ -591,10 +591,13 @@ pub fn assemble(req: &AssemblyRequest, engine: &dyn CollisionEngine) -> Result<A
 /// (2/d) c^2 - 1 = (theta - 1) phi_0 + theta sqrt(2/d) phi_1 (phi_0 = 1,
 /// phi_1 = (c^2/theta - d/2)/sqrt(d/2)). A += (1/2) j t^T, Lambda recomputed. Then the l = 0
 /// block has the temperature eigenvalue -zeta0/2 beside the density's 0 (tests/maxwell.rs).
-fn maxwell_temperature_term(b: &mut Block, req: &AssemblyRequest) -> Result<()> {
-    let n = req.basis;
-    let d = req.d;
-    let refs = &req.reference;
+pub(crate) fn maxwell_temperature_term(
+    b: &mut Block,
+    refs: &ReferenceState,
+    n: usize,
+    theta: f64,
+) -> Result<()> {
+    let d = refs.d;
     let a = d as f64 / 2.0 - 1.0;
     let comps = refs.components();
     let kmax = comps.iter().map(|c| c.0).max().unwrap_or(0);
@@ -605,7 +608,7 @@ fn maxwell_temperature_term(b: &mut Block, req: &AssemblyRequest) -> Result<()> 
     for (u, w) in rule.nodes.iter().zip(&rule.weights) {
         crate::model::reference::sonine_values(d, *u, &mut s);
         let chihat: f64 = comps.iter().map(|&(k, ak)| ak * s[k]).sum();
-        table.accumulate(refs.theta * u / req.theta, w * chihat, &mut x);
+        table.accumulate(refs.theta * u / theta, w * chihat, &mut x);
     }
     let norm = libm::tgamma(d as f64 / 2.0).sqrt().recip();
     x.iter_mut().for_each(|v| *v *= norm);
@@ -613,16 +616,16 @@ fn maxwell_temperature_term(b: &mut Block, req: &AssemblyRequest) -> Result<()> 
         .map(|r| 0.5 * (0..n).map(|c| b.collision[(r, c)] * x[c]).sum::<f64>())
         .collect();
     let mut t = vec![0.0; n];
-    t[0] = req.theta - 1.0;
+    t[0] = theta - 1.0;
     if n > 1 {
-        t[1] = req.theta * (2.0 / d as f64).sqrt();
+        t[1] = theta * (2.0 / d as f64).sqrt();
     }
     for (r, jr) in j.iter().enumerate() {
         for (c, tc) in t.iter().enumerate() {
             b.collision[(r, c)] += 0.5 * jr * tc;
         }
     }
-    b.lambda = combine(&b.collision, &b.drift, req.reference.zeta0, 0)?;
+    b.lambda = combine(&b.collision, &b.drift, refs.zeta0, 0)?;
     Ok(())
 }
 

@@ -406,6 +406,13 @@ impl ComponentPool {
                     .block(reference, l, basis)
             })
             .collect::<Result<Vec<_>>>()?;
+        let mut blocks = blocks;
+        if matches!(engine.interaction(), super::Interaction::Maxwell { .. }) {
+            // the rate's temperature term, as `assemble` adds it
+            for b in blocks.iter_mut().filter(|b| b.l == 0) {
+                super::maxwell_temperature_term(b, reference, basis, theta)?;
+            }
+        }
         Ok(Assembly {
             d: reference.d,
             alpha: reference.alpha,
@@ -422,7 +429,7 @@ impl ComponentPool {
 /// the quadrature rules, the basis, the tabulation): part of every cache key, so that stale
 /// tables are rebuilt, never read. `tests/tables.rs` pins a hash of that code to this revision
 /// and fails when the code changes without a bump.
-pub const TABLE_VERSION: u32 = 5;
+pub const TABLE_VERSION: u32 = 6;
 
 impl BetaTable {
     /// The key naming this table: dimension, block, N, scales, Sonine components, engine and
