@@ -292,11 +292,13 @@ fn report_with_the_maxwell_kernel_gives_the_closed_forms() {
     req.cache = Cache::Memory;
     let rep = transport_report(&req, &|| {}).unwrap();
     assert!(rep.rows[0].maxwell.as_ref().unwrap().kappa_star.is_none());
-    assert!(rep.rows[0]
-        .coefficient(Quantity::Kappa)
-        .unwrap()
-        .value
-        .is_none());
+    for q in [Quantity::Kappa, Quantity::Mu] {
+        let c = rep.rows[0].coefficient(q).unwrap();
+        assert!(c.value.is_none());
+        // "none" with the physical reason first
+        assert!(c.reason.starts_with("no kappa*, mu*"), "{}", c.reason);
+        assert!(c.reason.contains("diverges"), "{}", c.reason);
+    }
     let e = "nope".parse::<Kernel>().unwrap_err().to_string();
     assert!(
         e.contains("hard-spheres") && e.contains("maxwell") && !e.contains('\n'),

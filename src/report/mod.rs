@@ -723,7 +723,16 @@ pub fn transport_report(
     let mut rows = rows;
     if req.kernel == crate::collision::Kernel::Maxwell {
         for r in &mut rows {
-            r.maxwell = Some(crate::references::maxwell::maxwell(r.dim, r.alpha)?);
+            let cf = crate::references::maxwell::maxwell(r.dim, r.alpha)?;
+            // below alpha_c the physical reason comes first: the integral diverges
+            if let Some(why) = &cf.no_value_reason {
+                for q in [Quantity::Kappa, Quantity::Mu] {
+                    if let Some(c) = r.coefficients.get_mut(&q).filter(|c| c.value.is_none()) {
+                        c.reason = format!("{why}; {}", c.reason);
+                    }
+                }
+            }
+            r.maxwell = Some(cf);
         }
     }
     Ok(TransportReport { rows })
