@@ -297,10 +297,11 @@ fn kappa_mu_have_no_value_below_alpha_c() {
 /// (commit f8bb5bd: `sonine dsmc hcs --dim 3 --alpha 0.5 --particles 20000 --collisions 40
 /// --burn-in 10 --cell-size 5000 --json`, `dsmc green-kubo --dim 3 --alpha 0.7 --replicas 4
 /// --time 200 --particles 500 --json`, `dsmc response --dim 3 --alpha 0.7 --replicas 8
-/// --particles 500 --pool 5000 --no-default-reference --json`). Regression pin. One value moved
-/// since, by one unit in the last place, for a reason outside the DSMC: the Green-Kubo kappa*
-/// takes its tail rate from the spectral operator, whose last bits the polar Gauss rule changed
-/// (issue 27, docs/performance.md section 4): 1.2764318764632605 -> 1.2764318764632607.
+/// --particles 500 --pool 5000 --no-default-reference --json`). Regression pin. Two values moved
+/// since, by 1-3 units in the last place, for a reason outside the DSMC: kappa* takes its tail
+/// rate from the spectral operator, whose last bits the polar Gauss rule changed
+/// (issue 27, docs/performance.md section 4): Green-Kubo 1.2764318764632605 -> 1.2764318764632607,
+/// response 1.856404366404648 -> 1.8564043664046472.
 #[test]
 fn hard_sphere_numbers_are_unchanged() {
     let r = hcs::run(&HcsConfig {
@@ -351,7 +352,7 @@ fn hard_sphere_numbers_are_unchanged() {
     );
     assert_eq!(
         c.kappa.unwrap().estimate.value.to_bits(),
-        1.856404366404648f64.to_bits()
+        1.8564043664046472f64.to_bits()
     );
 }
 

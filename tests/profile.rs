@@ -933,15 +933,19 @@ fn cli_json_table_and_csv() {
 
 #[test]
 fn cli_flags_a_failed_error_propagation() {
-    // d = 3, alpha = 0.2 (sonine1): some re-solves at kappa* +- and mu* +- its error bar fail
+    // d = 3, alpha = 0.25 (sonine1): some re-solves at kappa* +- and mu* +- its error bar fail
     // to working precision, so those sides of the bars have no profile. The output says so
-    // (before: every bar null, exit 0, nothing flagged).
+    // (before: every bar null, exit 0, nothing flagged). The point was alpha = 0.2 until the
+    // polar Gauss rule moved the last bits of kappa*, mu*: there the shooting's own solve is at the
+    // edge of working precision (dq(top)/dq(bottom) = 1.2e7, q(top) 3.3e-8 of q(bottom) against
+    // the 1e-8 tolerance) and now fails as a whole, a one-line error; 0.21..0.25 keep the
+    // flagged-propagation case this test is about.
     let (code, out, err) = run(&[
         "profile",
         "--dim",
         "3",
         "--alpha",
-        "0.2",
+        "0.25",
         "--reference",
         "sonine1",
         "--json",
@@ -968,7 +972,7 @@ fn cli_flags_a_failed_error_propagation() {
         "--dim",
         "3",
         "--alpha",
-        "0.2",
+        "0.25",
         "--reference",
         "sonine1",
         "--points",
