@@ -26,6 +26,8 @@ use sonine::dsmc::vibrated::{self, VibratedConfig, Wall};
 use sonine::uncertainty::Statistic;
 use sonine::SonineError;
 
+mod common;
+
 fn hcs_run(d: usize, alpha: f64, particles: usize, collisions: f64) -> HcsConfig {
     HcsConfig {
         d,
@@ -429,7 +431,7 @@ fn bad_input_is_a_typed_error() {
 /// The command line reports bad input as one `error:` line with exit status 2.
 #[test]
 fn cli_bad_input_is_one_line() {
-    let bin = env!("CARGO_BIN_EXE_sonine");
+    let bin = common::SONINE;
     for args in [
         vec!["dsmc", "hcs", "--particles", "1"],
         vec!["dsmc", "hcs", "--alpha", "1.5"],
@@ -445,24 +447,20 @@ fn cli_bad_input_is_one_line() {
         vec!["dsmc", "vibrated", "--dz", "0.01"],
         vec!["dsmc", "vibrated", "--wall", "bumpy"],
     ] {
-        let out = std::process::Command::new(bin)
-            .args(&args)
-            .output()
-            .unwrap();
-        assert_eq!(out.status.code(), Some(2), "{args:?}");
-        let err = String::from_utf8(out.stderr).unwrap();
+        let (code, out, err) = common::run(bin, &args);
+        assert_eq!(code, 2, "{args:?}");
         assert!(
             err.starts_with("error: ") && err.trim_end().lines().count() == 1,
             "{args:?}: {err}"
         );
-        assert!(out.stdout.is_empty());
+        assert!(out.is_empty());
     }
 }
 
 /// A small CLI run gives the documented JSON keys, and the same seed the same numbers.
 #[test]
 fn cli_hcs_json_keys_and_reproducible() {
-    let bin = env!("CARGO_BIN_EXE_sonine");
+    let bin = common::SONINE;
     let args = [
         "dsmc",
         "hcs",
@@ -481,10 +479,10 @@ fn cli_hcs_json_keys_and_reproducible() {
         "--json",
     ];
     let run = || {
-        let out = std::process::Command::new(bin).args(args).output().unwrap();
-        assert!(out.status.success());
-        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-        (v, out.stdout)
+        let (code, out, _) = common::run(bin, &args);
+        assert_eq!(code, 0);
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        (v, out)
     };
     let ((a, bytes_a), (b, bytes_b)) = (run(), run());
     // same inputs, same bytes: the wall time goes to stderr, not into the JSON
@@ -583,9 +581,10 @@ fn navier_stokes_from_interior_reproduces_a_navier_stokes_profile() {
 /// verdict says so.
 #[test]
 fn cli_vibrated_json_has_the_verdict_and_the_navier_stokes_profile() {
-    let bin = env!("CARGO_BIN_EXE_sonine");
-    let out = std::process::Command::new(bin)
-        .args([
+    let bin = common::SONINE;
+    let (code, out, _) = common::run(
+        bin,
+        &[
             "dsmc",
             "vibrated",
             "--alpha",
@@ -601,11 +600,10 @@ fn cli_vibrated_json_has_the_verdict_and_the_navier_stokes_profile() {
             "--burn-in",
             "10",
             "--json",
-        ])
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        ],
+    );
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     for k in [
         "t0",
         "t_wall",

@@ -2,10 +2,9 @@
 //! prints the same bytes as the binary, and sorts its failures into bad input and failed
 //! computations as the Python package maps them to ValueError and RuntimeError.
 
+mod common;
+use common::{run, SONINE};
 use sonine::cli::{run_in_process, RunError};
-use std::process::Command;
-
-const SONINE: &str = env!("CARGO_BIN_EXE_sonine");
 
 #[test]
 fn in_process_output_is_the_binarys_stdout() {
@@ -24,14 +23,10 @@ fn in_process_output_is_the_binarys_stdout() {
         &["hcs", "--terms", "4", "--json"],
         &["profile", "--points", "5", "--json"],
     ] {
-        let out = Command::new(SONINE).args(args).output().unwrap();
-        assert!(out.status.success(), "{args:?}");
+        let (code, out, _) = run(SONINE, args);
+        assert_eq!(code, 0, "{args:?}");
         let got = run_in_process(args.iter().copied()).unwrap();
-        assert_eq!(
-            format!("{got}\n"),
-            String::from_utf8(out.stdout).unwrap(),
-            "{args:?}"
-        );
+        assert_eq!(format!("{got}\n"), out, "{args:?}");
     }
 }
 

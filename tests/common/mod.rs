@@ -1,6 +1,13 @@
-//! Helpers shared by the integration tests that run the binaries (`mod common;` in each file).
-//! Not every test file uses every helper.
+//! Helpers shared by the integration tests (`mod common;` in each file): here the runners of
+//! the binaries, in the submodules the pieces shared by the files of one concern. Not every test
+//! file uses every helper.
 #![allow(dead_code)]
+
+pub mod cli;
+pub mod double_double;
+pub mod extended;
+pub mod extended_measure;
+pub mod profile;
 
 use std::ffi::OsStr;
 use std::process::Command;
@@ -29,6 +36,11 @@ pub fn run_env(bin: &str, args: &[&str], env: &[(&str, &OsStr)]) -> (i32, String
 /// [`run_env`] without extra environment.
 pub fn run(bin: &str, args: &[&str]) -> (i32, String, String) {
     run_env(bin, args, &[])
+}
+
+/// [`run`] of the `sonine` binary.
+pub fn run_sonine(args: &[&str]) -> (i32, String, String) {
+    run(SONINE, args)
 }
 
 /// The stdout of a successful `sonine` run (panics with its stderr otherwise).
