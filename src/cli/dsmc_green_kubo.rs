@@ -177,31 +177,7 @@ fn table(c: &Comparison) -> String {
         s,
         "DSMC +- is the total: the tail bound, the finite-size bound (C/n |value|, C = 5 eta, 8 kappa, mu) and 2 standard errors of the replica mean. Full operator: around the measured a2, a3, +- its total (truncation, reference with their errors propagated, rounding)"
     );
-    let _ = writeln!(s, "tail: {}", c.tail_note);
-    let _ = writeln!(
-        s,
-        "s = 0: correlation <A B>/n, one-particle moment, exact identity of the source"
-    );
-    for (name, e) in ["F  (eta)", "K3 (kappa)", "K1 (mu)"]
-        .iter()
-        .zip(&r.equal_time)
-    {
-        let _ = writeln!(
-            s,
-            "  {:<10} {:>20} {:>20} {:>20}",
-            name,
-            pm(&e.correlation),
-            pm(&e.one_particle),
-            pm(&e.identity)
-        );
-    }
-    if c.verdict.ok {
-        let _ = writeln!(s, "verdict: ok");
-    } else {
-        for f in &c.verdict.flags {
-            let _ = writeln!(s, "verdict: {f}");
-        }
-    }
+    s.push_str(&equal_time_and_verdict(c));
     s
 }
 
@@ -272,6 +248,14 @@ fn table_maxwell(c: &Comparison, m: &sonine::references::maxwell::MaxwellClosedF
         s,
         "DSMC +- is the total: the tail bound, the finite-size bound (C/n |value|) and 2 standard errors. Exact: references::maxwell (Santos' reduced units)"
     );
+    s.push_str(&equal_time_and_verdict(c));
+    s
+}
+
+/// The lines both tables end with: the tail note, the s = 0 identities and the verdict.
+fn equal_time_and_verdict(c: &Comparison) -> String {
+    let r = &c.run;
+    let mut s = String::new();
     let _ = writeln!(s, "tail: {}", c.tail_note);
     let _ = writeln!(
         s,

@@ -803,25 +803,8 @@ fn run_replica<const D: usize>(
             }
             candidates += 1;
             let (i, j) = super::pair::pick(0, n, &mut rng);
-            let mut s = [0.0; D];
-            if D == 3 {
-                let (x1, x2, r2) = loop {
-                    let x1 = 2.0 * rng.uniform() - 1.0;
-                    let x2 = 2.0 * rng.uniform() - 1.0;
-                    let r2 = x1 * x1 + x2 * x2;
-                    if r2 < 1.0 {
-                        break (x1, x2, r2);
-                    }
-                };
-                let w = 2.0 * (1.0 - r2).sqrt();
-                s[0] = x1 * w;
-                s[1] = x2 * w;
-                s[2] = 1.0 - 2.0 * r2;
-            } else {
-                let (sn, cs) = (std::f64::consts::TAU * rng.uniform()).sin_cos();
-                s[0] = cs;
-                s[1] = sn;
-            }
+            // the same draws as before the function was shared (bit-identical streams)
+            let s = super::pair::uniform_direction::<D>(&mut rng);
             let u = rng.uniform() * gmax;
             let (oi, oj) = (i * NB * D, j * NB * D);
             for b in 0..NB {
