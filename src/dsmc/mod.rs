@@ -107,6 +107,17 @@ pub(crate) fn check_particles(p: usize) -> crate::Result<usize> {
     }
 }
 
+/// Validate a replica count: an error bar from independent replicas needs at least 2.
+pub(crate) fn check_replicas(r: usize) -> crate::Result<usize> {
+    if r < 2 {
+        Err(crate::SonineError::InvalidParameter(format!(
+            "at least 2 replicas are needed for an error bar, got {r}"
+        )))
+    } else {
+        Ok(r)
+    }
+}
+
 /// Validate a finite positive parameter.
 pub(crate) fn check_positive(name: &str, x: f64) -> crate::Result<f64> {
     if x.is_finite() && x > 0.0 {

@@ -65,7 +65,7 @@
 use super::green_kubo::{boltzmann_limit, running_integral, spectral, Spectral, TailRates};
 use super::hcs::Cell;
 use super::stats::{mean_err, SimulationCheck};
-use super::{check_particles, check_positive, streams, Stream};
+use super::{check_particles, check_positive, check_replicas, streams, Stream};
 use crate::collision::{Interaction, Kernel};
 use crate::error::{Result, SonineError};
 use crate::model::{check_alpha, check_dim};
@@ -168,12 +168,7 @@ impl ResponseConfig {
         check_dim(self.d)?;
         check_alpha(self.alpha)?;
         check_particles(self.particles)?;
-        if self.replicas < 2 {
-            return Err(SonineError::InvalidParameter(format!(
-                "at least 2 replicas are needed for an error bar, got {}",
-                self.replicas
-            )));
-        }
+        check_replicas(self.replicas)?;
         if !(self.amplitude.is_finite() && self.amplitude > 0.0) {
             return Err(SonineError::InvalidParameter(format!(
                 "the map amplitude eps must be finite and positive, got {}",

@@ -54,7 +54,7 @@
 
 use super::hcs::Cell;
 use super::stats::mean_err;
-use super::{check_particles, check_positive, streams};
+use super::{check_particles, check_positive, check_replicas, streams};
 use crate::collision::Kernel;
 use crate::error::{Result, SonineError};
 use crate::model::{check_alpha, check_dim};
@@ -144,12 +144,7 @@ impl GreenKuboConfig {
         check_dim(self.d)?;
         check_alpha(self.alpha)?;
         check_particles(self.particles)?;
-        if self.replicas < 2 {
-            return Err(SonineError::InvalidParameter(format!(
-                "at least 2 replicas are needed for an error bar, got {}",
-                self.replicas
-            )));
-        }
+        check_replicas(self.replicas)?;
         check_positive("collisions", self.collisions)?;
         check_positive("burn-in", self.burn_in)?;
         check_positive("correlation window", self.window)?;
